@@ -1,1 +1,23 @@
-"""cadgen"""
+"""cadgen: parametric CAD generator for straight-line linkage hardware.
+
+Light at import: the CAD stack (build123d, OCP, trimesh, manifold3d) loads only when parts
+are built or checked.
+"""
+from __future__ import annotations
+
+__version__ = "0.1.0"
+
+
+def load_design(path, overrides=None):
+    """Read and validate a design TOML file (see :func:`cadgen.design.load_design`)."""
+    from .design import load_design as _load
+    return _load(path, overrides)
+
+
+def analyze(design, at=(), samples=None):
+    """Kinematic analysis of a design (see :func:`cadgen.analysis.analyze`)."""
+    from .analysis import analyze as _analyze
+    return _analyze(design, at=at, samples=samples)
+
+
+__all__ = ["__version__", "load_design", "analyze"]

@@ -1,0 +1,93 @@
+"""cadgen analyze DESIGN [--at DEG]... [--samples N] [--json]"""
+from __future__ import annotations
+
+import json
+
+HELP = "kinematic analysis: poles, circles, curvature, straightness, transmission angle"
+
+
+def add_arguments(p) -> None:
+    p.add_argument("design", help="design TOML file")
+    p.add_argument("--at", type=float, action="append", default=[], metavar="DEG",
+                   help="crank angle (deg) for the full pole geometry; repeatable")
+    p.add_argument("--samples", type=int, default=None, metavar="N",
+                   help="path samples over the motion interval (also used for straightness)")
+    p.add_argument("--json", action="store_true", help="one JSON object on stdout")
+
+
+def run(args) -> int:
+    from ..analysis import analyze
+    from ..design import load_design
+    design = load_design(args.design, args.overrides)
+    res = analyze(design, at=args.at, samples=args.samples)
+    d = res.to_dict()
+    if args.json:
+        print(json.dumps(d, indent=1, allow_nan=False))
+    else:
+        print(format_table(d))
+    return 0
+
+
+def _p(v, nd=3):
+    if v is None:
+        return "-"
+    if isinstance(v, (list, tuple)):
+        return "(" + ", ".join(_p(x, nd) for x in v) + ")"
+    if isinstance(v, float):
+        return f"{v:.{nd}f}"
+    return str(v)
+
+
+def format_table(d: dict) -> str:
+    lines = [f"{d['name']} ({d['kind']})"]
+    if d["kind"] == "fourbar":
+        c = d["classification"]
+        L = d["lengths"]
+        lines.append(f"  links   ground {L['ground']} crank {L['crank']} coupler {L['coupler']} "
+                     f"walker {L['walker']} mm, branch {L['branch']}, tracer (u, v) {_p(L['tracer'])}")
+        lines.append(f"  class   {c['class']} (Barker {c['barker']}), Grashof {c['grashof']}, "
+                     f"change point {c['change_point']}")
+        t = d["transmission_angle_deg"]
+        lines.append(f"  transmission angle  min {t['min']:.2f} deg at crank {t['min_at_deg']:.2f}, "
+                     f"max {t['max']:.2f} deg at crank {t['max_at_deg']:.2f}")
+        lines.append("  crank range  " + ", ".join(f"{a:.2f}..{b:.2f}" for a, b in d["crank_ranges_deg"])
+                     + " deg")
+        if d["limit_positions"]:
+            lp = d["limit_positions"]
+            lines.append(f"  walker limits at crank {lp['extended_deg']:.2f} (extended), "
+                         f"{lp['folded_deg']:.2f} (folded) deg; time ratio {lp['time_ratio']:.4f}")
+        for e in d["events_in_interval"]:
+            lines.append(f"  event   {e['kind']} at crank {e['crank_deg']:.3f} deg ({e['detail']})")
+    else:
+        g, e = d["gears"], d["ellipse"]
+        lines.append(f"  gears   ring {g['ring_teeth']} / planet {g['planet_teeth']} teeth, module "
+                     f"{g['module']}, pitch radii R {g['ring_pitch_radius']} r {g['planet_pitch_radius']} mm")
+        lines.append(f"  tracer path  " + ("straight diameter" if e["straight"] else "ellipse") +
+                     f", semi-axes {e['semi_major']:.4f} / {e['semi_minor']:.4f} mm, "
+                     f"major axis at {e['major_angle_deg']:.2f} deg")
+    s = d["straightness"]
+    vv = s.get("velocity_variation")
+    lines.append(f"  straightness over {s['interval_deg'][0]}..{s['interval_deg'][1]} deg "
+                 f"({s['samples']} samples): zone {s['zone_width']:.6g} mm, stroke {s['stroke']:.4f} mm, "
+                 f"velocity variation {_p(vv, 4)}")
+    tc = d["turning_circle"]
+    lines.append(f"  turning circle d_w over the interval: min {_p(tc['min'])} max {_p(tc['max'])} mm; "
+                 + ", ".join(f"{x['kind']} {x['d_w']:.3f} at {x['crank_deg']:.2f} deg" for x in tc["extrema"]))
+    for pose in d["poses"]:
+        lines.append(f"  at crank {pose['crank_deg']} deg  [{pose['state']}]")
+        tr = pose["tracer"]
+        rows = [("tracer", tr["position"]), ("velocity", tr["velocity"]),
+                ("acceleration", tr["acceleration"]), ("radius of curvature", tr["radius_of_curvature"]),
+                ("curvature centre", tr["curvature_center"]), ("velocity pole P", pose["velocity_pole"])]
+        if "relative_pole" in pose:
+            rows.append(("relative pole Q", pose["relative_pole"]))
+        ic = pose["inflection_circle"]
+        tc2 = pose["tangential_circle"]
+        rows += [("pole tangent t", pose["pole_tangent"]), ("pole normal n", pose["pole_normal"]),
+                 ("inflection circle", None if ic is None else f"centre {_p(ic['center'])} d_w {_p(ic['diameter'])}"),
+                 ("inflection pole W", pose["inflection_pole"]),
+                 ("tangential circle", None if tc2 is None else f"centre {_p(tc2['center'])} d_t {_p(tc2['diameter'])}"),
+                 ("acceleration pole J", pose["acceleration_pole"]), ("Ball's point U", pose["ball_point"])]
+        for k, v in rows:
+            lines.append(f"    {k:<22} {_p(v) if not isinstance(v, str) else v}")
+    return "\n".join(lines)
