@@ -1,0 +1,340 @@
+"""Cardan gear pair solids: a fixed internal ring gear and the planet gear rolling in it.
+
+Frames (see :mod:`cadgen.involute`): each gear's axis is the z axis, its teeth occupy
+``0 <= z <= face_width``. The ring has a tooth SPACE centred on +x, the planet a TOOTH
+centred on +x; :func:`cadgen.involute.planet_phase_for_mesh` gives the planet rotation that
+meshes them (0 for these frames).
+
+Flanks are true involutes: each flank is one B-spline edge interpolating exact involute
+points at parameters equal to the roll angle ``t`` (the involute is analytic in ``t``), which
+keeps the deviation below 1e-5 mm at 16 points per flank (checked in the tests against the
+calculator). Tip and root are exact circular arcs. Below the base circle the planet flank
+continues as a radial line (tangent to the involute there) into a circular root fillet
+tangent to the root circle (``root_fillet_coef`` modules, shrunk to fit; 0 gives a sharp
+corner). The ring's root and tip corners are sharp.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from build123d import Edge, Face, Part, Pos, Vector, Wire, extrude
+
+from cadgen.involute import GearPairSpec, ToothGeometry, roll_angle_at, split_backlash
+
+__all__ = ["PlanetGearSpec", "RingGearSpec", "gear_specs_from_pair", "make_planet_gear",
+           "make_ring_gear", "planet_profile_edges", "planet_profile_face", "planet_profile_wire",
+           "ring_profile_edges", "ring_profile_face", "ring_profile_wire"]
+
+FLANK_POINTS = 16
+
+
+def _pos(name: str, value: float) -> None:
+    if not (value > 0 and math.isfinite(value)):
+        raise ValueError(f"{name} must be > 0 mm, got {value}")
+
+
+@dataclass(frozen=True, kw_only=True)
+class PlanetGearSpec:
+    """External planet gear (mm; ``pressure_angle_deg`` in degrees).
+
+    ``backlash`` is this gear's share of the circumferential backlash: the tooth is thinned by
+    this arc (mm) on its reference pitch circle.
+    """
+
+    module: float
+    teeth: int
+    face_width: float
+    bore_diameter: float
+    pressure_angle_deg: float = 20.0
+    backlash: float = 0.0
+    profile_shift: float = 0.0
+    addendum_coef: float = 1.0
+    dedendum_coef: float = 1.25
+    root_fillet_coef: float = 0.2
+
+    def __post_init__(self):
+        _pos("face_width", self.face_width)
+        _pos("bore_diameter", self.bore_diameter)
+        if self.backlash < 0:
+            raise ValueError(f"backlash must be >= 0 mm, got {self.backlash}")
+        g = self.tooth  # runs the tooth checks
+        if self.bore_diameter / 2 > g.root_radius - max(self.module, 1.0):
+            raise ValueError(f"bore_diameter {self.bore_diameter} mm leaves less than "
+                             f"max(module, 1 mm) of material under the root circle "
+                             f"(root diameter {2 * g.root_radius:.3f} mm)")
+
+    @property
+    def pressure_angle(self) -> float:
+        return math.radians(self.pressure_angle_deg)
+
+    @property
+    def tooth(self) -> ToothGeometry:
+        return ToothGeometry(module=self.module, teeth=self.teeth, pressure_angle=self.pressure_angle,
+                             profile_shift=self.profile_shift, addendum_coef=self.addendum_coef,
+                             dedendum_coef=self.dedendum_coef, thinning=self.backlash,
+                             internal=False, root_fillet_coef=self.root_fillet_coef)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+@dataclass(frozen=True, kw_only=True)
+class RingGearSpec:
+    """Fixed internal ring gear with a bottom mounting flange (mm; angles in degrees).
+
+    The rim's outer radius is ``root radius + rim_thickness``; the flange (``0 <= z <=
+    flange_thickness``) reaches ``flange_outer_diameter / 2`` and carries ``bolt_count`` holes
+    of ``bolt_hole_diameter`` on ``bolt_circle_diameter``, the first at ``bolt_phase_deg``.
+    ``backlash`` is this gear's share: the space is widened by this arc (mm) on its reference
+    pitch circle.
+    """
+
+    module: float
+    teeth: int
+    face_width: float
+    rim_thickness: float
+    flange_thickness: float
+    flange_outer_diameter: float
+    bolt_circle_diameter: float
+    bolt_hole_diameter: float
+    bolt_count: int
+    bolt_phase_deg: float = 0.0
+    pressure_angle_deg: float = 20.0
+    backlash: float = 0.0
+    profile_shift: float = 0.0
+    addendum_coef: float = 1.0
+    dedendum_coef: float = 1.25
+
+    def __post_init__(self):
+        for k in ("face_width", "rim_thickness", "flange_thickness", "flange_outer_diameter",
+                  "bolt_circle_diameter", "bolt_hole_diameter"):
+            _pos(k, getattr(self, k))
+        if self.backlash < 0:
+            raise ValueError(f"backlash must be >= 0 mm, got {self.backlash}")
+        if self.flange_thickness > self.face_width:
+            raise ValueError(f"flange_thickness {self.flange_thickness} mm exceeds face_width "
+                             f"{self.face_width} mm")
+        if int(self.bolt_count) != self.bolt_count or self.bolt_count < 0:
+            raise ValueError(f"bolt_count must be an integer >= 0, got {self.bolt_count}")
+        g = self.tooth
+        r_out = g.root_radius + self.rim_thickness
+        rbc, rh = self.bolt_circle_diameter / 2, self.bolt_hole_diameter / 2
+        if self.flange_outer_diameter / 2 <= r_out:
+            raise ValueError(f"flange_outer_diameter {self.flange_outer_diameter} mm must exceed the "
+                             f"rim diameter {2 * r_out:.3f} mm")
+        if self.bolt_count:
+            if rbc - rh <= r_out or rbc + rh >= self.flange_outer_diameter / 2:
+                raise ValueError(f"bolt holes (circle {self.bolt_circle_diameter} mm, hole "
+                                 f"{self.bolt_hole_diameter} mm) must lie between the rim "
+                                 f"(diameter {2 * r_out:.3f} mm) and the flange edge")
+            if self.bolt_count > 1 and 2 * rbc * math.sin(math.pi / self.bolt_count) <= 2 * rh:
+                raise ValueError("bolt_hole_diameter too large: neighbouring bolt holes overlap")
+
+    @property
+    def pressure_angle(self) -> float:
+        return math.radians(self.pressure_angle_deg)
+
+    @property
+    def rim_outer_radius(self) -> float:
+        return self.tooth.root_radius + self.rim_thickness
+
+    @property
+    def tooth(self) -> ToothGeometry:
+        return ToothGeometry(module=self.module, teeth=self.teeth, pressure_angle=self.pressure_angle,
+                             profile_shift=self.profile_shift, addendum_coef=self.addendum_coef,
+                             dedendum_coef=self.dedendum_coef, thinning=self.backlash, internal=True)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def gear_specs_from_pair(pair: GearPairSpec, *, face_width: float, bore_diameter: float,
+                         rim_thickness: float | None = None, flange_thickness: float | None = None,
+                         flange_width: float | None = None, bolt_count: int = 6,
+                         bolt_hole_diameter: float | None = None) -> tuple[RingGearSpec, PlanetGearSpec]:
+    """Ring and planet specs of a :class:`cadgen.involute.GearPairSpec` (mm).
+
+    Defaults: rim 2.5 m, flange half the face width thick and ``3 * bolt hole`` wide, bolt
+    holes ``max(3.4, 1.5 m)`` mm centred in the flange.
+    """
+    m = pair.module
+    th, wi = split_backlash(pair.backlash, pair.planet_share)
+    rim = 2.5 * m if rim_thickness is None else rim_thickness
+    hole = max(3.4, 1.5 * m) if bolt_hole_diameter is None else bolt_hole_diameter
+    fw = 3.0 * hole if flange_width is None else flange_width
+    ft = face_width / 2 if flange_thickness is None else flange_thickness
+    r_root = pair.ring.root_radius
+    r_rim = r_root + rim
+    ring = RingGearSpec(module=m, teeth=pair.z_ring, face_width=face_width, rim_thickness=rim,
+                        flange_thickness=ft, flange_outer_diameter=2 * (r_rim + fw),
+                        bolt_circle_diameter=2 * (r_rim + fw / 2), bolt_hole_diameter=hole,
+                        bolt_count=bolt_count, bolt_phase_deg=180.0 / max(bolt_count, 1),
+                        pressure_angle_deg=pair.pressure_angle_deg, backlash=wi,
+                        profile_shift=pair.profile_shift, addendum_coef=pair.addendum_coef,
+                        dedendum_coef=pair.dedendum_coef)
+    planet = PlanetGearSpec(module=m, teeth=pair.z_planet, face_width=face_width,
+                            bore_diameter=bore_diameter, pressure_angle_deg=pair.pressure_angle_deg,
+                            backlash=th, profile_shift=pair.profile_shift,
+                            addendum_coef=pair.addendum_coef, dedendum_coef=pair.dedendum_coef,
+                            root_fillet_coef=pair.planet_root_fillet_coef)
+    return ring, planet
+
+
+# --------------------------------------------------------------------------- 2-D profiles
+
+
+def _v(x: float, y: float) -> Vector:
+    return Vector(float(x), float(y), 0.0)
+
+
+def _polar(r: float, a: float) -> Vector:
+    return _v(r * math.cos(a), r * math.sin(a))
+
+
+def _arc(r: float, a0: float, a1: float) -> Edge:
+    """Circular arc about the origin, radius r, from angle a0 to a1 (rad, a1 > a0)."""
+    return Edge.make_three_point_arc(_polar(r, a0), _polar(r, 0.5 * (a0 + a1)), _polar(r, a1))
+
+
+def _flank_edge(g: ToothGeometry, side: int, centre: float, r_from: float, r_to: float,
+                n: int = FLANK_POINTS) -> Edge:
+    """Involute flank spline from radius r_from to r_to, lobe centred at angle ``centre``."""
+    rb = g.base_radius
+    t = np.linspace(roll_angle_at(r_from, rb), roll_angle_at(r_to, rb), n)
+    r = rb * np.sqrt(1.0 + t * t)
+    a = centre + side * g.lobe_half_angle(r)
+    pts = [_v(ri * math.cos(ai), ri * math.sin(ai)) for ri, ai in zip(r, a)]
+    # the involute is analytic in its roll angle: interpolate at parameters t (or -t)
+    par = list(t) if t[-1] > t[0] else list(-t)
+    return Edge.make_spline(pts, parameters=par)
+
+
+def _fillet_radius(g: ToothGeometry) -> float:
+    """Largest usable root fillet radius (mm) <= root_fillet_coef * m, or 0."""
+    rf, rb = g.root_radius, g.base_radius
+    if g.root_fillet_coef <= 0 or rf >= rb:
+        return 0.0
+    s = math.sin(math.pi / g.teeth - g.base_half_angle)
+    limit = min((rb * rb - rf * rf) / (2 * rf), rf * s / (1 - s))
+    rho = min(g.root_fillet_coef * g.module, 0.999 * limit)
+    return rho if rho > 1e-3 else 0.0
+
+
+def planet_profile_edges(g: ToothGeometry) -> list[Edge]:
+    """Closed CCW outline of an external gear in its own frame (tooth 0 on +x)."""
+    if g.internal:
+        raise ValueError("planet_profile_edges needs an external gear geometry")
+    z, p = g.teeth, g.angular_pitch
+    rb, ra, rf = g.base_radius, g.tip_radius, g.root_radius
+    psi_a = g.tip_half_angle
+    below = rf < rb
+    rho = _fillet_radius(g)
+    psi_root = g.base_half_angle if below else float(g.lobe_half_angle(rf))
+    if below and rho > 0:
+        d = math.asin(rho / (rf + rho))
+        r_foot = math.sqrt(rf * rf + 2 * rf * rho)  # where the fillet meets the radial line
+    else:
+        d, r_foot = 0.0, rf
+    edges: list[Edge] = []
+    for k in range(z):
+        c = k * p
+        b_r, b_l = c - psi_root, c + psi_root  # root-region angles of right / left flank
+        # right side, going up
+        if below:
+            if rho > 0:
+                cc = _polar(rf + rho, b_r - d)
+                p0, p1 = _polar(rf, b_r - d), _polar(r_foot, b_r)
+                mid = (p0 - cc).normalized() + (p1 - cc).normalized()
+                edges.append(Edge.make_three_point_arc(p0, cc + mid.normalized() * rho, p1))
+            edges.append(Edge.make_line(_polar(r_foot, b_r), _polar(rb, b_r)))
+            edges.append(_flank_edge(g, -1, c, rb, ra))
+        else:
+            edges.append(_flank_edge(g, -1, c, rf, ra))
+        edges.append(_arc(ra, c - psi_a, c + psi_a))
+        # left side, going down
+        if below:
+            edges.append(_flank_edge(g, +1, c, ra, rb))
+            edges.append(Edge.make_line(_polar(rb, b_l), _polar(r_foot, b_l)))
+            if rho > 0:
+                cc = _polar(rf + rho, b_l + d)
+                p0, p1 = _polar(r_foot, b_l), _polar(rf, b_l + d)
+                mid = (p0 - cc).normalized() + (p1 - cc).normalized()
+                edges.append(Edge.make_three_point_arc(p0, cc + mid.normalized() * rho, p1))
+        else:
+            edges.append(_flank_edge(g, +1, c, ra, rf))
+        edges.append(_arc(rf, b_l + d, c + p - psi_root - d))
+    return edges
+
+
+def ring_profile_edges(g: ToothGeometry) -> list[Edge]:
+    """Closed CCW outline of an internal gear's teeth in its own frame (space 0 on +x)."""
+    if not g.internal:
+        raise ValueError("ring_profile_edges needs an internal gear geometry")
+    z, p = g.teeth, g.angular_pitch
+    ra, rf = g.tip_radius, g.root_radius
+    eta_a, eta_f = g.tip_half_angle, float(g.lobe_half_angle(rf))
+    edges: list[Edge] = []
+    for k in range(z):
+        c = k * p
+        edges.append(_flank_edge(g, -1, c, ra, rf))
+        edges.append(_arc(rf, c - eta_f, c + eta_f))
+        edges.append(_flank_edge(g, +1, c, rf, ra))
+        edges.append(_arc(ra, c + eta_a, c + p - eta_a))
+    return edges
+
+
+def planet_profile_wire(g: ToothGeometry) -> Wire:
+    return Wire(planet_profile_edges(g))
+
+
+def ring_profile_wire(g: ToothGeometry) -> Wire:
+    return Wire(ring_profile_edges(g))
+
+
+def planet_profile_face(spec: PlanetGearSpec) -> Face:
+    """The planet's 2-D section (tooth outline minus the bore) in the z=0 plane."""
+    bore = Wire.make_circle(spec.bore_diameter / 2)
+    return Face(planet_profile_wire(spec.tooth), [bore])
+
+
+def ring_profile_face(spec: RingGearSpec) -> Face:
+    """The ring's 2-D section above the flank (rim circle minus the tooth outline)."""
+    return Face(Wire.make_circle(spec.rim_outer_radius), [ring_profile_wire(spec.tooth)])
+
+
+# --------------------------------------------------------------------------- solids
+
+
+def _check_solid(part: Part, what: str) -> Part:
+    if not part.is_valid or part.volume <= 0:
+        raise RuntimeError(f"{what}: OCCT produced an invalid solid")
+    return part
+
+
+def make_planet_gear(spec: PlanetGearSpec) -> Part:
+    """External involute planet gear with a central bore; teeth on ``0 <= z <= face_width``."""
+    part = extrude(planet_profile_face(spec), amount=spec.face_width)
+    return _check_solid(part, "planet gear")
+
+
+def make_ring_gear(spec: RingGearSpec) -> Part:
+    """Internal involute ring gear, rim and bottom bolt flange; teeth on ``0..face_width``."""
+    body = extrude(ring_profile_face(spec), amount=spec.face_width, clean=False)
+    holes = []
+    for i in range(spec.bolt_count):
+        a = math.radians(spec.bolt_phase_deg) + 2 * math.pi * i / spec.bolt_count
+        c = _polar(spec.bolt_circle_diameter / 2, a)
+        holes.append(Wire.make_circle(spec.bolt_hole_diameter / 2).moved(Pos(c.X, c.Y, 0)))
+    flange_face = Face(Wire.make_circle(spec.flange_outer_diameter / 2),
+                       [Wire.make_circle(spec.rim_outer_radius), *holes])
+    flange = extrude(flange_face, amount=spec.flange_thickness)
+    # the flange only touches the rim's outer cylinder: OCCT's glue mode is exact here and
+    # about 3x faster than a general fuse
+    fused = body.fuse(flange, glue=True).clean()
+    solids = fused.solids()
+    if len(solids) != 1:
+        raise RuntimeError("ring gear: rim and flange did not fuse into one solid")
+    return _check_solid(Part([solids[0]]), "ring gear")
+
