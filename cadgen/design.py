@@ -363,3 +363,12 @@ def parse_set_args(items: list[str] | None) -> dict[str, Any]:
 
 def design_fields(obj) -> dict:
     return {f.name: getattr(obj, f.name) for f in fields(obj)}
+
+
+def _register_tables() -> None:
+    from . import design_tables
+    EXTRA_TABLES.update(design_tables.TABLES)
+    VALIDATORS.extend(design_tables.VALIDATORS)
+
+
+_register_tables()
