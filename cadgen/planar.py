@@ -51,7 +51,7 @@ def circle_circle(c1, r1, c2, r2, sigma):
     c2 = np.asarray(c2, dtype=complex)
     g = c2 - c1
     dist = np.abs(g)
-    with np.errstate(invalid="ignore", divide="ignore"):
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         cosg = (r1 * r1 + dist * dist - r2 * r2) / (2.0 * r1 * dist)
         slack = TOL.length / np.maximum(np.minimum(r1, dist), TOL.length)
         ok = (dist > TOL.length) & (np.abs(cosg) <= 1.0 + slack)

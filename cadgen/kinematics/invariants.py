@@ -34,12 +34,6 @@ from ..planar import CNAN, cross, dot, line_intersection, to_xy, unit
 from ..tolerances import TOL
 from .body import BodyMotion
 
-_S2 = math.sqrt(0.5)
-
-
-def _stationarity(v, a, j):
-    """cross(v, j)|v|^2 - 3 cross(v, a)(v . a): zero where d(curvature)/ds = 0."""
-    return cross(v, j) * dot(v, v) - 3.0 * cross(v, a) * dot(v, a)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -174,21 +168,17 @@ def instant_geometry(body: BodyMotion) -> InstantGeometry:
         J = np.where(proper, P + a_P / (w * w - 1j * al), CNAN)
         delta = np.where(proper, np.arctan2(np.abs(al), w * w), np.nan)
 
-        # cubic of stationary curvature: on a ray, F(rho) = c2 rho^2 + c3 rho^3 exactly
-        def ray_root(psi):
-            e = t * np.exp(1j * psi)
-            vals = []
-            for s in (1.0, 2.0):
-                X = P + s * d_w * e
-                pm = body.point_at(X)
-                vals.append(_stationarity(pm.velocity, pm.acceleration, pm.jerk))
-            c3 = (vals[1] - 4.0 * vals[0]) / 4.0     # c3 (s d_w)^3 with s = 1
-            c2 = vals[0] - c3                        # c2 (d_w)^2
-            return -c3 / (c2 * d_w)                  # 1 / rho*
-        inv1 = ray_root(math.pi / 4)
-        inv2 = ray_root(3 * math.pi / 4)
-        inv_M = (inv1 + inv2) * _S2 / 2.0
-        inv_N = (inv1 - inv2) * _S2 / 2.0
+        # cubic of stationary curvature. On the ray X = P + rho e (e = t e^{i psi}) the
+        # stationarity cross(v, j)|v|^2 - 3 cross(v, a)(v . a) is exactly c2 rho^2 + c3 rho^3
+        # (the rho^4 terms cancel); with j_P = jt t + jn n the root gives
+        # 1/rho = 1/(M sin psi) + 1/(N cos psi),
+        # 1/M = (omega jt + 3 omega^2 |a_P|) / (3 |a_P|^2), 1/N = (omega jn - 3 alpha |a_P|) / (3 |a_P|^2).
+        K = 1j * (body.alpha_dot - w**3) - 3.0 * w * al
+        j_P = body.j_ref + K * (P - body.ref)
+        aP = np.abs(a_P)
+        jt, jn = dot(j_P, t), dot(j_P, n)
+        inv_M = (w * jt + 3.0 * w * w * aP) / (3.0 * aP * aP)
+        inv_N = (w * jn - 3.0 * al * aP) / (3.0 * aP * aP)
         inv_M = np.where(proper, inv_M, np.nan)
         inv_N = np.where(proper, inv_N, np.nan)
         psi_u = np.arctan2(1.0 / d_w - inv_M, inv_N)
