@@ -77,7 +77,8 @@ class InstantGeometry:
         return np.angle(z), np.abs(z)
 
     def from_polar(self, psi, r):
-        return self.P + self.t * np.asarray(r) * np.exp(1j * np.asarray(psi))
+        with np.errstate(invalid="ignore"):
+            return self.P + self.t * np.asarray(r) * np.exp(1j * np.asarray(psi))
 
     # ---------------------------------------------------------------- Euler-Savary
     def curvature_center(self, X) -> np.ndarray:
@@ -207,8 +208,9 @@ def extrema(theta: np.ndarray, values: np.ndarray) -> list[dict]:
     for i in range(1, len(v) - 1):
         if not (np.isfinite(v[i - 1]) and np.isfinite(v[i]) and np.isfinite(v[i + 1])):
             continue
-        is_max = v[i] > v[i - 1] and v[i] >= v[i + 1]
-        is_min = v[i] < v[i - 1] and v[i] <= v[i + 1]
+        eps = 1e-9 * max(abs(v[i]), 1e-300)   # ignore rounding ripples of a constant
+        is_max = v[i] > v[i - 1] + eps and v[i] >= v[i + 1] + eps
+        is_min = v[i] < v[i - 1] - eps and v[i] <= v[i + 1] - eps
         if not (is_max or is_min):
             continue
         den = v[i - 1] - 2 * v[i] + v[i + 1]
