@@ -1,0 +1,149 @@
+"""Design loading: every bad input gives exit 2 and one line naming the key; junk never crashes."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+from cadgen.cli import main
+from cadgen.design import load_design
+from cadgen.errors import DesignError
+
+HOEKEN = Path(__file__).resolve().parents[1] / "designs" / "hoeken.toml"
+CARDAN = Path(__file__).resolve().parents[1] / "designs" / "cardan.toml"
+
+
+def run_cli(capsys, *argv):
+    rc = main(list(argv))
+    out = capsys.readouterr()
+    return rc, out.out, out.err
+
+
+BAD_SETS = [
+    (HOEKEN, "linkage.crank=-3", "linkage.crank: must be > 0, got -3"),
+    (HOEKEN, "linkage.crank=0", "linkage.crank: must be > 0, got 0"),
+    (HOEKEN, 'linkage.crank="twenty"', "linkage.crank: must be a number, got 'twenty'"),
+    (HOEKEN, "linkage.crank=true", "linkage.crank: must be a number, got True"),
+    (HOEKEN, "linkage.colour=3", "linkage.colour: unknown key"),
+    (HOEKEN, "extra=1", "extra: unknown key"),
+    (HOEKEN, "linkage.tracer=[1.0, 2.0, 3.0]", r"linkage.tracer: must be a list of 2 numbers \[x, y\], got 3 values"),
+    (HOEKEN, 'linkage.branch="left"', "linkage.branch: must be one of 'open', 'crossed', got 'left'"),
+    (HOEKEN, "linkage.ground=200", r"motion: the linkage cannot be assembled for crank 90.000..270.000 deg"),
+    # L^2 = 20^2 + 85^2 - 2*20*85 cos(theta) > (50 + 50)^2 for theta in 134.309..225.691 deg
+    (HOEKEN, "linkage.ground=85", r"motion: the linkage cannot be assembled for crank 134\.309\.\.225\.691 deg"),
+    (HOEKEN, 'name="../x"', r"name: must be a plain slug .* got '../x'"),
+    (HOEKEN, 'name="/tmp/x"', r"name: must be a plain slug .* got '/tmp/x'"),
+    (HOEKEN, "motion.end_deg=80", r"motion.end_deg: must be > motion.start_deg \(90\), got 80"),
+    (HOEKEN, "motion.end_deg=500", r"motion.end_deg: the interval spans more than 360 deg"),
+    (HOEKEN, "schema=2", "schema: must be 1, got 2"),
+    (CARDAN, "linkage.ring_teeth=47", r"linkage.ring_teeth: must be even .* got 47"),
+    (CARDAN, "linkage.ring_teeth=48.0", "linkage.ring_teeth: must be an integer, got 48.0"),
+    (CARDAN, "linkage.module=-2", "linkage.module: must be > 0, got -2"),
+    (CARDAN, "linkage.tracer=[1.0]", r"linkage.tracer: must be a list of 2 numbers"),
+]
+
+
+@pytest.mark.parametrize("path,override,message", BAD_SETS)
+def test_bad_values_exit_2_and_name_the_key(capsys, path, override, message):
+    rc, out, err = run_cli(capsys, "analyze", str(path), "--set", override)
+    assert rc == 2
+    assert out == ""
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    import re
+    assert re.search(message, lines[0]), lines[0]
+
+
+def test_python_api_raises_design_error_with_key():
+    with pytest.raises(DesignError, match=r"^linkage\.walker: must be > 0, got -1$") as ei:
+        load_design(HOEKEN, {"linkage.walker": -1})
+    assert ei.value.key == "linkage.walker"
+
+
+def test_non_grashof_interval_across_a_toggle_names_where(tmp_path, capsys):
+    # a triple rocker: its crank rocks between toggles, so a full-turn interval fails there
+    rc, _, err = run_cli(capsys, "analyze", str(HOEKEN), "--set", "linkage.ground=80",
+                         "--set", "linkage.crank=30", "--set", "motion.start_deg=0",
+                         "--set", "motion.end_deg=360")
+    assert rc == 2 and "cannot be assembled for crank" in err
+
+
+def test_missing_file_and_bad_toml(tmp_path, capsys):
+    rc, _, err = run_cli(capsys, "analyze", str(tmp_path / "nope.toml"))
+    assert rc == 2 and "design: no such file" in err
+    bad = tmp_path / "bad.toml"
+    bad.write_text("schema = 1\nname = [\n")
+    rc, _, err = run_cli(capsys, "analyze", str(bad))
+    assert rc == 2 and "invalid TOML" in err and len(err.strip().splitlines()) == 1
+    bad.write_bytes(b"\xff\xfe\x00")
+    rc, _, err = run_cli(capsys, "analyze", str(bad))
+    assert rc == 2 and "not UTF-8" in err
+
+
+def test_missing_required_key(tmp_path, capsys):
+    text = HOEKEN.read_text().replace("walker = 50.0\n", "")
+    p = tmp_path / "d.toml"
+    p.write_text(text)
+    rc, _, err = run_cli(capsys, "analyze", str(p))
+    assert rc == 2 and "linkage.walker: is required" in err
+
+
+@pytest.mark.parametrize("n", ["0", "1", "10000001", "-5"])
+def test_samples_bound(capsys, n):
+    rc, _, err = run_cli(capsys, "analyze", str(HOEKEN), "--samples", n)
+    assert rc == 2 and f"--samples: must be in 2..1000000, got {n}" in err
+
+
+def test_set_must_be_key_value(capsys):
+    rc, _, err = run_cli(capsys, "analyze", str(HOEKEN), "--set", "linkage.crank")
+    assert rc == 2 and "--set: must be KEY=VALUE" in err
+
+
+def test_overrides_apply(capsys):
+    d = load_design(HOEKEN, {"linkage.crank": "21"})
+    assert d.linkage.crank == 21.0
+    rc, out, _ = run_cli(capsys, "analyze", str(HOEKEN), "--set", "linkage.crank=21", "--json")
+    assert rc == 0 and json.loads(out)["lengths"]["crank"] == 21.0
+
+
+toml_scalars = st.one_of(st.integers(-10**6, 10**6), st.floats(allow_nan=True, allow_infinity=True),
+                         st.text(max_size=12), st.booleans())
+toml_values = st.recursive(toml_scalars, lambda c: st.lists(c, max_size=4), max_leaves=8)
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=st.dictionaries(st.sampled_from(["schema", "name", "linkage", "motion", "x", "description"]),
+                            st.one_of(toml_values, st.dictionaries(
+                                st.sampled_from(["kind", "ground", "crank", "coupler", "walker", "branch",
+                                                 "tracer", "ring_teeth", "module", "start_deg", "end_deg",
+                                                 "samples", "zz"]),
+                                st.one_of(toml_values, st.sampled_from(["fourbar", "cardan", "open"])),
+                                max_size=8)), max_size=6))
+def test_junk_never_crashes_the_loader(data):
+    from cadgen.design import from_dict
+    try:
+        from_dict(data)
+    except DesignError as exc:
+        assert str(exc) and "\n" not in str(exc)
+
+
+@settings(max_examples=100, deadline=None)
+@given(text=st.text(max_size=200))
+def test_junk_text_never_crashes(tmp_path_factory, text):
+    p = tmp_path_factory.mktemp("j") / "d.toml"
+    p.write_text(text, encoding="utf-8")
+    try:
+        load_design(p)
+    except DesignError:
+        pass
+
+
+def test_no_traceback_from_the_console_script(tmp_path):
+    exe = Path(sys.executable).parent / "cadgen"
+    r = subprocess.run([str(exe), "analyze", str(HOEKEN), "--set", "linkage.crank=-3"],
+                       capture_output=True, text=True)
+    assert r.returncode == 2
+    assert r.stderr.strip() == "cadgen analyze: linkage.crank: must be > 0, got -3"
+    assert "Traceback" not in r.stderr
