@@ -313,14 +313,18 @@ def _check_solid(part: Part, what: str) -> Part:
     return part
 
 
-def make_planet_gear(spec: PlanetGearSpec) -> Part:
-    """External involute planet gear with a central bore; teeth on ``0 <= z <= face_width``."""
+def make_planet_gear(spec: PlanetGearSpec, *, check: bool = True) -> Part:
+    """External involute planet gear with a central bore; teeth on ``0 <= z <= face_width``.
+
+    ``check=True`` runs OCCT's BRepCheck and a volume > 0 test (about 0.1 s here)."""
     part = extrude(planet_profile_face(spec), amount=spec.face_width)
-    return _check_solid(part, "planet gear")
+    return _check_solid(part, "planet gear") if check else part
 
 
-def make_ring_gear(spec: RingGearSpec) -> Part:
-    """Internal involute ring gear, rim and bottom bolt flange; teeth on ``0..face_width``."""
+def make_ring_gear(spec: RingGearSpec, *, check: bool = True) -> Part:
+    """Internal involute ring gear, rim and bottom bolt flange; teeth on ``0..face_width``.
+
+    ``check=True`` runs OCCT's BRepCheck and a volume > 0 test."""
     body = extrude(ring_profile_face(spec), amount=spec.face_width, clean=False)
     holes = []
     for i in range(spec.bolt_count):
@@ -336,5 +340,6 @@ def make_ring_gear(spec: RingGearSpec) -> Part:
     solids = fused.solids()
     if len(solids) != 1:
         raise RuntimeError("ring gear: rim and flange did not fuse into one solid")
-    return _check_solid(Part([solids[0]]), "ring gear")
+    part = Part([solids[0]])
+    return _check_solid(part, "ring gear") if check else part
 
