@@ -1,0 +1,542 @@
+"""Straight-line synthesis of four-bars: constructions and nonlinear programming.
+
+Pure numpy/scipy (no CAD, no TOML). Lengths in crank units or mm as stated, angles in rad.
+
+Constructions
+    :func:`rau`        Rau's approximate-Cardan four-bar from a Cardan pair (ring radius R,
+                       tracer offset e, ellipse vertex 'major' or 'minor').
+    :func:`ball_tracer` / :func:`ball_search`   the tracer at Ball's point of a pose, and a search
+                       over proportions and pose for the best Ball's-point line.
+    :func:`positions`  synthesis from infinitely close positions (paper, section 3).
+
+Nonlinear programming (:func:`optimize_line`, :func:`optimize_points`)
+    Global phase: scipy ``differential_evolution`` (seeded, ``polish=False``, vectorised: the
+    whole population and all window angles are evaluated in one numpy call). For a general
+    four-bar the search runs over the link lengths and the window start only: the tracer path
+    X_k = A_k + w e_k (w = u + i v, e_k the unit vector A->B) is linear in w, and so is the
+    line-fit residual in the homogeneous unknowns z = (q, q w, c) (q = conj of the line direction,
+    not normalised): r_k = Im(q A_k) + Im(q w e_k) - c, and the chord stroke Re(q (X_N - X_0)) is
+    linear in z too. The ratio (residual / stroke) is homogeneous of degree 0 in z, so the best
+    tracer for given lengths is a 5x5 linear solve (least squares, sharpened towards the minimax
+    by Lawson reweighting) and, exactly, a small LP (:func:`best_tracer_lp`).
+    Local phase: SLSQP on the smooth epigraph form of the minimum zone
+    (min 2h / S subject to |Im(e^{-i phi} X_k) - m| <= h) with every constraint as a constraint.
+    The caller re-verifies the result with the kinematic core before writing anything.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..planar import circle_circle
+
+TWO_PI = 2.0 * math.pi
+LINKS = ("crank", "coupler", "walker", "ground")
+
+
+# =============================================================================== batch kinematics
+def batch_pose(a, b, c, d, theta, sigma):
+    """A, e = unit(B - A), ok for parameter columns (P, 1) and angles theta (P, N) or (N,)."""
+    A = a * np.exp(1j * theta)
+    B, ok = circle_circle(A, b, d + 0j, c, sigma)
+    e = (B - A) / b
+    return A, e, ok
+
+
+def batch_cos_mu(a, b, c, d, theta):
+    """cos of the transmission angle (cosine law), broadcast."""
+    return (b * b + c * c - a * a - d * d + 2 * a * d * np.cos(theta)) / (2 * b * c)
+
+
+def zone_width_batch(X, iters: int = 60, span: float = 0.35):
+    """Approximate minimum-zone (width, stroke, angle) of P paths X (P, N) complex, vectorised.
+
+    Golden-section search of the zone direction near the end-to-end chord (a straight-ish path
+    has its zone direction within a few width/stroke radians of the chord). Upper bound of the
+    exact width; used by the global phase only.
+    """
+    ch = X[:, -1] - X[:, 0]
+    ch = np.where(np.abs(ch) > 0, ch, 1.0)
+    t0 = ch / np.abs(ch)
+    Y = (X - X[:, :1]) * np.conj(t0)[:, None]
+
+    def width(phi):
+        Z = Y * np.exp(-1j * phi)[:, None]
+        im = Z.imag
+        return im.max(axis=1) - im.min(axis=1)
+
+    g = (math.sqrt(5) - 1) / 2
+    lo = np.full(X.shape[0], -span)
+    hi = np.full(X.shape[0], span)
+    for _ in range(iters):
+        x1 = hi - g * (hi - lo)
+        x2 = lo + g * (hi - lo)
+        left = width(x1) < width(x2)
+        hi = np.where(left, x2, hi)
+        lo = np.where(left, lo, x1)
+    phi = 0.5 * (lo + hi)
+    Z = Y * np.exp(-1j * phi)[:, None]
+    w = Z.imag.max(axis=1) - Z.imag.min(axis=1)
+    s = Z.real.max(axis=1) - Z.real.min(axis=1)
+    return w, s, np.angle(t0) + phi
+
+
+def fit_tracer_batch(A, e, lawson: int = 12, ridge: float = 1e-12):
+    """Best tracer w = u + i v (P,) for each row of A, e (P, N): least squares straightness /
+    stroke, Lawson-reweighted towards the minimax. Rows with nan give nan."""
+    P, N = A.shape
+    F = np.stack([A.imag, A.real, e.imag, e.real, -np.ones_like(A.real)], axis=-1)   # (P,N,5)
+    dA = A[:, -1] - A[:, 0]
+    de = e[:, -1] - e[:, 0]
+    s = np.stack([dA.real, -dA.imag, de.real, -de.imag, np.zeros(P)], axis=-1)       # (P,5)
+    wts = np.full((P, N), 1.0 / N)
+    eye = np.eye(5) * ridge
+    z = None
+    for it in range(lawson + 1):
+        Q = np.einsum("pn,pni,pnj->pij", wts, F, F)
+        scale = np.einsum("pii->p", Q)[:, None, None]
+        Q = Q + eye * np.where(np.isfinite(scale), scale, 1.0)
+        try:
+            z = np.linalg.solve(Q, s[..., None])[..., 0]
+        except np.linalg.LinAlgError:
+            z = np.full((P, 5), np.nan)
+        r = np.abs(np.einsum("pni,pi->pn", F, z))
+        if it < lawson:
+            wts = wts * r
+            tot = wts.sum(axis=1, keepdims=True)
+            wts = np.where(tot > 0, wts / np.where(tot > 0, tot, 1.0), 1.0 / N)
+            wts = np.maximum(wts, 1e-12)
+    q = z[:, 0] + 1j * z[:, 1]
+    om = z[:, 2] + 1j * z[:, 3]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return om / q
+
+
+def best_tracer_lp(A, e, radius=None):
+    """Exact minimax straightness / chord-stroke tracer for one path family (A, e: (N,)).
+
+    LP in z = (q_r, q_i, w_r, w_i, c, h): minimise h subject to |F z| <= h, s . z = 1.
+    Returns (tracer w, ratio 2h) or (None, inf). ``radius`` (tracer distance bound) is applied
+    afterwards by scaling w (the LP cannot hold |w| <= R exactly).
+    """
+    from scipy.optimize import linprog
+    N = A.shape[0]
+    F = np.stack([A.imag, A.real, e.imag, e.real, -np.ones(N)], axis=-1)
+    dA, de = A[-1] - A[0], e[-1] - e[0]
+    s = np.array([dA.real, -dA.imag, de.real, -de.imag, 0.0])
+    one = -np.ones((N, 1))
+    A_ub = np.vstack([np.hstack([F, one]), np.hstack([-F, one])])
+    res = linprog(np.r_[np.zeros(5), 1.0], A_ub=A_ub, b_ub=np.zeros(2 * N),
+                  A_eq=np.r_[s, 0.0][None, :], b_eq=[1.0],
+                  bounds=[(None, None)] * 5 + [(0, None)], method="highs")
+    if res.status != 0:
+        return None, math.inf
+    z = res.x
+    w = complex(z[2], z[3]) / complex(z[0], z[1])
+    if radius is not None and abs(w) > radius:
+        w = w * radius / abs(w)
+    return w, 2 * z[5]
+
+
+# =============================================================================== problem
+@dataclass(frozen=True, kw_only=True)
+class LineProblem:
+    """A straight-line synthesis problem in crank units (crank = 1), scaled to mm at the end.
+
+    window        crank window (rad), 0 < window < 2 pi
+    start         window start (rad) or None (free, searched)
+    family        'general' (tracer fitted anywhere within ``tracer_radius`` crank lengths of
+                  A) or 'hoeken' (walker = coupler, tracer on AB extended, AP = 2 coupler)
+    branch        +1 open / -1 crossed
+    ratio_bounds  (lo, hi) per link in crank lengths: {'coupler', 'walker', 'ground'}
+    stroke        wanted stroke (mm); the design is scaled to it: mm = stroke / S per crank unit
+    mm_bounds     {link: (lo, hi)} in mm (applied through the scale)
+    fixed         {link: mm} links held at a length (equality through the scale)
+    min_transmission / max_transmission  (rad) over the window (or the whole turn with
+                  ``transmission_full_turn``); None = off
+    crank_rotates True: Grashof crank-rocker (Barker +++) required; False: not required
+    footprint     (xmin, ymin, xmax, ymax) mm box for joints and tracer over the window, or None
+    max_velocity_variation  (v_max - v_min) / v_mean over the window, or None
+    samples       window samples in the search
+    """
+
+    window: float
+    start: float | None = None
+    family: str = "general"
+    branch: int = 1
+    ratio_bounds: dict = field(default_factory=lambda: {"coupler": (0.3, 8.0), "walker": (0.3, 8.0),
+                                                        "ground": (0.3, 8.0)})
+    tracer_radius: float = 10.0
+    stroke: float = 100.0
+    mm_bounds: dict = field(default_factory=dict)
+    fixed: dict = field(default_factory=dict)
+    min_transmission: float | None = None
+    max_transmission: float | None = None
+    transmission_full_turn: bool = False
+    crank_rotates: bool | None = None
+    footprint: tuple | None = None
+    max_velocity_variation: float | None = None
+    samples: int = 121
+
+    # ---------------------------------------------------------------- variable layout
+    @property
+    def names(self) -> list[str]:
+        if self.family == "hoeken":
+            v = ["coupler", "ground"]
+        else:
+            v = ["coupler", "walker", "ground"]
+        if self.start is None:
+            v.append("start")
+        return v
+
+    def de_bounds(self) -> list[tuple[float, float]]:
+        out = []
+        for n in self.names:
+            if n == "start":
+                out.append((-math.pi, math.pi))
+            else:
+                out.append(tuple(self.ratio_bounds[n]))
+        return out
+
+    def unpack(self, Y):
+        """Y (D, P) -> dict of (P, 1) arrays: a, b, c, d, t0 (crank units, rad)."""
+        Y = np.atleast_2d(np.asarray(Y, dtype=float))
+        cols = {n: Y[i][:, None] for i, n in enumerate(self.names)}
+        P = Y.shape[1]
+        one = np.ones((P, 1))
+        b = cols["coupler"]
+        c = b if self.family == "hoeken" else cols["walker"]
+        d = cols["ground"]
+        t0 = cols["start"] if "start" in cols else one * self.start
+        return {"a": one, "b": b, "c": c, "d": d, "t0": t0}
+
+    def thetas(self, t0, n=None):
+        n = self.samples if n is None else n
+        return t0 + self.window * np.linspace(0.0, 1.0, n)[None, :]
+
+
+# =============================================================================== evaluation
+def _violations(prob: LineProblem, p, X, ok, theta, stroke_units):
+    """Constraint values g >= 0 (P, m) for the parameter columns p, paths X (P, N)."""
+    a, b, c, d = p["a"], p["b"], p["c"], p["d"]
+    g = []
+    scale = prob.stroke / np.where(stroke_units > 0, stroke_units, np.nan)[:, None]   # mm / unit
+    lens = {"crank": a, "coupler": b, "walker": c, "ground": d}
+    for k, (lo, hi) in prob.mm_bounds.items():
+        L = scale * lens[k]
+        g += [(L - lo) / max(lo, 1.0), (hi - L) / max(hi, 1.0)]
+    for k, val in prob.fixed.items():
+        L = scale * lens[k]
+        g.append(1e-4 - np.abs(L - val) / val)     # equality within 1e-4 relative
+    if prob.min_transmission is not None or prob.max_transmission is not None:
+        th = theta
+        if prob.transmission_full_turn:
+            th = np.linspace(0, TWO_PI, 73)[None, :] + 0 * a
+        else:
+            th = np.concatenate([theta, _interior_0pi(theta)], axis=1)
+        cm = batch_cos_mu(a, b, c, d, th)
+        if prob.min_transmission is not None:   # mu >= lo  <=>  cos mu <= cos lo ; mu <= pi - lo
+            lo = prob.min_transmission
+            g.append((math.cos(lo) - np.nanmax(np.abs(cm), axis=1, keepdims=True))
+                     if prob.max_transmission is None else (math.cos(lo) - np.nanmax(cm, axis=1, keepdims=True)))
+        if prob.max_transmission is not None:
+            g.append(np.nanmin(cm, axis=1, keepdims=True) - math.cos(prob.max_transmission))
+    if prob.crank_rotates:
+        T1, T2, T3 = d + b - a - c, d + c - a - b, b + c - d - a
+        g += [T1, T2, T3]
+    if prob.footprint is not None:
+        x0, y0, x1, y1 = prob.footprint
+        A, e, _ = batch_pose(a, b, c, d, theta, prob.branch)
+        pts = np.concatenate([A, A + b * e, X, d + 0 * A[:, :1], 0 * A[:, :1]], axis=1) * scale
+        g += [(np.nanmin(pts.real, axis=1, keepdims=True) - x0) / prob.stroke,
+              (x1 - np.nanmax(pts.real, axis=1, keepdims=True)) / prob.stroke,
+              (np.nanmin(pts.imag, axis=1, keepdims=True) - y0) / prob.stroke,
+              (y1 - np.nanmax(pts.imag, axis=1, keepdims=True)) / prob.stroke]
+    if prob.max_velocity_variation is not None:
+        v = np.abs(np.diff(X, axis=1))
+        vm = np.nanmean(v, axis=1, keepdims=True)
+        vv = (np.nanmax(v, axis=1, keepdims=True) - np.nanmin(v, axis=1, keepdims=True)) / vm
+        g.append(prob.max_velocity_variation - vv)
+    if not g:
+        return np.zeros((X.shape[0], 0))
+    return np.hstack([np.broadcast_to(x, (X.shape[0], x.shape[1])) if x.shape[0] == X.shape[0]
+                      else x for x in g])
+
+
+def _interior_0pi(theta):
+    """Multiples of pi inside each row's [theta0, theta_end] (else the row's first angle)."""
+    t0, t1 = theta[:, :1], theta[:, -1:]
+    out = []
+    for base in (0.0, math.pi):
+        k = np.ceil((t0 - base) / TWO_PI)
+        th = base + k * TWO_PI
+        out.append(np.where(th <= t1, th, t0))
+    return np.hstack(out)
+
+
+def evaluate_line(prob: LineProblem, Y, *, exact_zone=False):
+    """Objective (zone / stroke) and details for columns Y (D, P). Returns dict of arrays."""
+    p = prob.unpack(Y)
+    a, b, c, d, t0 = p["a"], p["b"], p["c"], p["d"], p["t0"]
+    theta = prob.thetas(t0)
+    A, e, ok = batch_pose(a, b, c, d, theta, prob.branch)
+    # the window must not cross a toggle / change point: the transmission angle must stay
+    # strictly inside (0, pi) on the window including its interior multiples of pi
+    th_all = np.concatenate([theta, _interior_0pi(theta)], axis=1)
+    cm = batch_cos_mu(a, b, c, d, th_all)
+    margin = 1.0 - np.max(np.abs(cm), axis=1)          # > 0 required
+    allok = ok.all(axis=1) & (margin > 1e-9)
+    Asafe = np.where(ok, A, 0.0)
+    esafe = np.where(ok, e, 1.0)
+    if prob.family == "hoeken":
+        w = (2.0 * b[:, 0]).astype(complex)
+    else:
+        w = fit_tracer_batch(Asafe, esafe)
+        bad = ~np.isfinite(w)
+        w = np.where(bad, 0.0, w)
+        big = np.abs(w) > prob.tracer_radius
+        w = np.where(big, w * prob.tracer_radius / np.where(big, np.abs(w), 1.0), w)
+    X = Asafe + w[:, None] * esafe
+    width, stroke, ang = zone_width_batch(X)
+    g = _violations(prob, p, X, ok, theta, stroke)
+    viol = np.sum(np.maximum(-g, 0.0), axis=1) if g.shape[1] else np.zeros(X.shape[0])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratio = width / stroke
+    feasible = allok & (viol <= 0) & np.isfinite(ratio) & (stroke > 1e-6)
+    return {"ratio": ratio, "w": w, "feasible": feasible, "viol": viol, "margin": margin,
+            "allok": allok, "stroke": stroke, "angle": ang, "width": width}
+
+
+def _penalised(prob: LineProblem, Y):
+    ev = evaluate_line(prob, Y)
+    f = np.where(ev["feasible"], ev["ratio"], np.nan)
+    pen = 10.0 + ev["viol"] + np.where(ev["allok"], 0.0, 10.0 + np.maximum(-ev["margin"], 0))
+    return np.where(np.isfinite(f), f, pen)
+
+
+# =============================================================================== polish (SLSQP)
+def _polish_line(prob: LineProblem, y0, w0, maxiter=200):
+    """SLSQP on the epigraph form over (outer vars, [u, v], phi, m, h). Returns (y, w)."""
+    from scipy.optimize import minimize
+    D = len(prob.names)
+    general = prob.family != "hoeken"
+    p = prob.unpack(np.asarray(y0)[:, None])
+    theta = prob.thetas(p["t0"])
+    A, e, ok = batch_pose(p["a"], p["b"], p["c"], p["d"], theta, prob.branch)
+    X = A + w0 * e
+    from .straightness import minimum_zone
+    xy = np.stack([X[0].real, X[0].imag], axis=1)
+    z = minimum_zone(xy)
+    phi = z.angle
+    m = z.offset_mid
+    h = 0.5 * z.width
+    x0 = list(y0) + ([w0.real, w0.imag] if general else []) + [phi, m, h]
+    x0 = np.array(x0, dtype=float)
+    scale_h = max(h, 1e-12)
+
+    def parts(xv):
+        xv = np.atleast_2d(xv)                   # (K, nv)
+        Y = xv[:, :D].T
+        pp = prob.unpack(Y)
+        th = prob.thetas(pp["t0"])
+        A, e, ok = batch_pose(pp["a"], pp["b"], pp["c"], pp["d"], th, prob.branch)
+        if general:
+            w = (xv[:, D] + 1j * xv[:, D + 1])[:, None]
+        else:
+            w = 2.0 * pp["b"]
+        X = A + w * e
+        ph, mm, hh = xv[:, -3:-2], xv[:, -2:-1], xv[:, -1:]
+        rot = X * np.exp(-1j * ph)
+        r = rot.imag - mm
+        S = rot.real[:, -1:] - rot.real[:, :1]
+        return pp, th, A, e, ok, X, r, S, hh, w
+
+    def cons(xv):
+        pp, th, A, e, ok, X, r, S, hh, w = parts(xv)
+        K = X.shape[0]
+        out = [(hh - r) / scale_h, (hh + r) / scale_h]
+        th_all = np.concatenate([th, _interior_0pi(th)], axis=1)
+        cm = batch_cos_mu(pp["a"], pp["b"], pp["c"], pp["d"], th_all)
+        out.append(1.0 - 1e-7 - np.abs(cm))                  # assembled, no toggle crossing
+        g = _violations(prob, pp, X, ok, th, S[:, 0])
+        if g.shape[1]:
+            out.append(g)
+        if general:
+            out.append((prob.tracer_radius ** 2 - np.abs(w) ** 2) / prob.tracer_radius ** 2)
+        return np.hstack([np.broadcast_to(o, (K, o.shape[1])) for o in out])
+
+    def jac_batch(fun, xv):
+        hstep = 1e-7 * np.maximum(1.0, np.abs(xv))
+        hstep[-1] = 1e-4 * scale_h
+        hstep[-2] = 1e-7
+        E = np.diag(hstep)
+        Xp = xv[None, :] + E
+        Xm = xv[None, :] - E
+        fp = fun(Xp)
+        fm = fun(Xm)
+        return ((fp - fm) / (2 * hstep[:, None])).T
+
+    def fob(xv):
+        pp, th, A, e, ok, X, r, S, hh, w = parts(xv)
+        return 100.0 * 2.0 * hh[:, 0] / S[:, 0]
+
+    lb = [lo for lo, _ in prob.de_bounds()] + ([-prob.tracer_radius] * 2 if general else []) \
+        + [None, None, 0.0]
+    ub = [hi for _, hi in prob.de_bounds()] + ([prob.tracer_radius] * 2 if general else []) \
+        + [None, None, None]
+    # the start bound is only a search range, not a constraint
+    for i, n in enumerate(prob.names):
+        if n == "start":
+            lb[i], ub[i] = None, None
+    res = minimize(lambda xv: float(fob(xv[None, :])[0]), x0,
+                   jac=lambda xv: jac_batch(fob, xv)[0],
+                   constraints=[{"type": "ineq", "fun": lambda xv: cons(xv[None, :])[0],
+                                 "jac": lambda xv: jac_batch(lambda Z: cons(Z), xv)}],
+                   bounds=list(zip(lb, ub)), method="SLSQP",
+                   options={"maxiter": maxiter, "ftol": 1e-14})
+    xs = res.x
+    y = xs[:D]
+    w = complex(xs[D], xs[D + 1]) if general else complex(2.0 * prob.unpack(y[:, None])["b"][0, 0])
+    return y, w
+
+
+# =============================================================================== drivers
+@dataclass(frozen=True, kw_only=True)
+class LineResult:
+    """A synthesised straight-line four-bar in crank units; ``scale`` mm per crank unit."""
+
+    a: float
+    b: float
+    c: float
+    d: float
+    start: float
+    window: float
+    tracer: complex
+    branch: int
+    ratio: float                  # minimum-zone width / stroke (re-measured on ``samples``)
+    width_units: float
+    stroke_units: float
+    scale: float
+    evaluations: int
+    seconds: float
+    history: list = field(default_factory=list)
+
+    def fourbar_mm(self):
+        from .fourbar import FourBar
+        s = self.scale
+        return FourBar(ground=self.d * s, crank=self.a * s, coupler=self.b * s, walker=self.c * s,
+                       branch=self.branch, tracer=(self.tracer.real * s, self.tracer.imag * s))
+
+
+def measure_line(a, b, c, d, branch, tracer, start, window, samples=2001):
+    """Exact minimum-zone (width, stroke) of the tracer path over the window (crank units)."""
+    from .fourbar import FourBar
+    from .straightness import minimum_zone
+    fb = FourBar(ground=d, crank=a, coupler=b, walker=c, branch=branch,
+                 tracer=(tracer.real, tracer.imag))
+    th = np.linspace(start, start + window, samples)
+    X = fb.tracer_path(th)
+    if not np.all(np.isfinite(X)):
+        return math.inf, 0.0
+    z = minimum_zone(np.stack([X.real, X.imag], axis=1))
+    return z.width, z.stroke
+
+
+def optimize_line(prob: LineProblem, *, seed: int = 0, maxiter: int = 200, popsize: int = 20,
+                  tol: float = 1e-10, polish: bool = True, progress=None, verify_samples=2001,
+                  polish_starts: int = 3):
+    """Global DE + SLSQP polish. Returns a :class:`LineResult` or None when nothing feasible."""
+    from scipy.optimize import differential_evolution
+    t_start = time.perf_counter()
+    counter = {"n": 0}
+    best_hist = []
+
+    def fun(Yt):
+        Yt = np.atleast_2d(Yt)
+        if Yt.shape[0] != len(prob.names):
+            Yt = Yt.T
+        counter["n"] += Yt.shape[1]
+        return _penalised(prob, Yt)
+
+    pop_store = {}
+
+    def cb(intermediate_result):
+        best_hist.append(float(intermediate_result.fun))
+        pop_store["pop"] = getattr(intermediate_result, "population", None)
+        if progress is not None:
+            progress(len(best_hist), maxiter, float(intermediate_result.fun))
+
+    res = differential_evolution(fun, prob.de_bounds(), seed=seed, maxiter=maxiter,
+                                 popsize=popsize, tol=tol, atol=0, polish=False, vectorized=True,
+                                 updating="deferred", init="sobol" if False else "latinhypercube",
+                                 mutation=(0.5, 1.0), recombination=0.9, callback=cb)
+    cands = [np.array(res.x)]
+    if "pop" in pop_store and pop_store["pop"] is not None and polish_starts > 1:
+        pop = np.asarray(pop_store["pop"])
+        f = fun(pop.T)
+        for i in np.argsort(f)[: polish_starts * 4]:
+            if len(cands) >= polish_starts:
+                break
+            if all(np.max(np.abs(pop[i] - c0) / (np.abs(c0) + 1e-3)) > 1e-3 for c0 in cands):
+                cands.append(pop[i])
+    best = None
+    for y0 in cands:
+        ev = evaluate_line(prob, y0[:, None])
+        if not ev["feasible"][0]:
+            continue
+        w0 = complex(ev["w"][0])
+        y, w = y0, w0
+        if prob.family != "hoeken":       # exact tracer for these lengths (LP), then polish
+            p = prob.unpack(y0[:, None])
+            A, e, _ = batch_pose(p["a"], p["b"], p["c"], p["d"], prob.thetas(p["t0"]), prob.branch)
+            wl, _ = best_tracer_lp(A[0], e[0], radius=prob.tracer_radius)
+            if wl is not None:
+                w = wl
+        if polish:
+            try:
+                yp, wp = _polish_line(prob, y, w)
+                if _feasible_point(prob, yp, wp):
+                    y, w = yp, wp
+            except (ValueError, np.linalg.LinAlgError):
+                pass
+        if not _feasible_point(prob, y, w):
+            continue
+        p = prob.unpack(np.asarray(y)[:, None])
+        a, b, c, d, t0 = (float(p[k][0, 0]) for k in ("a", "b", "c", "d", "t0"))
+        width, stroke = measure_line(a, b, c, d, prob.branch, w, t0, prob.window, verify_samples)
+        ratio = width / stroke if stroke > 0 else math.inf
+        if best is None or ratio < best[0]:
+            best = (ratio, a, b, c, d, t0, w, width, stroke)
+    if best is None:
+        return None
+    ratio, a, b, c, d, t0, w, width, stroke = best
+    return LineResult(a=a, b=b, c=c, d=d, start=t0, window=prob.window, tracer=w,
+                      branch=prob.branch, ratio=ratio, width_units=width, stroke_units=stroke,
+                      scale=prob.stroke / stroke, evaluations=counter["n"],
+                      seconds=time.perf_counter() - t_start, history=best_hist)
+
+
+def _feasible_point(prob: LineProblem, y, w) -> bool:
+    """Constraint check of one point with a given tracer (sampled as in the search)."""
+    p = prob.unpack(np.asarray(y, dtype=float)[:, None])
+    if prob.family != "hoeken" and abs(w) > prob.tracer_radius * (1 + 1e-9):
+        return False
+    for i, n in enumerate(prob.names):
+        if n != "start":
+            lo, hi = prob.ratio_bounds[n]
+            if not (lo - 1e-12 <= y[i] <= hi + 1e-12):
+                return False
+    theta = prob.thetas(p["t0"])
+    A, e, ok = batch_pose(p["a"], p["b"], p["c"], p["d"], theta, prob.branch)
+    if not ok.all():
+        return False
+    th_all = np.concatenate([theta, _interior_0pi(theta)], axis=1)
+    if np.max(np.abs(batch_cos_mu(p["a"], p["b"], p["c"], p["d"], th_all))) >= 1 - 1e-9:
+        return False
+    X = A + w * e
+    _, stroke, _ = zone_width_batch(X)
+    g = _violations(prob, p, X, ok, theta, stroke)
+    return bool(g.size == 0 or np.all(g >= -1e-9))
