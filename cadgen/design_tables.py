@@ -2,8 +2,288 @@
 
 Each table maps key -> (check, default); registered into cadgen.design.EXTRA_TABLES at import.
 Cross-table rules go into cadgen.design.VALIDATORS. Keep this module pure (no CAD imports).
+Every key is documented in docs/hardware.md. Lengths in mm, angles in degrees, density in
+g/cm^3.
 """
 from __future__ import annotations
 
-TABLES: dict = {}
-VALIDATORS: list = []
+import math
+from typing import Any
+
+from .errors import DesignError
+from . import fits as _fits
+
+
+def _design_checks():
+    # imported lazily: cadgen.design imports this module while it is being initialised
+    from . import design as d
+    return d
+
+
+class _Lazy:
+    """A check that resolves a helper from cadgen.design at call time."""
+
+    def __init__(self, name: str, *args):
+        self.name, self.args = name, args
+
+    def __call__(self, key: str, v: Any):
+        f = getattr(_design_checks(), self.name)
+        if self.args:
+            f = f(*self.args)
+        return f(key, v)
+
+    def __repr__(self):  # pragma: no cover
+        return f"<check {self.name}{self.args or ''}>"
+
+
+positive = _Lazy("positive")
+nonneg = _Lazy("nonneg")
+number = _Lazy("number")
+integer = _Lazy("integer")
+string = _Lazy("string")
+
+
+def boolean(key: str, v: Any) -> bool:
+    if not isinstance(v, bool):
+        raise DesignError(key, f"must be true or false, got {v!r}")
+    return v
+
+
+def fit_text(key: str, v: Any) -> str:
+    """'clearance' or an ISO 286 fit like 'H7/g6'."""
+    s = string(key, v)
+    if s == "clearance":
+        return s
+    try:
+        _fits.parse_fit(s)
+    except ValueError as exc:
+        raise DesignError(key, f"{exc} (or 'clearance' to use hardware.hole_clearance)") from None
+    return s
+
+
+def count(key: str, v: Any) -> int:
+    n = integer(key, v)
+    if n < 0:
+        raise DesignError(key, f"must be >= 0, got {n}")
+    return n
+
+
+def pos_int(key: str, v: Any) -> int:
+    n = integer(key, v)
+    if n < 1:
+        raise DesignError(key, f"must be >= 1, got {n}")
+    return n
+
+
+HARDWARE = {
+    "material": (string, "aluminium 6082"),
+    "density": (positive, 2.70),             # g/cm^3
+    "link_thickness": (positive, 4.0),       # stock thickness of links, carrier, tracer plate
+    "link_width": (positive, 8.0),           # web width of two-joint links (<= boss_diameter)
+    "boss_diameter": (positive, 12.0),       # boss around every pin bore of a link
+    "hub_diameter": (positive, 16.0),        # input hub (crank at A0, carrier at O)
+    "pin_diameter": (positive, 4.0),         # nominal joint pin diameter
+    "shaft_diameter": (positive, 6.0),       # nominal input shaft diameter
+    "fit": (fit_text, "H7/g6"),              # ISO 286 running fit, or "clearance"
+    "hole_clearance": (nonneg, 0.2),         # diametral clearance when fit = "clearance"
+    "min_wall": (positive, 1.5),             # least material around a bore
+    "layer_gap": (positive, 1.0),            # axial gap between stacked parts
+    "fillet_radius": (nonneg, 3.0),          # fillets between link web and bosses
+    "spacer_diameter": (positive, 8.0),      # outer diameter of spacers and washers
+    "pin_protrusion": (nonneg, 0.5),         # pin end beyond the outermost joined part
+    "tracer_pin_length": (positive, 15.0),   # stylus length above the tracer's part
+    "shaft_extension": (positive, 15.0),     # input shaft length below the base
+    "base_thickness": (positive, 6.0),
+    "base_margin": (positive, 12.0),         # base outline distance beyond pivots / ring flange
+    "mount_hole_diameter": (positive, 5.5),  # base mounting holes (M5 clearance)
+    "plate_screw_diameter": (positive, 2.7), # screws fixing the tracer plate to the planet (M2.5)
+}
+
+GEARS = {
+    "pressure_angle_deg": (positive, 20.0),
+    "face_width": (positive, 8.0),
+    "backlash": (nonneg, 0.1),               # circumferential, at the pitch circle (mm)
+    "planet_share": (nonneg, 0.5),           # share of the backlash taken by the planet
+    "profile_shift": (number, 0.0),          # x (same on ring and planet)
+    "addendum_coef": (positive, 1.0),
+    "dedendum_coef": (positive, 1.25),
+    "planet_root_fillet_coef": (nonneg, 0.2),
+    "rim_thickness": (positive, 5.0),        # ring material beyond its root circle
+    "flange_thickness": (positive, 4.0),     # ring mounting flange
+    "flange_width": (positive, 12.0),        # flange radial width beyond the rim
+    "bolt_count": (count, 6),
+    "bolt_hole_diameter": (positive, 4.5),
+    "allow_undercut": (boolean, False),
+}
+
+CHECKS = {
+    "samples": (pos_int, 360),               # poses the motion checker samples
+    "min_clearance": (nonneg, 0.2),          # least gap between parts that are not joined
+    "min_backlash": (nonneg, 0.01),          # least gear backlash over the motion
+    "mesh_linear": (positive, 0.01),         # STL/3MF chordal tolerance (mm)
+    "mesh_angular_deg": (positive, 5.0),     # STL/3MF angular tolerance (deg)
+}
+
+TABLES: dict = {"hardware": HARDWARE, "gears": GEARS, "checks": CHECKS}
+
+
+# ----------------------------------------------------------------------------- derived sizes
+def fitted(hw: dict, nominal: float) -> tuple[float, float]:
+    """(bore, pin) diameters (mm) for a joint of nominal size under hardware.fit.
+
+    ISO fit: each at the middle of its tolerance zone. "clearance": the pin at nominal, the bore
+    at nominal + hole_clearance.
+    """
+    f = hw["fit"]
+    if f == "clearance":
+        return nominal + hw["hole_clearance"], nominal
+    ft = _fits.fit(f, nominal)
+    return ft.hole.mean, ft.shaft.mean
+
+
+def bore(hw: dict) -> float:
+    return fitted(hw, hw["pin_diameter"])[0]
+
+
+def shaft_bore(hw: dict) -> float:
+    return fitted(hw, hw["shaft_diameter"])[0]
+
+
+# ----------------------------------------------------------------------------- validators
+def _f(x: float) -> str:
+    return f"{x:.4g}"
+
+
+def check_hardware(design) -> None:
+    hw = design.table("hardware")
+    for key in ("pin_diameter", "shaft_diameter"):
+        try:
+            if hw["fit"] != "clearance":
+                _fits.fit(hw["fit"], hw[key])
+        except ValueError as exc:
+            raise DesignError(f"hardware.{key}", f"{exc} (for hardware.fit {hw['fit']!r})") from None
+    hole, pin = fitted(hw, hw["pin_diameter"])
+    shole, _ = fitted(hw, hw["shaft_diameter"])
+    wall = hw["min_wall"]
+    if hole + 2 * wall > hw["boss_diameter"]:
+        raise DesignError("hardware.boss_diameter",
+                          f"{_f(hw['boss_diameter'])} mm leaves less than hardware.min_wall "
+                          f"{_f(wall)} mm around the {_f(hole)} mm pin bore")
+    if shole + 2 * wall > hw["hub_diameter"]:
+        raise DesignError("hardware.hub_diameter",
+                          f"{_f(hw['hub_diameter'])} mm leaves less than hardware.min_wall "
+                          f"{_f(wall)} mm around the {_f(shole)} mm shaft bore")
+    if hw["link_width"] <= hole:
+        raise DesignError("hardware.link_width",
+                          f"{_f(hw['link_width'])} mm is not wider than the {_f(hole)} mm pin bore")
+    if hw["link_width"] > hw["boss_diameter"]:
+        raise DesignError("hardware.link_width",
+                          f"{_f(hw['link_width'])} mm exceeds hardware.boss_diameter "
+                          f"{_f(hw['boss_diameter'])} mm")
+    if hw["spacer_diameter"] < hole + 2 * 0.5:
+        raise DesignError("hardware.spacer_diameter",
+                          f"{_f(hw['spacer_diameter'])} mm leaves less than 0.5 mm wall around the "
+                          f"{_f(hole)} mm pin bore")
+    if hw["pin_protrusion"] >= hw["layer_gap"] and hw["pin_protrusion"] > 0:
+        raise DesignError("hardware.pin_protrusion",
+                          f"{_f(hw['pin_protrusion'])} mm must be less than hardware.layer_gap "
+                          f"{_f(hw['layer_gap'])} mm (a pin end would touch the next layer)")
+    if hw["mount_hole_diameter"] >= hw["base_margin"] * 2 - 2 * wall:
+        raise DesignError("hardware.mount_hole_diameter",
+                          f"{_f(hw['mount_hole_diameter'])} mm does not fit in hardware.base_margin "
+                          f"{_f(hw['base_margin'])} mm")
+    if design.kind == "fourbar":
+        lk = design.linkage
+        need = hole + wall
+        for key in ("crank", "coupler", "walker"):
+            L = getattr(lk, key)
+            if L < need:
+                raise DesignError(f"linkage.{key}",
+                                  f"{_f(L)} mm is too short for two {_f(hole)} mm pin bores with "
+                                  f"hardware.min_wall {_f(wall)} mm between them (needs >= "
+                                  f"{_f(need)} mm; lower hardware.pin_diameter)")
+        if lk.crank < (shole + hole) / 2 + wall:
+            raise DesignError("linkage.crank",
+                              f"{_f(lk.crank)} mm is too short for the {_f(shole)} mm shaft bore and "
+                              f"the {_f(hole)} mm pin bore")
+        u, v = lk.tracer
+        for name, (x, y) in (("A", (0.0, 0.0)), ("B", (lk.coupler, 0.0))):
+            if 0 < math.hypot(u - x, v - y) < need:
+                raise DesignError("linkage.tracer",
+                                  f"the tracer hole is {_f(math.hypot(u - x, v - y))} mm from joint "
+                                  f"{name}: its bore would cut the {name} bore (needs >= {_f(need)} mm "
+                                  "or exactly 0 to share the pin)")
+
+
+def check_gears(design) -> None:
+    if design.kind != "cardan":
+        return
+    from .involute import (GearPairSpec, is_undercut, min_profile_shift_no_undercut)
+    g = design.table("gears")
+    hw = design.table("hardware")
+    lk = design.linkage
+    if not 0 < g["pressure_angle_deg"] < 45:
+        raise DesignError("gears.pressure_angle_deg", f"must be in (0, 45), got {_f(g['pressure_angle_deg'])}")
+    if g["planet_share"] > 1:
+        raise DesignError("gears.planet_share", f"must be in [0, 1], got {_f(g['planet_share'])}")
+    alpha = math.radians(g["pressure_angle_deg"])
+    zp = lk.ring_teeth // 2
+    if not g["allow_undercut"] and is_undercut(zp, alpha, g["profile_shift"], g["addendum_coef"]):
+        xmin = min_profile_shift_no_undercut(zp, alpha, g["addendum_coef"])
+        raise DesignError("gears.profile_shift",
+                          f"the {zp}-tooth planet is undercut at profile shift {_f(g['profile_shift'])}: "
+                          f"needs gears.profile_shift >= {xmin:.3f} (or gears.allow_undercut = true)")
+    try:
+        pair = GearPairSpec(module=lk.module, z_ring=lk.ring_teeth,
+                            pressure_angle_deg=g["pressure_angle_deg"], backlash=g["backlash"],
+                            planet_share=g["planet_share"], profile_shift=g["profile_shift"],
+                            addendum_coef=g["addendum_coef"], dedendum_coef=g["dedendum_coef"],
+                            planet_root_fillet_coef=g["planet_root_fillet_coef"],
+                            allow_undercut=g["allow_undercut"])
+    except ValueError as exc:
+        msg = str(exc)
+        key = "gears.profile_shift" if ("shift" in msg or "pointed" in msg) else (
+            "gears.addendum_coef" if "addendum" in msg or "tip" in msg else "linkage.ring_teeth")
+        raise DesignError(key, msg) from None
+    if g["flange_thickness"] > g["face_width"]:
+        raise DesignError("gears.flange_thickness",
+                          f"{_f(g['flange_thickness'])} mm exceeds gears.face_width {_f(g['face_width'])} mm")
+    if g["bolt_count"] and g["bolt_hole_diameter"] + 2 * hw["min_wall"] > g["flange_width"]:
+        raise DesignError("gears.bolt_hole_diameter",
+                          f"{_f(g['bolt_hole_diameter'])} mm leaves less than hardware.min_wall in the "
+                          f"{_f(g['flange_width'])} mm gears.flange_width")
+    if g["bolt_count"] > 1:
+        r_bc = pair.ring.root_radius + g["rim_thickness"] + g["flange_width"] / 2
+        if 2 * r_bc * math.sin(math.pi / g["bolt_count"]) <= max(g["bolt_hole_diameter"], hw["spacer_diameter"]) + 0.5:
+            raise DesignError("gears.bolt_count", f"{g['bolt_count']} bolts do not fit on the flange")
+    hole = bore(hw)
+    root = pair.planet.root_radius
+    # the planet carries the pin bore and two screws fixing the tracer plate
+    screw = hw["plate_screw_diameter"]
+    if hole / 2 + hw["min_wall"] + screw + hw["min_wall"] > root - max(lk.module, 1.0):
+        raise DesignError("hardware.pin_diameter",
+                          f"the {_f(hole)} mm planet pin bore and the plate screws leave too little "
+                          f"material under the planet root circle ({_f(2 * root)} mm)")
+    e = math.hypot(*lk.tracer)
+    if 0 < e < hole + hw["min_wall"]:
+        raise DesignError("linkage.tracer",
+                          f"the tracer is {_f(e)} mm from the planet centre: its hole would cut the "
+                          f"planet pin bore (needs >= {_f(hole + hw['min_wall'])} mm)")
+    if lk.ring_radius / 2 < (shaft_bore(hw) + hole) / 2 + hw["min_wall"]:
+        raise DesignError("hardware.shaft_diameter",
+                          "the carrier is too short for the shaft bore and the planet pin bore")
+
+
+def check_checks(design) -> None:
+    c = design.table("checks")
+    if design.kind == "cardan":
+        g = design.table("gears")
+        if c["min_backlash"] >= g["backlash"] and g["backlash"] > 0:
+            raise DesignError("checks.min_backlash",
+                              f"{_f(c['min_backlash'])} mm is not below the designed gears.backlash "
+                              f"{_f(g['backlash'])} mm")
+    if c["mesh_angular_deg"] >= 90:
+        raise DesignError("checks.mesh_angular_deg", f"must be < 90, got {_f(c['mesh_angular_deg'])}")
+
+
+VALIDATORS: list = [check_hardware, check_gears, check_checks]
