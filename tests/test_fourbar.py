@@ -188,3 +188,18 @@ def test_bad_lengths():
         FourBar(ground=1, crank=-3, coupler=1, walker=1)
     with pytest.raises(ValueError, match="branch must be"):
         FourBar(ground=1, crank=1, coupler=1, walker=1, branch="sideways")
+
+
+def test_fused_kernel_matches_reference_route():
+    from cadgen.kinematics.fast import fourbar_arrays
+    for branch in ("open", "crossed"):
+        fb = FourBar(ground=4.5, crank=2.0, coupler=3.0, walker=2.5, branch=branch, tracer=(1.5, -0.8))
+        th = np.linspace(-math.pi, math.pi, 2001)
+        ref = fb.motion(th)
+        f = fourbar_arrays(fb, th)
+        ok = ref.regular
+        assert np.array_equal(np.isnan(f["Ax"]), ~ref.ok)        # same assembly mask
+        np.testing.assert_allclose((f["Px"] + 1j * f["Py"])[ok], ref.tracer.position[ok], atol=1e-12)
+        np.testing.assert_allclose((f["vPx"] + 1j * f["vPy"])[ok], ref.tracer.velocity[ok], rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose((f["aPx"] + 1j * f["aPy"])[ok], ref.tracer.acceleration[ok], rtol=1e-8, atol=1e-8)
+        np.testing.assert_allclose(f["alpha4"][ok], ref.alpha4[ok], rtol=1e-8, atol=1e-8)
