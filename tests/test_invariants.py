@@ -142,3 +142,22 @@ def test_cardan_inflection_circle_is_the_pitch_circle():
         assert 1 / g.d_w[0] == pytest.approx(1 / (R / 2) - 1 / R)
         # no angular acceleration: the tangential circle is a line, delta = 0
         assert np.all(np.isnan(g.d_t)) and np.allclose(g.delta, 0)
+
+
+@pytest.mark.parametrize("fb,th", random_linkages(6))
+def test_centring_curve_passes_through_the_fixed_pivots(fb, th):
+    m = fb.motion(th)
+    g = instant_geometry(m.coupler)
+    for k in range(len(th)):
+        if min(abs(g.P[k]), abs(g.P[k] - fb.ground)) < 1e-6:
+            continue
+        gk = g[k]
+        for X, X0 in ((m.A[k], 0j), (m.B[k], complex(fb.ground, 0.0))):
+            # the circling point X and its centre X0 share the pole ray; the conjugate curve
+            # maps r(psi) to r0(psi) by Euler-Savary, which must land on the pivot
+            psi = np.angle((X - g.P[k]) / g.t[k])
+            r = gk.circling_radius(psi)[0]
+            r0 = 1 / (1 / r - 1 / (g.d_w[k] * np.sin(psi)))
+            assert abs(gk.from_polar(psi, r0)[0] - X0) < 1e-6 * (1 + abs(X0 - g.P[k]))
+        pts = gk.centering_points(0, 2001)
+        assert np.isfinite(pts).sum() > 100
