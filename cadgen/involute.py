@@ -70,9 +70,13 @@ __all__ = [
 
 
 def inv(a):
-    """Involute function ``tan(a) - a``; ``a`` in radians, scalar or array (same shape out)."""
+    """Involute function ``tan(a) - a``; ``a`` in radians, scalar or array (same shape out).
+
+    Below 0.02 rad the Taylor series is used (``tan a - a`` cancels catastrophically there)."""
     a = np.asarray(a, dtype=float)
-    out = np.tan(a) - a
+    a2 = a * a
+    series = a * a2 * (1 / 3 + a2 * (2 / 15 + a2 * (17 / 315 + a2 * (62 / 2835 + a2 * 1382 / 155925))))
+    out = np.where(np.abs(a) < 0.02, series, np.tan(a) - a)
     return float(out) if out.ndim == 0 else out
 
 
@@ -90,14 +94,13 @@ def inv_inverse(y, *, tol: float = 1e-15, max_iter: int = 50):
     a = np.where(y > 0.5, np.arctan(y + np.arctan(y + 1.0)), a)
     for _ in range(max_iter):
         t = np.tan(a)
-        f = t - a - y
-        step = f / np.maximum(t * t, 1e-300)  # d/da (tan a - a) = tan^2 a
-        step = np.where(y == 0, 0.0, step)
+        f = np.asarray(inv(a)) - y  # the series branch of inv avoids cancellation near 0
+        step = np.where(y == 0, 0.0, f / np.maximum(t * t, 1e-300))  # d/da inv = tan^2 a
         a_new = np.clip(a - step, 0.0, np.pi / 2 - 1e-12)
-        if np.all(np.abs(a_new - a) <= tol * np.maximum(1.0, np.abs(a))):
-            a = a_new
-            break
+        done = np.all(np.abs(a_new - a) <= tol * np.abs(a_new))
         a = a_new
+        if done:
+            break
     a = np.where(y == 0, 0.0, a)
     return float(a) if a.ndim == 0 else a
 
@@ -676,8 +679,10 @@ class GearPairSpec:
             xmin = min_profile_shift_no_undercut(self.z_planet, self.pressure_angle, self.addendum_coef)
             raise ValueError(f"planet with {self.z_planet} teeth is undercut at profile shift "
                              f"{self.profile_shift}: needs profile_shift >= {xmin:.3f}")
-        # building the geometries runs their own checks
-        self.planet, self.ring  # noqa: B018
+        # building the geometries runs their own checks; then the pair's interference checks
+        rep = internal_interference(self.planet, self.ring, self.centre_distance)
+        if not rep.ok:
+            raise ValueError("gear pair interferes: " + "; ".join(rep.failures()))
 
     @property
     def z_planet(self) -> int:

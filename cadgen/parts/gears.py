@@ -156,7 +156,8 @@ def gear_specs_from_pair(pair: GearPairSpec, *, face_width: float, bore_diameter
                          bolt_hole_diameter: float | None = None) -> tuple[RingGearSpec, PlanetGearSpec]:
     """Ring and planet specs of a :class:`cadgen.involute.GearPairSpec` (mm).
 
-    Defaults: rim 2.5 m, flange half the face width thick and ``3 * bolt hole`` wide, bolt
+    Defaults: rim 2.5 m, flange a third of the face width thick (a mid-face section stays
+    clear of its top face) and ``3 * bolt hole`` wide, bolt
     holes ``max(3.4, 1.5 m)`` mm centred in the flange.
     """
     m = pair.module
@@ -164,7 +165,7 @@ def gear_specs_from_pair(pair: GearPairSpec, *, face_width: float, bore_diameter
     rim = 2.5 * m if rim_thickness is None else rim_thickness
     hole = max(3.4, 1.5 * m) if bolt_hole_diameter is None else bolt_hole_diameter
     fw = 3.0 * hole if flange_width is None else flange_width
-    ft = face_width / 2 if flange_thickness is None else flange_thickness
+    ft = face_width / 3 if flange_thickness is None else flange_thickness
     r_root = pair.ring.root_radius
     r_rim = r_root + rim
     ring = RingGearSpec(module=m, teeth=pair.z_ring, face_width=face_width, rim_thickness=rim,
