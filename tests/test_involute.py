@@ -211,8 +211,11 @@ def test_bad_pair_inputs():
     # undercut allowed, but a 24-tooth unshifted ring has its tip circle inside its base circle
     with pytest.raises(ValueError, match="base circle"):
         iv.GearPairSpec(module=2.0, z_ring=24, allow_undercut=True)
-    # a 0.3 shift on both gears cures both (the Cardan pair needs equal shifts)
-    assert iv.GearPairSpec(module=2.0, z_ring=24, profile_shift=0.3).result().interference.ok
+    # a 0.3 shift on both gears cures those two, but the ring tip, barely outside its base
+    # circle, now reaches below the planet's involute (path of contact too long)
+    with pytest.raises(ValueError, match="involute .tip. interference"):
+        iv.GearPairSpec(module=2.0, z_ring=24, profile_shift=0.3)
+    assert iv.GearPairSpec(module=2.0, z_ring=36).result().interference.ok
 
 
 # --------------------------------------------------------------------------- 2-D mesh simulation
