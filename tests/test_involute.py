@@ -215,7 +215,9 @@ def test_bad_pair_inputs():
     # circle, now reaches below the planet's involute (path of contact too long)
     with pytest.raises(ValueError, match="involute .tip. interference"):
         iv.GearPairSpec(module=2.0, z_ring=24, profile_shift=0.3)
-    assert iv.GearPairSpec(module=2.0, z_ring=36).result().interference.ok
+    # unshifted 20-degree Cardan pairs need z_ring >= 48 for this reason
+    with pytest.raises(ValueError, match="involute .tip. interference"):
+        iv.GearPairSpec(module=2.0, z_ring=44)
 
 
 # --------------------------------------------------------------------------- 2-D mesh simulation
