@@ -1,0 +1,798 @@
+"""The one bridge from a design + its kinematics to plain part specs (no CAD imports).
+
+Everything a part builder, an exporter or the motion checker needs is here as plain frozen
+data: part specs (sizes in mm), z layers, pin lengths, the transform of each part's own frame
+at any crank angle, and the list of part pairs with their relation.
+
+Frames: every part is built in its own frame with its material on ``0 <= z <= height``;
+``part_transforms`` gives the 4x4 matrix taking that frame to the world at each crank angle.
+World: the base plate's top face is z = 0; four-bar pivots A0 = (0, 0), B0 = (ground, 0);
+the Cardan ring centre O = (0, 0).
+
+Link frames: crank origin A0, +x towards A; coupler origin A, +x towards B (so the tracer is at
+its design (u, v)); walker origin B0, +x towards B; carrier origin O, +x towards the planet
+centre; planet and tracer plate: the planet's own frame (a tooth on +x, see
+:mod:`cadgen.involute`); pins, spacers: origin on the pin axis.
+
+Stacking (z layers, bottom up; gap ``hardware.layer_gap`` between all stacked parts):
+four-bar: base, then crank / walker / coupler in the first order (of all six) in which every
+link stays clear of each pin stack that passes through its layer over the whole motion (the
+full turn if the crank turns fully, else the design interval); the coupler on top is tried
+first so the tracer pin points up into free space. Cardan: base, carrier, gears (the ring
+raised on spacers), tracer plate: the tracer pin is on the top layer, pointing up, so it never
+passes through the carrier's layer, and the carrier runs below the ring's teeth.
+"""
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from .design_tables import fitted
+from .errors import DesignError
+
+# ----------------------------------------------------------------------------- 2-D outline data
+
+
+@dataclass(frozen=True)
+class Line:
+    x0: float
+    y0: float
+    x1: float
+    y1: float
+
+    @property
+    def start(self):
+        return (self.x0, self.y0)
+
+    @property
+    def end(self):
+        return (self.x1, self.y1)
+
+
+@dataclass(frozen=True)
+class Arc:
+    """Arc about (cx, cy) of radius r from angle ``a0`` (rad), signed ``sweep`` (> 0: CCW)."""
+
+    cx: float
+    cy: float
+    r: float
+    a0: float
+    sweep: float
+
+    def at(self, a):
+        return (self.cx + self.r * math.cos(a), self.cy + self.r * math.sin(a))
+
+    @property
+    def start(self):
+        return self.at(self.a0)
+
+    @property
+    def end(self):
+        return self.at(self.a0 + self.sweep)
+
+    @property
+    def mid(self):
+        return self.at(self.a0 + 0.5 * self.sweep)
+
+
+@dataclass(frozen=True)
+class Hole:
+    x: float
+    y: float
+    d: float
+    role: str = ""
+
+
+@dataclass(frozen=True, kw_only=True)
+class PlateSpec:
+    """A flat part: an outline around bosses, through holes, a thickness (mm).
+
+    shape "hull": convex hull of the boss circles (tangent lines and arcs);
+    shape "link": two bosses joined by a web of ``web_width`` with fillets of ``fillet``
+    (falls back to the hull when the web is as wide as a boss or the fillets do not fit).
+    """
+
+    bosses: tuple[tuple[float, float, float], ...]   # (x, y, radius)
+    holes: tuple[Hole, ...]
+    thickness: float
+    shape: str = "hull"
+    web_width: float = 0.0
+    fillet: float = 0.0
+
+    family = "plate"
+
+    def outline(self) -> list:
+        return plate_outline(self)
+
+    def to_dict(self) -> dict:
+        return {"family": self.family, **asdict(self)}
+
+
+@dataclass(frozen=True, kw_only=True)
+class PinSpec:
+    """A plain cylindrical pin of ``diameter`` and ``length`` (mm) with end chamfers."""
+
+    diameter: float
+    length: float
+    chamfer: float = 0.2
+
+    family = "pin"
+
+    def to_dict(self) -> dict:
+        return {"family": self.family, **asdict(self)}
+
+
+@dataclass(frozen=True, kw_only=True)
+class SpacerSpec:
+    """A tube (spacer or washer): outer and inner diameter, length (mm)."""
+
+    outer_diameter: float
+    inner_diameter: float
+    length: float
+
+    family = "spacer"
+
+    def to_dict(self) -> dict:
+        return {"family": self.family, **asdict(self)}
+
+
+@dataclass(frozen=True, kw_only=True)
+class GearSpec:
+    """Keyword arguments of cadgen.parts.gears.RingGearSpec / PlanetGearSpec plus extra holes."""
+
+    kind: str                                   # "ring" | "planet"
+    params: tuple[tuple[str, object], ...]      # sorted (key, value) pairs
+    holes: tuple[Hole, ...] = ()
+
+    @property
+    def family(self) -> str:
+        return f"{self.kind}_gear"
+
+    def kwargs(self) -> dict:
+        return dict(self.params)
+
+    def to_dict(self) -> dict:
+        return {"family": self.family, "kind": self.kind, "params": dict(self.params),
+                "holes": [asdict(h) for h in self.holes]}
+
+
+@dataclass(frozen=True, kw_only=True)
+class PartLayout:
+    """One part instance: its spec, its z offset, how it moves, how it looks."""
+
+    name: str
+    role: str            # crank, coupler, walker, carrier, planet, ring, tracer_plate, base, pin, spacer
+    spec: object
+    z: float             # world z of the part frame's z = 0
+    height: float
+    motion: str          # fixed | crank | coupler | walker | carrier | planet | point:<joint>
+    colour: tuple[float, float, float, float]
+    flat: bool
+    description: str = ""
+
+    def to_dict(self) -> dict:
+        return {"name": self.name, "role": self.role, "spec": self.spec.to_dict(), "z": self.z,
+                "height": self.height, "motion": self.motion, "colour": list(self.colour),
+                "flat": self.flat, "description": self.description}
+
+
+@dataclass(frozen=True)
+class PartPair:
+    """Two parts and their relation: "joint" (connected: a pin in its bore, a spacer on its pin,
+    two links on one pin, parts fixed together), "gear" (meshing teeth) or "free"."""
+
+    a: str
+    b: str
+    relation: str
+    via: str = ""
+
+
+@dataclass(frozen=True, kw_only=True)
+class Layout:
+    name: str
+    kind: str
+    parts: dict            # name -> PartLayout, bottom-up order
+    pairs: tuple[PartPair, ...]
+    layers: dict           # role -> layer index (links) / z ranges
+    start: float           # start crank angle (rad)
+    sweep: tuple[float, float]   # crank interval (rad) the layering was checked over
+    warnings: tuple[str, ...] = ()
+    extra: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        return {"name": self.name, "kind": self.kind,
+                "parts": {k: v.to_dict() for k, v in self.parts.items()},
+                "pairs": [asdict(p) for p in self.pairs], "layers": self.layers,
+                "start_deg": math.degrees(self.start),
+                "sweep_deg": [math.degrees(s) for s in self.sweep],
+                "warnings": list(self.warnings), **self.extra}
+
+
+COLOURS = {
+    "base": (0.55, 0.57, 0.60, 1.0), "crank": (0.85, 0.20, 0.18, 1.0),
+    "carrier": (0.85, 0.20, 0.18, 1.0), "coupler": (0.15, 0.40, 0.80, 1.0),
+    "walker": (0.20, 0.65, 0.30, 1.0), "tracer_plate": (0.55, 0.30, 0.75, 1.0),
+    "ring": (0.90, 0.55, 0.10, 1.0), "planet": (0.95, 0.80, 0.15, 1.0),
+    "pin": (0.80, 0.80, 0.82, 1.0), "shaft": (0.70, 0.70, 0.72, 1.0),
+    "spacer": (0.80, 0.70, 0.35, 1.0),
+}
+
+
+# ----------------------------------------------------------------------------- outlines
+def _hull_edges(circles):
+    """Outer tangent segments of the convex hull of circles, CCW: [(i, j, ti, tj, n)]."""
+    c = [(complex(x, y), r) for x, y, r in circles]
+    n = len(c)
+    valid = {}
+    for i, j in itertools.permutations(range(n), 2):
+        (pi, ri), (pj, rj) = c[i], c[j]
+        d = pj - pi
+        L = abs(d)
+        if L <= abs(ri - rj) + 1e-12:
+            continue
+        u = d / L
+        w = complex(u.imag, -u.real)          # right-hand normal: outside for a CCW walk
+        a = (ri - rj) / L
+        nrm = a * u + math.sqrt(max(0.0, 1 - a * a)) * w
+        ti, tj = pi + ri * nrm, pj + rj * nrm
+        scale = max(1.0, max(abs(p) + r for p, r in c))
+        if all(((c[k][0] - ti) * nrm.conjugate()).real + c[k][1] <= 1e-9 * scale
+               for k in range(n) if k not in (i, j)):
+            valid.setdefault(i, []).append((i, j, ti, tj, nrm))
+    return valid
+
+
+def hull_outline(circles) -> list:
+    """Closed CCW outline (Line/Arc list) of the convex hull of circles (x, y, r)."""
+    circles = [tuple(map(float, c)) for c in circles]
+    # drop circles inside another one
+    keep = []
+    for i, (x, y, r) in enumerate(circles):
+        inside = any(j != i and math.hypot(x - X, y - Y) + r <= R + 1e-12 and (R > r or j < i)
+                     for j, (X, Y, R) in enumerate(circles))
+        if not inside:
+            keep.append((x, y, r))
+    if len(keep) == 1:
+        x, y, r = keep[0]
+        return [Arc(x, y, r, 0.0, 2 * math.pi)]
+    valid = _hull_edges(keep)
+    # from each circle take the longest valid edge (collinear circles are skipped)
+    nxt = {i: max(es, key=lambda e: abs(e[3] - e[2])) for i, es in valid.items()}
+    start = min(nxt)
+    edges, i = [], start
+    for _ in range(len(keep) + 1):
+        e = nxt[i]
+        edges.append(e)
+        i = e[1]
+        if i == start:
+            break
+    else:  # pragma: no cover
+        raise ValueError("hull of circles did not close")
+    out = []
+    for k, (i, j, ti, tj, nrm) in enumerate(edges):
+        out.append(Line(ti.real, ti.imag, tj.real, tj.imag))
+        n_out = edges[(k + 1) % len(edges)][4]
+        x, y, r = keep[j]
+        a0 = math.atan2(nrm.imag, nrm.real)
+        sweep = (math.atan2(n_out.imag, n_out.real) - a0) % (2 * math.pi)
+        if sweep > 1e-12:
+            out.append(Arc(x, y, r, a0, sweep))
+    return out
+
+
+def link_outline(c1, c2, w: float, f: float) -> list | None:
+    """Dogbone outline of two bosses c = (x, y, r) joined by a web of width w with fillets f.
+
+    Built in the frame with c1 at the origin and c2 on +x, then placed; None if it degenerates
+    (web as wide as a boss, or fillets that do not fit between the bosses).
+    """
+    (x1, y1, R1), (x2, y2, R2) = c1, c2
+    L = math.hypot(x2 - x1, y2 - y1)
+    h = w / 2
+    if h >= min(R1, R2) - 1e-9 or L <= 0:
+        return None
+    s1 = math.sqrt((R1 + f) ** 2 - (h + f) ** 2)
+    s2 = math.sqrt((R2 + f) ** 2 - (h + f) ** 2)
+    if s1 + s2 > L - 1e-6 or s1 < R1 * 0.2 or (L - s2) - s1 < 1e-6:
+        return None
+    xe = L - s2
+    segs = []
+
+    def P(x, y):
+        return complex(x, y)
+
+    c1_, c2_ = P(0, 0), P(L, 0)
+    lo1, lo2 = P(s1, -(h + f)), P(xe, -(h + f))   # lower fillet centres
+    up1, up2 = P(s1, h + f), P(xe, h + f)         # upper fillet centres
+
+    def touch(boss, rb, fc):   # boss tangent point towards a fillet centre
+        d = fc - boss
+        return boss + rb * d / abs(d)
+
+    def ang(p, c):
+        return math.atan2((p - c).imag, (p - c).real)
+
+    loc = []
+    # bottom web (left -> right)
+    loc.append(("L", P(s1, -h), P(xe, -h)))
+    if f > 0:
+        loc.append(("A", lo2, f, P(xe, -h), touch(c2_, R2, lo2), -1))
+    loc.append(("A", c2_, R2, touch(c2_, R2, lo2), touch(c2_, R2, up2), +1))
+    if f > 0:
+        loc.append(("A", up2, f, touch(c2_, R2, up2), P(xe, h), -1))
+    loc.append(("L", P(xe, h), P(s1, h)))
+    if f > 0:
+        loc.append(("A", up1, f, P(s1, h), touch(c1_, R1, up1), -1))
+    loc.append(("A", c1_, R1, touch(c1_, R1, up1), touch(c1_, R1, lo1), +1))
+    if f > 0:
+        loc.append(("A", lo1, f, touch(c1_, R1, lo1), P(s1, -h), -1))
+    rot = complex(x2 - x1, y2 - y1) / L
+    off = complex(x1, y1)
+    phi = math.atan2(rot.imag, rot.real)
+    for item in loc:
+        if item[0] == "L":
+            p0, p1 = item[1] * rot + off, item[2] * rot + off
+            segs.append(Line(p0.real, p0.imag, p1.real, p1.imag))
+        else:
+            _, cc, r, p0, p1, sense = item
+            a0, a1 = ang(p0, cc), ang(p1, cc)
+            sw = (a1 - a0) % (2 * math.pi) if sense > 0 else -((a0 - a1) % (2 * math.pi))
+            cw = cc * rot + off
+            segs.append(Arc(cw.real, cw.imag, r, a0 + phi, sw))
+    return segs
+
+
+def plate_outline(spec: PlateSpec) -> list:
+    if spec.shape == "link" and len(spec.bosses) == 2:
+        segs = link_outline(spec.bosses[0], spec.bosses[1], spec.web_width, spec.fillet)
+        if segs is not None:
+            return segs
+    return hull_outline(spec.bosses)
+
+
+def outline_polygon(segs, step: float = 0.5) -> np.ndarray:
+    """Sample an outline into an (n, 2) polygon (for area checks and plots)."""
+    pts = []
+    for s in segs:
+        if isinstance(s, Line):
+            pts.append(s.start)
+        else:
+            k = max(2, int(abs(s.sweep) * s.r / step) + 1)
+            for a in np.linspace(s.a0, s.a0 + s.sweep, k, endpoint=False):
+                pts.append(s.at(a))
+    return np.array(pts)
+
+
+# ----------------------------------------------------------------------------- helpers
+def _seg_dist(p, a, b):
+    """Distance (arrays of complex) from points p to segments [a, b]."""
+    ab = b - a
+    L2 = np.abs(ab) ** 2
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.where(L2 > 0, ((p - a) * np.conj(ab)).real / L2, 0.0)
+    t = np.clip(t, 0.0, 1.0)
+    return np.abs(p - (a + t * ab))
+
+
+def _poly_dist(p, verts):
+    """Distance from points p to the convex polygon (list of complex arrays); 0 inside."""
+    n = len(verts)
+    if n == 1:
+        return np.abs(p - verts[0])
+    d = np.min([_seg_dist(p, verts[i], verts[(i + 1) % n]) for i in range(n)], axis=0)
+    if n >= 3:
+        cr = [((verts[(i + 1) % n] - verts[i]) * np.conj(p - verts[i])).imag for i in range(n)]
+        cr = np.array(cr)
+        inside = np.all(cr <= 1e-12, axis=0) | np.all(cr >= -1e-12, axis=0)
+        area = np.abs(((verts[1] - verts[0]) * np.conj(verts[2] - verts[0])).imag)
+        d = np.where(inside & (area > 1e-9), 0.0, d)
+    return d
+
+
+def _mat(x, y, z, ang) -> np.ndarray:
+    """(n, 4, 4) matrices: rotation ang (rad) about z, then translation (x, y, z)."""
+    x, y, ang = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float), np.asarray(ang, float))
+    n = x.shape[0]
+    m = np.zeros((n, 4, 4))
+    c, s = np.cos(ang), np.sin(ang)
+    m[:, 0, 0], m[:, 0, 1], m[:, 1, 0], m[:, 1, 1] = c, -s, s, c
+    m[:, 2, 2] = m[:, 3, 3] = 1.0
+    m[:, 0, 3], m[:, 1, 3], m[:, 2, 3] = x, y, z
+    return m
+
+
+def _gear_pair(design):
+    from .involute import GearPairSpec
+    g = design.table("gears")
+    lk = design.linkage
+    return GearPairSpec(module=lk.module, z_ring=lk.ring_teeth,
+                        pressure_angle_deg=g["pressure_angle_deg"], backlash=g["backlash"],
+                        planet_share=g["planet_share"], profile_shift=g["profile_shift"],
+                        addendum_coef=g["addendum_coef"], dedendum_coef=g["dedendum_coef"],
+                        planet_root_fillet_coef=g["planet_root_fillet_coef"],
+                        allow_undercut=g["allow_undercut"])
+
+
+def _sweep_interval(design) -> tuple[float, float]:
+    if design.kind == "cardan":
+        return (0.0, 2 * math.pi)
+    fb = design.mechanism()
+    th = np.linspace(0, 2 * math.pi, 721)
+    if fb.motion(th).ok.all():
+        return (0.0, 2 * math.pi)
+    return (design.motion.start, design.motion.end)
+
+
+# ----------------------------------------------------------------------------- layout
+_CACHE: dict[str, Layout] = {}
+
+
+def layout(design) -> Layout:
+    """The layout of a design (cached by the design's digest)."""
+    key = design.digest
+    if key not in _CACHE:
+        _CACHE[key] = _fourbar(design) if design.kind == "fourbar" else _cardan(design)
+    return _CACHE[key]
+
+
+class _Builder:
+    def __init__(self, design):
+        self.design = design
+        self.hw = design.table("hardware")
+        self.parts: dict[str, PartLayout] = {}
+        self.joints: list[tuple[str, str, str]] = []   # (a, b, via)
+
+    def add(self, name, role, spec, z, height, motion, flat, description="", colour=None):
+        self.parts[name] = PartLayout(name=name, role=role, spec=spec, z=float(z),
+                                      height=float(height), motion=motion,
+                                      colour=colour or COLOURS.get(role, (0.7, 0.7, 0.7, 1.0)),
+                                      flat=flat, description=description)
+
+    def join(self, a, b, via):
+        self.joints.append((a, b, via))
+
+    def pin_stack(self, joint, members, *, diameter, bore_d, bottom, top, role="pin",
+                  description=""):
+        """A pin at ``joint`` through ``members`` [(part name, z0, z1)], spacers in the gaps."""
+        hw = self.hw
+        name = f"{role}_{joint}"
+        self.add(name, role, PinSpec(diameter=round(diameter, 6), length=round(top - bottom, 6)),
+                 bottom, top - bottom, f"point:{joint}", False, description)
+        ms = sorted(members, key=lambda m: m[1])
+        for m in ms:
+            self.join(name, m[0], f"{role} {joint}")
+        for k, (lo, hi) in enumerate(zip(ms, ms[1:])):
+            self.join(lo[0], hi[0], f"{role} {joint}")
+            gap = hi[1] - lo[2]
+            if gap > 1e-9:
+                sname = f"spacer_{joint}" + (f"_{k + 1}" if len(ms) > 2 else "")
+                od = max(hw["spacer_diameter"], bore_d + 2 * hw["min_wall"])
+                spec = SpacerSpec(outer_diameter=round(od, 6), inner_diameter=round(bore_d, 6),
+                                  length=round(gap, 6))
+                self.add(sname, "spacer", spec, lo[2], gap, f"point:{joint}", True,
+                         f"spacer on {role} {joint}")
+                for other in (name, lo[0], hi[0]):
+                    self.join(sname, other, f"{role} {joint}")
+        return name
+
+    def pairs(self, gear_pairs=()):
+        names = list(self.parts)
+        rel = {}
+        for a, b, via in self.joints:
+            rel.setdefault(frozenset((a, b)), ("joint", via))
+        for a, b, via in gear_pairs:
+            rel[frozenset((a, b))] = ("gear", via)
+        out = []
+        for a, b in itertools.combinations(names, 2):
+            r, via = rel.get(frozenset((a, b)), ("free", ""))
+            out.append(PartPair(a, b, r, via))
+        return tuple(out)
+
+
+def _base_plate(hw, centres, holes, margin_r):
+    """Rounded-rectangle base around points with mounting holes at its corner centres."""
+    xs = [c[0] for c in centres]
+    ys = [c[1] for c in centres]
+    x0, x1 = min(xs) - margin_r, max(xs) + margin_r
+    y0, y1 = min(ys) - margin_r, max(ys) + margin_r
+    R = hw["base_margin"]
+    corners = [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
+    mh = tuple(Hole(x, y, hw["mount_hole_diameter"], "mount") for x, y in corners)
+    return PlateSpec(bosses=tuple((x, y, R) for x, y in corners), holes=tuple(holes) + mh,
+                     thickness=hw["base_thickness"], shape="hull")
+
+
+def _fourbar(design) -> Layout:
+    hw = design.table("hardware")
+    lk = design.linkage
+    a, b, c, d = lk.crank, lk.coupler, lk.walker, lk.ground
+    u, v = lk.tracer
+    bore_d, pin_d = fitted(hw, hw["pin_diameter"])
+    sbore_d, shaft_d = fitted(hw, hw["shaft_diameter"])
+    t, g = hw["link_thickness"], hw["layer_gap"]
+    Rb, Rh = hw["boss_diameter"] / 2, hw["hub_diameter"] / 2
+    r_stack = max(hw["spacer_diameter"], pin_d) / 2
+    clear = design.table("checks")["min_clearance"]
+
+    # ---- choose the stacking order
+    sweep = _sweep_interval(design)
+    th = np.linspace(sweep[0], sweep[1], 721)
+    fb = design.mechanism()
+    m = fb.motion(th)
+    ok = m.ok
+    A, B = m.A[ok], m.B[ok]
+    T = m.tracer.position[ok]
+    A0, B0 = np.zeros_like(A), np.full_like(A, complex(d, 0))
+    shapes = {  # link -> (vertices, boss radius) for the distance test
+        "crank": ([A0, A], max(Rb, Rh)),
+        "walker": ([B0, B], Rb),
+        "coupler": (([A, B, T] if (u, v) != (0.0, 0.0) else [A, B]), Rb),
+    }
+    pts = {"A0": A0, "B0": B0, "A": A, "B": B, "T": T}
+    # joint -> members (layer names); "base" below everything, "top" above everything
+    joins = {"A0": ("base", "crank"), "B0": ("base", "walker"), "A": ("crank", "coupler"),
+             "B": ("walker", "coupler"), "T": ("coupler", "top")}
+    orders = [("crank", "walker", "coupler"), ("walker", "crank", "coupler"),
+              ("crank", "coupler", "walker"), ("walker", "coupler", "crank"),
+              ("coupler", "crank", "walker"), ("coupler", "walker", "crank")]
+    evals = []
+    for order in orders:
+        lev = {"base": -1, "top": 3, **{n: i for i, n in enumerate(order)}}
+        worst, worst_what = math.inf, ""
+        for j, (p, q) in joins.items():
+            lo, hi = sorted((lev[p], lev[q]))
+            for link in order:
+                if lo < lev[link] < hi:
+                    verts, R = shapes[link]
+                    dist = float(np.min(_poly_dist(pts[j], verts))) - R - r_stack
+                    if dist < worst:
+                        worst, worst_what = dist, f"{link} vs pin stack {j}"
+        evals.append((order, worst, worst_what))
+    feasible = [e for e in evals if e[1] >= clear]
+    warnings = []
+    if feasible:
+        order, worst, _ = feasible[0]
+    else:
+        order, worst, what = max(evals, key=lambda e: e[1])
+        warnings.append(f"no stacking order keeps every link clear of the pin stacks crossing its "
+                        f"layer; best {'/'.join(order)} with {worst:.3f} mm ({what})")
+    lev = {n: i for i, n in enumerate(order)}
+    z_of = {n: g + lev[n] * (t + g) for n in order}
+
+    B_ = _Builder(design)
+    tb = hw["base_thickness"]
+    margin = max(Rh, Rb, hw["spacer_diameter"] / 2) + hw["base_margin"]
+    base = _base_plate(hw, [(0.0, 0.0), (d, 0.0)],
+                       [Hole(0.0, 0.0, round(sbore_d, 6), "shaft A0"),
+                        Hole(d, 0.0, round(bore_d, 6), "pin B0")], margin)
+    B_.add("base", "base", base, -tb, tb, "fixed", True, "base plate with both fixed pivots")
+    fil = hw["fillet_radius"]
+    crank = PlateSpec(bosses=((0.0, 0.0, Rh), (a, 0.0, Rb)),
+                      holes=(Hole(0.0, 0.0, round(sbore_d, 6), "shaft A0"), Hole(a, 0.0, round(bore_d, 6), "pin A")),
+                      thickness=t, shape="link", web_width=hw["link_width"], fillet=fil)
+    walker = PlateSpec(bosses=((0.0, 0.0, Rb), (c, 0.0, Rb)),
+                       holes=(Hole(0.0, 0.0, round(bore_d, 6), "pin B0"), Hole(c, 0.0, round(bore_d, 6), "pin B")),
+                       thickness=t, shape="link", web_width=hw["link_width"], fillet=fil)
+    cb = [(0.0, 0.0, Rb), (b, 0.0, Rb)]
+    ch = [Hole(0.0, 0.0, round(bore_d, 6), "pin A"), Hole(b, 0.0, round(bore_d, 6), "pin B")]
+    if (u, v) != (0.0, 0.0) and (u, v) != (b, 0.0):
+        cb.append((u, v, Rb))
+        ch.append(Hole(u, v, round(bore_d, 6), "tracer"))
+    coupler = PlateSpec(bosses=tuple(cb), holes=tuple(ch), thickness=t, shape="hull")
+    for n, spec, desc in (("crank", crank, "input crank A0-A"),
+                          ("walker", walker, "walker (rocker) B0-B"),
+                          ("coupler", coupler, "coupler A-B with the tracer")):
+        B_.add(n, n, spec, z_of[n], t, n, True, desc)
+    pp = hw["pin_protrusion"]
+
+    def mem(n):
+        return (n, z_of[n], z_of[n] + t)
+
+    B_.pin_stack("A0", [("base", -tb, 0.0), mem("crank")], diameter=shaft_d, bore_d=sbore_d,
+                 bottom=-tb - hw["shaft_extension"], top=z_of["crank"] + t + pp, role="shaft",
+                 description="input shaft at A0")
+    B_.pin_stack("B0", [("base", -tb, 0.0), mem("walker")], diameter=pin_d, bore_d=bore_d,
+                 bottom=-tb - pp, top=z_of["walker"] + t + pp, description="fixed pivot pin B0")
+    for j, (p, q) in (("A", ("crank", "coupler")), ("B", ("walker", "coupler"))):
+        lo, hi = sorted((z_of[p], z_of[q]))
+        B_.pin_stack(j, [mem(p), mem(q)], diameter=pin_d, bore_d=bore_d, bottom=lo - pp,
+                     top=hi + t + pp, description=f"joint pin {j}")
+    if "tracer" in [h.role for h in coupler.holes]:
+        zc = z_of["coupler"]
+        B_.pin_stack("T", [mem("coupler")], diameter=pin_d, bore_d=bore_d, bottom=zc - pp,
+                     top=zc + t + hw["tracer_pin_length"], role="tracer_pin",
+                     description="tracer pin (stylus)")
+    return Layout(name=design.name, kind="fourbar", parts=B_.parts, pairs=B_.pairs(),
+                  layers={"order": list(order), "z": z_of, "min_stack_clearance": worst,
+                          "evaluated": [{"order": list(o), "clearance": w, "worst": s} for o, w, s in evals]},
+                  start=design.motion.start, sweep=sweep, warnings=tuple(warnings),
+                  extra={"fits": _fit_info(hw)})
+
+
+def _fit_info(hw) -> dict:
+    bore_d, pin_d = fitted(hw, hw["pin_diameter"])
+    sbore_d, shaft_d = fitted(hw, hw["shaft_diameter"])
+    return {"fit": hw["fit"], "pin": {"nominal": hw["pin_diameter"], "bore": bore_d, "pin": pin_d},
+            "shaft": {"nominal": hw["shaft_diameter"], "bore": sbore_d, "shaft": shaft_d}}
+
+
+def planet_phase(design) -> float:
+    from .involute import planet_phase_for_mesh
+    z = design.linkage.ring_teeth
+    return planet_phase_for_mesh(z, z // 2, 0.0)
+
+
+def _cardan(design) -> Layout:
+    hw = design.table("hardware")
+    gt = design.table("gears")
+    lk = design.linkage
+    pair = _gear_pair(design)
+    from .involute import split_backlash
+    th_p, wi_r = split_backlash(pair.backlash, pair.planet_share)
+    r = lk.ring_radius / 2
+    bore_d, pin_d = fitted(hw, hw["pin_diameter"])
+    sbore_d, shaft_d = fitted(hw, hw["shaft_diameter"])
+    t, g, fw = hw["link_thickness"], hw["layer_gap"], gt["face_width"]
+    Rb, Rh = hw["boss_diameter"] / 2, hw["hub_diameter"] / 2
+    tb, pp = hw["base_thickness"], hw["pin_protrusion"]
+    wall = hw["min_wall"]
+    warnings = []
+
+    z_car = g
+    z_gear = z_car + t + g
+    z_plate = z_gear + fw + g
+    # ---- ring gear with its flange on spacers
+    r_rim = pair.ring.root_radius + gt["rim_thickness"]
+    fwid = gt["flange_width"]
+    nb = gt["bolt_count"]
+    bolt_phase = 180.0 / max(nb, 1)
+    ring_params = dict(module=lk.module, teeth=lk.ring_teeth, face_width=fw,
+                       rim_thickness=gt["rim_thickness"], flange_thickness=gt["flange_thickness"],
+                       flange_outer_diameter=round(2 * (r_rim + fwid), 6),
+                       bolt_circle_diameter=round(2 * (r_rim + fwid / 2), 6),
+                       bolt_hole_diameter=gt["bolt_hole_diameter"], bolt_count=nb,
+                       bolt_phase_deg=bolt_phase, pressure_angle_deg=gt["pressure_angle_deg"],
+                       backlash=wi_r, profile_shift=gt["profile_shift"],
+                       addendum_coef=gt["addendum_coef"], dedendum_coef=gt["dedendum_coef"])
+    ring = GearSpec(kind="ring", params=tuple(sorted(ring_params.items())))
+    # ---- planet with the screws that fix the tracer plate
+    e_vec = complex(*lk.tracer) * complex(math.cos(-planet_phase(design)), math.sin(-planet_phase(design)))
+    e = abs(e_vec)
+    screw = hw["plate_screw_diameter"]
+    rs = bore_d / 2 + wall + screw / 2
+    arm = math.atan2(e_vec.imag, e_vec.real) if e > 0 else 0.0
+    screws = tuple(Hole(round(rs * math.cos(arm + s), 9), round(rs * math.sin(arm + s), 9), screw, "plate screw")
+                   for s in (math.pi / 2, -math.pi / 2))
+    planet_params = dict(module=lk.module, teeth=lk.ring_teeth // 2, face_width=fw,
+                         bore_diameter=round(bore_d, 6), pressure_angle_deg=gt["pressure_angle_deg"],
+                         backlash=th_p, profile_shift=gt["profile_shift"],
+                         addendum_coef=gt["addendum_coef"], dedendum_coef=gt["dedendum_coef"],
+                         root_fillet_coef=gt["planet_root_fillet_coef"])
+    planet = GearSpec(kind="planet", params=tuple(sorted(planet_params.items())), holes=screws)
+    # ---- carrier: hub at O, arm to the planet pin
+    carrier = PlateSpec(bosses=((0.0, 0.0, Rh), (r, 0.0, Rb)),
+                        holes=(Hole(0.0, 0.0, round(sbore_d, 6), "shaft O"), Hole(r, 0.0, round(bore_d, 6), "planet pin")),
+                        thickness=t, shape="link", web_width=hw["link_width"], fillet=hw["fillet_radius"])
+    # ---- tracer plate in the planet frame
+    R_hub_p = rs + screw / 2 + wall
+    R_hub_p = max(R_hub_p, Rb)
+    plate_holes = [Hole(0.0, 0.0, round(bore_d, 6), "planet pin"), *screws]
+    bosses = [(0.0, 0.0, R_hub_p)]
+    if e > 0:
+        tx, ty = round(e_vec.real, 9), round(e_vec.imag, 9)
+        bosses.append((tx, ty, Rb))
+        plate_holes.append(Hole(tx, ty, round(bore_d, 6), "tracer"))
+    plate = PlateSpec(bosses=tuple(bosses), holes=tuple(plate_holes), thickness=t, shape="link",
+                      web_width=hw["link_width"], fillet=hw["fillet_radius"])
+    # ---- base
+    reach = r + max(Rb, hw["spacer_diameter"] / 2)
+    r_bc = r_rim + fwid / 2
+    sp_od = gt["bolt_hole_diameter"] + 2 * wall
+    if reach + design.table("checks")["min_clearance"] > r_bc - sp_od / 2:
+        warnings.append("the carrier arm reaches the ring's spacers")
+    bolts = [(r_bc * math.cos(math.radians(bolt_phase) + 2 * math.pi * i / nb),
+              r_bc * math.sin(math.radians(bolt_phase) + 2 * math.pi * i / nb)) for i in range(nb)]
+    R_fl = r_rim + fwid
+    base = _base_plate(hw, [(-R_fl, -R_fl), (R_fl, R_fl)],
+                       [Hole(0.0, 0.0, round(sbore_d, 6), "shaft O")]
+                       + [Hole(round(x, 9), round(y, 9), gt["bolt_hole_diameter"], "ring bolt") for x, y in bolts],
+                       0.0)
+
+    B_ = _Builder(design)
+    B_.add("base", "base", base, -tb, tb, "fixed", True, "base plate: shaft bearing and ring mount")
+    B_.add("carrier", "carrier", carrier, z_car, t, "carrier", True, "crank (carrier): hub at O, arm to the planet pin")
+    for i, (x, y) in enumerate(bolts):
+        sp = SpacerSpec(outer_diameter=round(sp_od, 6), inner_diameter=gt["bolt_hole_diameter"], length=z_gear)
+        nm = f"ring_spacer_{i + 1}"
+        B_.add(nm, "spacer", sp, 0.0, z_gear, f"fixed:{x:.9f},{y:.9f}", True, "ring standoff")
+        B_.join(nm, "base", "ring bolt")
+    B_.add("ring", "ring", GearSpec(kind="ring", params=ring.params), z_gear, fw, "fixed", False,
+           "internal ring gear with mounting flange")
+    for i in range(nb):
+        B_.join(f"ring_spacer_{i + 1}", "ring", "ring bolt")
+    B_.add("planet", "planet", planet, z_gear, fw, "planet", True, "planet gear")
+    B_.add("tracer_plate", "tracer_plate", plate, z_plate, t, "planet", True,
+           "tracer plate fixed to the planet")
+    B_.join("planet", "tracer_plate", "plate screws")
+    B_.pin_stack("O", [("base", -tb, 0.0), ("carrier", z_car, z_car + t)], diameter=shaft_d,
+                 bore_d=sbore_d, bottom=-tb - hw["shaft_extension"], top=z_car + t + pp,
+                 role="shaft", description="input shaft at the ring centre")
+    B_.pin_stack("A", [("carrier", z_car, z_car + t), ("planet", z_gear, z_gear + fw),
+                       ("tracer_plate", z_plate, z_plate + t)], diameter=pin_d, bore_d=bore_d,
+                 bottom=z_car - pp, top=z_plate + t + pp, description="planet pin")
+    if e > 0:
+        B_.pin_stack("T", [("tracer_plate", z_plate, z_plate + t)], diameter=pin_d, bore_d=bore_d,
+                     bottom=z_plate - pp, top=z_plate + t + hw["tracer_pin_length"],
+                     role="tracer_pin", description="tracer pin (stylus)")
+    res = pair.result()
+    return Layout(name=design.name, kind="cardan", parts=B_.parts,
+                  pairs=B_.pairs(gear_pairs=[("ring", "planet", "involute mesh")]),
+                  layers={"order": ["carrier", "gears", "tracer_plate"],
+                          "z": {"carrier": z_car, "gears": z_gear, "tracer_plate": z_plate}},
+                  start=design.motion.start, sweep=(0.0, 2 * math.pi), warnings=tuple(warnings),
+                  extra={"fits": _fit_info(hw), "planet_phase": planet_phase(design),
+                         "tracer_local": [e_vec.real, e_vec.imag],
+                         "gear_pair": {"centre_distance": res.centre_distance, "backlash": res.backlash,
+                                       "contact_ratio": res.contact_ratio,
+                                       "interference_ok": res.interference.ok}})
+
+
+# ----------------------------------------------------------------------------- transforms
+def part_transforms(design, theta) -> dict[str, np.ndarray]:
+    """World transform (n, 4, 4) of every part's own frame at crank angles ``theta`` (rad, (n,)).
+
+    nan where the linkage does not assemble at that angle.
+    """
+    lay = layout(design)
+    th = np.atleast_1d(np.asarray(theta, dtype=float))
+    n = th.shape[0]
+    zero = np.zeros(n)
+    out = {}
+    if lay.kind == "fourbar":
+        m = design.mechanism().motion(th)
+        d = design.linkage.ground
+        pts = {"A0": zero + 0j, "B0": zero + complex(d, 0), "A": m.A, "B": m.B,
+               "T": m.tracer.position}
+        ang = {"crank": th, "coupler": m.theta3, "walker": m.theta4}
+        ref = {"crank": pts["A0"], "coupler": m.A, "walker": pts["B0"]}
+        bad = ~m.ok
+    else:
+        mo = design.mechanism().motion(th)
+        ph = planet_phase(design)
+        pts = {"O": zero + 0j, "A": mo.A, "T": mo.tracer.position}
+        ang = {"carrier": th, "planet": mo.planet_angle + ph}
+        ref = {"carrier": pts["O"], "planet": mo.A}
+        bad = np.zeros(n, bool)
+    for name, p in lay.parts.items():
+        mot = p.motion
+        if mot == "fixed":
+            M = _mat(zero, zero, p.z, zero)
+        elif mot.startswith("fixed:"):
+            x, y = (float(s) for s in mot[6:].split(","))
+            M = _mat(zero + x, zero + y, p.z, zero)
+        elif mot.startswith("point:"):
+            q = pts[mot[6:]]
+            M = _mat(q.real, q.imag, p.z, zero)
+        else:
+            q = ref[mot]
+            M = _mat(q.real, q.imag, p.z, ang[mot])
+        if bad.any():
+            M[bad] = np.nan
+        out[name] = M
+    return out
+
+
+def start_transforms(design) -> dict[str, np.ndarray]:
+    """(4, 4) transforms at the design's start pose."""
+    return {k: v[0] for k, v in part_transforms(design, [design.motion.start]).items()}
+
+
+def part_pairs(design) -> tuple[PartPair, ...]:
+    return layout(design).pairs
+
+
+def spec_of(design, name: str):
+    return layout(design).parts[name].spec

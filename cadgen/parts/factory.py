@@ -1,0 +1,45 @@
+"""Dispatch a plain part spec from :mod:`cadgen.layout` to its builder: ``make_part(spec)``."""
+from __future__ import annotations
+
+from build123d import Part, Pos, Wire, Face, extrude
+
+from cadgen.layout import GearSpec, PinSpec, PlateSpec, SpacerSpec
+
+__all__ = ["make_part", "make_planet", "make_ring"]
+
+
+def make_ring(spec: GearSpec) -> Part:
+    from .gears import RingGearSpec, make_ring_gear
+    return make_ring_gear(RingGearSpec(**spec.kwargs()))
+
+
+def make_planet(spec: GearSpec) -> Part:
+    """The planet gear with the extra through holes (plate screws) of the layout."""
+    from .gears import PlanetGearSpec, make_planet_gear
+    gs = PlanetGearSpec(**spec.kwargs())
+    part = make_planet_gear(gs)
+    if spec.holes:
+        fw = gs.face_width
+        cut = None
+        for h in spec.holes:
+            c = extrude(Face(Wire.make_circle(h.d / 2)), amount=fw + 2).moved(Pos(h.x, h.y, -1))
+            cut = c if cut is None else cut + c
+        part = part - cut
+        if not part.is_valid or len(part.solids()) != 1:
+            raise RuntimeError("planet gear: screw holes broke the solid")
+    return part
+
+
+def make_part(spec) -> Part:
+    if isinstance(spec, PlateSpec):
+        from .links import make_plate
+        return make_plate(spec)
+    if isinstance(spec, PinSpec):
+        from .pins import make_pin
+        return make_pin(spec)
+    if isinstance(spec, SpacerSpec):
+        from .pins import make_spacer
+        return make_spacer(spec)
+    if isinstance(spec, GearSpec):
+        return make_ring(spec) if spec.kind == "ring" else make_planet(spec)
+    raise TypeError(f"no builder for {type(spec).__name__}")
