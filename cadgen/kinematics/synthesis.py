@@ -540,3 +540,342 @@ def _feasible_point(prob: LineProblem, y, w) -> bool:
     _, stroke, _ = zone_width_batch(X)
     g = _violations(prob, p, X, ok, theta, stroke)
     return bool(g.size == 0 or np.all(g >= -1e-9))
+
+
+# =============================================================================== Rau
+@dataclass(frozen=True, kw_only=True)
+class RauResult:
+    """Rau's four-bar (mm, rad, in the four-bar frame: crank pivot O at 0, walker pivot on +x).
+
+    The Cardan frame maps onto the four-bar frame by the rotation ``rotation`` (rad) and carrier
+    angle theta_c maps onto crank angle theta_c + rotation. The interval starts at the design
+    pose (the change point: all joints collinear) and runs ``span`` on ``branch``.
+    """
+
+    ring_radius: float
+    e: float
+    vertex: str
+    crank: float
+    coupler: float
+    walker: float
+    ground: float
+    branch: int
+    tracer: tuple[float, float]
+    tracer_angle: float
+    rotation: float
+    design_crank: float
+    cardan_tracer: tuple[float, float]
+    span: float
+    branch_limit: float
+    line_deviation: float
+    position_deviation: float
+    tolerance: float | None
+
+    start_offset: float = 0.0
+
+    @property
+    def start(self) -> float:
+        """Motion start: just past the change point (velocities are undefined on it)."""
+        return self.design_crank + self.start_offset
+
+    @property
+    def end(self) -> float:
+        return self.design_crank + self.span
+
+    def fourbar(self):
+        from .fourbar import FourBar
+        return FourBar(ground=self.ground, crank=self.crank, coupler=self.coupler,
+                       walker=self.walker, branch=self.branch, tracer=self.tracer)
+
+    def cardan(self):
+        from .cardan import CardanPair
+        return CardanPair(ring_radius=self.ring_radius, tracer=self.cardan_tracer)
+
+    def cardan_line(self):
+        """(point, unit direction) of the exact Cardan line in the four-bar frame."""
+        el = self.cardan().ellipse()
+        return 0j, complex(math.cos(el["major_angle"] + self.rotation),
+                           math.sin(el["major_angle"] + self.rotation))
+
+
+def _rau_geometry(R, e, vertex):
+    r = R / 2.0
+    if vertex == "major":
+        thc = 0.0
+        E0 = complex(r + e, 0.0)
+        rho = (r - e) ** 2 / (r + e)
+    else:
+        thc = math.pi / 2
+        E0 = 1j * (r - e)
+        rho = (r + e) ** 2 / abs(r - e)
+    A0 = r * complex(math.cos(thc), math.sin(thc))
+    C = E0 * (1.0 - rho / abs(E0))
+    return r, thc, A0, E0, rho, C
+
+
+def _rau_paths(R, e, vertex, tracer_angles, t):
+    """Four-bar and Cardan tracer paths (four-bar frame) for tracer angles (K,) and offsets
+    t (N,) from the design pose, plus (fourbar params, rotation, design crank, line dirs)."""
+    r, thc, A0, E0, rho, C = _rau_geometry(R, e, vertex)
+    rot = -math.atan2(C.imag, C.real)
+    d = abs(C)
+    ae = (E0 - A0) / e                                   # unit A->E at the design pose
+    th_star = thc + rot
+    # branch on the t > 0 side, from the Cardan pose a little past the design pose
+    dt = 1e-3
+    Ac = r * np.exp(1j * (thc + dt))
+    Ec = Ac + (E0 - A0) * np.exp(-1j * dt)
+    rr = np.exp(1j * rot)
+    Af, Ef = Ac * rr, Ec * rr
+    sigma = 1 if ((np.conj(d - Af) * (Ef - Af)).imag) > 0 else -1
+    beta = np.asarray(tracer_angles, dtype=float)[:, None]
+    w = r * np.exp(1j * beta)                             # coupler-frame tracer (u + i v)
+    A, eu, ok = batch_pose(r, e, rho, d, th_star + t[None, :] + 0 * beta, sigma)
+    Xf = A + w * eu
+    k = w * ae                                            # planet offset (world, design pose)
+    kc = k * np.exp(1j * thc)                             # CardanPair tracer (at carrier 0)
+    thcs = thc + t[None, :]
+    Xc = (r * np.exp(1j * thcs) + kc * np.exp(-1j * thcs)) * rr
+    # exact Cardan line direction: angle(kc) / 2 (CardanPair.ellipse), rotated
+    ldir = np.exp(1j * (np.angle(kc[:, 0]) / 2.0 + rot))
+    return dict(r=r, e=e, rho=rho, d=d, rot=rot, th_star=th_star, sigma=sigma, w=w[:, 0],
+                kc=kc[:, 0], Xf=Xf, Xc=Xc, ok=ok, ldir=ldir)
+
+
+def rau(*, ring_radius: float, e: float, vertex: str = "major", tracer_angle: float | None = None,
+        tolerance: float | None = None, span: float | None = None, step: float = math.radians(0.05),
+        n_angles: int = 360, start_offset: float = math.radians(0.1)) -> RauResult:
+    """Rau's approximate-Cardan four-bar.
+
+    ring_radius R (mm; planet r = R/2), e (mm, the planet point E's distance from the planet
+    centre, e != r), vertex 'major' / 'minor' of E's ellipse. The walker is the vertex radius of
+    curvature (b^2/a or a^2/b) pivoted at the curvature centre; crank = r, coupler = e.
+    The tracer is a point of the planet's pitch circle at ``tracer_angle`` (rad, from A->E in the
+    coupler frame); None picks the best one on a grid of ``n_angles``.
+    Give ``tolerance`` (mm, deviation from the exact Cardan line) to get the largest usable span
+    from the design pose, or ``span`` (rad) to get the deviation over it; with neither, the span
+    is the branch limit (next toggle) less 1 degree. The motion interval starts
+    ``start_offset`` past the design pose: the design pose is the change point, where the
+    velocities are undefined. ValueError on impossible input.
+    """
+    R, e = float(ring_radius), float(e)
+    if not (R > 0 and e > 0):
+        raise ValueError("ring_radius and e must be > 0")
+    r = R / 2
+    if abs(e - r) <= 1e-9 * R:
+        raise ValueError(f"e = r = {r:g} mm: E runs on an exact straight line, its vertex "
+                         "radius is 0 or infinite and there is no four-bar to build")
+    if vertex not in ("major", "minor"):
+        raise ValueError(f"vertex must be 'major' or 'minor', got {vertex!r}")
+    geo = _rau_paths(R, e, vertex, [0.0], np.zeros(1))
+    from .fourbar import FourBar
+    fb0 = FourBar(ground=geo["d"], crank=geo["r"], coupler=e, walker=geo["rho"],
+                  branch=geo["sigma"])
+    ths = geo["th_star"]
+    # branch limit: the next toggle / change point / unassembled crank after the design pose
+    lim = TWO_PI
+    for ev in fb0.events():
+        if ev.kind in ("toggle", "change_point"):
+            dd = (ev.crank - ths) % TWO_PI
+            if dd > 1e-6:
+                lim = min(lim, dd)
+    gaps = fb0.unassembled_in(ths, ths + TWO_PI)
+    if gaps:
+        lim = min(lim, gaps[0][0] - ths)
+    if span is not None and span > lim:
+        raise ValueError(f"span {math.degrees(span):.3f} deg passes the branch limit "
+                         f"{math.degrees(lim):.3f} deg from the design pose")
+    tmax = span if span is not None else lim - math.radians(1.0)
+    if tmax <= 0:
+        raise ValueError("the branch has no usable crank range")
+    n = max(int(math.ceil(tmax / step)) + 1, 3)
+    t = np.linspace(0.0, tmax, n)
+    betas = np.array([tracer_angle]) if tracer_angle is not None else \
+        np.linspace(0, TWO_PI, n_angles, endpoint=False)
+    P = _rau_paths(R, e, vertex, betas, t)
+    ldir = P["ldir"]
+    dev = np.abs((P["Xf"] * np.conj(ldir)[:, None]).imag)          # distance to the line
+    dev = np.where(P["ok"], dev, np.inf)
+    cm = np.maximum.accumulate(dev, axis=1)
+    if tolerance is not None:
+        within = cm <= tolerance
+        idx = np.where(within.any(axis=1), within.shape[1] - 1 - np.argmax(within[:, ::-1], axis=1), 0)
+        # contiguous from 0: cm is monotone, so the last True is the extent
+        spans = t[idx]
+        k = int(np.argmax(spans - 1e-12 * cm[np.arange(len(betas)), idx]))
+        sp = float(spans[k])
+        iend = int(idx[k])
+    else:
+        k = int(np.argmin(cm[:, -1]))
+        sp = float(tmax)
+        iend = n - 1
+    pos = float(np.max(np.abs(P["Xf"][k, : iend + 1] - P["Xc"][k, : iend + 1])))
+    w = P["w"][k]
+    return RauResult(ring_radius=R, e=e, vertex=vertex, crank=P["r"], coupler=e,
+                     walker=P["rho"], ground=P["d"], branch=P["sigma"],
+                     tracer=(float(w.real), float(w.imag)), tracer_angle=float(betas[k]),
+                     rotation=P["rot"], design_crank=P["th_star"],
+                     cardan_tracer=(float(P["kc"][k].real), float(P["kc"][k].imag)),
+                     span=sp, branch_limit=float(lim), line_deviation=float(cm[k, iend]),
+                     position_deviation=pos, tolerance=tolerance,
+                     start_offset=min(start_offset, 0.5 * sp))
+
+
+# =============================================================================== points
+@dataclass(frozen=True, kw_only=True)
+class PointsProblem:
+    """Path generation through target points (mm, four-bar frame), with or without timing.
+
+    crank (rad, one per point) prescribes the crank angle of each point (timing); None lets the
+    search place them. bounds: {link: (lo, hi)} mm; tracer_box: (lo, hi) for u and v (mm).
+    """
+
+    targets: np.ndarray
+    crank: np.ndarray | None
+    bounds: dict
+    tracer_box: tuple[float, float]
+    branch: int = 1
+    min_transmission: float | None = None
+    crank_rotates: bool | None = None
+    samples: int = 181
+
+    names = ("crank", "coupler", "walker", "ground", "u", "v")
+
+    def de_bounds(self):
+        return [tuple(self.bounds[n]) for n in LINKS] + [tuple(self.tracer_box)] * 2
+
+
+def _points_eval(prob: PointsProblem, Y):
+    Y = np.atleast_2d(Y)
+    a, b, c, d, u, v = (Y[i][:, None] for i in range(6))
+    w = u + 1j * v
+    T = prob.targets[None, :]
+    if prob.crank is not None:
+        th = prob.crank[None, :] + 0 * a
+        A, e, ok = batch_pose(a, b, c, d, th, prob.branch)
+        X = A + w * e
+        dist = np.abs(X - T)
+        f = np.max(np.where(ok, dist, np.inf), axis=1)
+        span_th = th
+    else:
+        th = np.linspace(0, TWO_PI, prob.samples, endpoint=False)[None, :] + 0 * a
+        A, e, ok = batch_pose(a, b, c, d, th, prob.branch)
+        X = np.where(ok, A + w * e, np.nan)
+        D = np.abs(X[:, None, :] - T[:, :, None])            # (P, m, N)
+        D = np.where(np.isfinite(D), D, np.inf)
+        f = np.max(np.min(D, axis=2), axis=1)
+        span_th = None
+    pen = np.zeros(Y.shape[1])
+    if prob.min_transmission is not None:
+        tt = span_th if span_th is not None else th
+        cm = batch_cos_mu(a, b, c, d, tt)
+        okc = np.where(ok, np.abs(cm), 0.0)
+        pen += np.maximum(np.max(okc, axis=1) - math.cos(prob.min_transmission), 0) * 1e3
+    if prob.crank_rotates:
+        T1, T2, T3 = d + b - a - c, d + c - a - b, b + c - d - a
+        pen += (np.maximum(-T1, 0) + np.maximum(-T2, 0) + np.maximum(-T3, 0))[:, 0] * 1e3
+    scale = float(np.max(np.abs(prob.targets))) + 1.0
+    f = np.where(np.isfinite(f), f, 1e3 * scale)
+    return f + pen
+
+
+def optimize_points(prob: PointsProblem, *, seed=0, maxiter=300, popsize=20, progress=None):
+    """DE + SLSQP epigraph polish of the largest distance to the targets. Returns dict or None."""
+    from scipy.optimize import differential_evolution, minimize
+    t0 = time.perf_counter()
+    cnt = {"n": 0}
+
+    def fun(Y):
+        Y = np.atleast_2d(Y)
+        if Y.shape[0] != 6:
+            Y = Y.T
+        cnt["n"] += Y.shape[1]
+        return _points_eval(prob, Y)
+
+    it = {"k": 0}
+
+    def cb(res):
+        it["k"] += 1
+        if progress is not None:
+            progress(it["k"], maxiter, float(res.fun))
+
+    res = differential_evolution(fun, prob.de_bounds(), seed=seed, maxiter=maxiter,
+                                 popsize=popsize, tol=1e-10, polish=False, vectorized=True,
+                                 updating="deferred", callback=cb)
+    y = np.array(res.x)
+    m = len(prob.targets)
+    fb = _fb(y, prob.branch)
+    if prob.crank is not None:
+        th = np.array(prob.crank, dtype=float)
+    else:
+        thg = np.linspace(0, TWO_PI, 2 * prob.samples, endpoint=False)
+        X = fb.tracer_path(thg)
+        D = np.abs(X[None, :] - prob.targets[:, None])
+        th = thg[np.argmin(np.where(np.isfinite(D), D, np.inf), axis=1)]
+        th = _compact_angles(th)
+    nv = 6 + (0 if prob.crank is not None else m)
+    x0 = np.r_[y, [] if prob.crank is not None else th, 0.0]
+    h0 = float(np.max(np.abs(_path_at(x0[:6], th, prob.branch) - prob.targets)))
+    x0[-1] = h0 if np.isfinite(h0) else 1.0
+
+    def unpack(xv):
+        thv = prob.crank if prob.crank is not None else xv[6:6 + m]
+        return xv[:6], np.asarray(thv, dtype=float), xv[-1]
+
+    def cons(xv):
+        yv, thv, h = unpack(xv)
+        a, b, c, d = yv[:4]
+        X = _path_at(yv, thv, prob.branch)
+        g = [h * h - np.abs(X - prob.targets) ** 2]
+        grid = np.linspace(thv.min(), thv.max(), 48)
+        cm = batch_cos_mu(a, b, c, d, np.r_[grid, _interior_0pi(np.array([[thv.min(), thv.max()]]))[0]])
+        g.append(1 - 1e-6 - np.abs(cm))
+        if prob.min_transmission is not None:
+            g.append(math.cos(prob.min_transmission) - np.abs(cm))
+        if prob.crank_rotates:
+            g.append(np.array([d + b - a - c, d + c - a - b, b + c - d - a]))
+        return np.concatenate([np.nan_to_num(np.atleast_1d(x), nan=-1.0) for x in g])
+
+    bnds = prob.de_bounds() + ([(None, None)] * (0 if prob.crank is not None else m)) + [(0, None)]
+    try:
+        r2 = minimize(lambda xv: xv[-1], x0, jac=lambda xv: np.r_[np.zeros(nv), 1.0],
+                      constraints=[{"type": "ineq", "fun": cons}], bounds=bnds, method="SLSQP",
+                      options={"maxiter": 300, "ftol": 1e-12})
+        cand = [r2.x, x0]
+    except (ValueError, np.linalg.LinAlgError):
+        cand = [x0]
+    best = None
+    for xv in cand:
+        yv, thv, _ = unpack(xv)
+        if np.any(cons(xv)[m:] < -1e-9):
+            continue
+        X = _path_at(yv, thv, prob.branch)
+        err = float(np.max(np.abs(X - prob.targets)))
+        if np.isfinite(err) and (best is None or err < best["error"]):
+            best = {"y": yv, "crank": thv, "error": err}
+    if best is None:
+        return None
+    best.update(evaluations=cnt["n"], seconds=time.perf_counter() - t0)
+    return best
+
+
+def _fb(y, branch):
+    from .fourbar import FourBar
+    return FourBar(crank=float(y[0]), coupler=float(y[1]), walker=float(y[2]), ground=float(y[3]),
+                   branch=branch, tracer=(float(y[4]), float(y[5])))
+
+
+def _path_at(y, th, branch):
+    A, e, ok = batch_pose(y[0], y[1], y[2], y[3], np.asarray(th, dtype=float), branch)
+    return np.where(ok, A + complex(y[4], y[5]) * e, np.nan)
+
+
+def _compact_angles(th):
+    """Unwrap angles (rad) into the shortest interval holding them all (complement of the
+    largest circular gap)."""
+    th = np.mod(np.asarray(th, dtype=float), TWO_PI)
+    s = np.sort(th)
+    gaps = np.diff(np.r_[s, s[0] + TWO_PI])
+    k = int(np.argmax(gaps))
+    start = s[(k + 1) % len(s)]
+    return start + np.mod(th - start, TWO_PI)
