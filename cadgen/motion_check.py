@@ -78,6 +78,9 @@ __all__ = [
 PairKind = Literal["free", "joint", "gear"]
 _KINDS = ("free", "joint", "gear")
 _RIGID_TOL = 1e-6  # |R^T R - I| and |det R - 1| above this: not a rigid transform
+#: relative poses of a pair equal to this quantum (rotation entries; translations in mm) are
+#: one pose: measured once (a pin fixed in its link, bodies at rest, a repeating motion)
+_DEDUP_QUANTUM = 1e-7
 
 
 # --------------------------------------------------------------------------------------------
@@ -647,7 +650,8 @@ def check_motion(
     *,
     poses_deg: np.ndarray,
     mesh_tolerance: float,
-    distance_margin: float = 0.5,
+    distance_margin: float = 0.0,
+    collide_first: bool = False,
 ) -> MotionReport:
     """Interference and clearance of every pair at every pose, with pruning.
 
@@ -657,6 +661,12 @@ def check_motion(
     ``distance_margin`` (mm): exact distances are computed wherever the cheap lower bound is
     at most ``threshold + 2*mesh_tolerance + distance_margin`` (threshold 0 for pairs without
     a clearance requirement); elsewhere the lower bound is reported.
+
+    Where contact cannot be excluded, the first exact test is fcl ``distance`` (0 exactly when
+    the surfaces meet, about 0.05 ms then); ``collide_first=True`` runs fcl ``collide`` before
+    it instead (about 0.3 ms, wasted wherever the bodies turn out apart, e.g. every pin in its
+    bore at every pose). Either way manifold3d computes a volume only where fcl found contact
+    or a nesting test found one body inside the other.
 
     Only bodies named in ``pairs`` need transforms. Raises ValueError on bad input.
     """
@@ -670,7 +680,8 @@ def check_motion(
     placed = {name: _place(by_name[name], T) for name, T in Ts.items()}
     inv = {name: _rigid_inverse(T) for name, T in Ts.items()}
     q = _Queries()
-    pruned = {"pairposes": 0, "by_layer": 0, "by_sphere_or_box": 0, "lower_bound_only": 0}
+    pruned = {"pairposes": 0, "by_layer": 0, "by_sphere_or_box": 0, "lower_bound_only": 0,
+              "repeated_relative_pose": 0}
     reports = []
     for pair in pairs:
         A, B = by_name[pair.a], by_name[pair.b]
@@ -690,22 +701,38 @@ def check_motion(
         if len(idx):
             M_all = np.einsum("nij,njk->nik", inv[pair.a][idx], Ts[pair.b][idx])  # b in a's frame
             oa, ob = q.obj(A, 0), q.obj(B, 1)
-            for i, M in zip(idx, M_all):
+            done: dict[bytes, int] = {}  # relative pose -> pose index already measured
+            keys = np.round(M_all[:, :3, :4] / _DEDUP_QUANTUM).astype(np.int64)
+            for i, M, key in zip(idx, M_all, keys):
+                k = key.tobytes()
+                j = done.get(k)
+                if j is not None:  # same relative pose (to 1e-7): same geometry, same answer
+                    volume[i], distance[i] = volume[j], distance[j]
+                    exact[i], contact[i] = exact[j], contact[j]
+                    pruned["repeated_relative_pose"] += 1
+                    continue
+                done[k] = i
                 ob.setTransform(_fcl_transform(M))
-                if maybe[i]:
+                if maybe[i] and collide_first:
                     hit = q.collide(oa, ob)
-                    if not hit and lb["b_in_a"][i]:
-                        hit = q.inside(A, B, M)
-                    if not hit and lb["a_in_b"][i]:
-                        hit = q.inside(B, A, _rigid_inverse(M))
-                    if hit:
-                        volume[i] = q.volume(A, B, M)
-                        distance[i] = 0.0
-                        exact[i] = True
-                        contact[i] = True
-                        continue
-                distance[i] = q.distance(oa, ob)
+                    d = 0.0 if hit else q.distance(oa, ob)
+                else:
+                    # fcl distance is 0 exactly when the surfaces meet: the same exact test as
+                    # collide, and as cheap when they do (0.05 ms); when they do not, the
+                    # distance is needed anyway, so a collide first would be wasted
+                    d = q.distance(oa, ob)
+                    hit = d <= 0.0
+                if maybe[i] and not hit and lb["b_in_a"][i]:
+                    hit = q.inside(A, B, M)
+                if maybe[i] and not hit and lb["a_in_b"][i]:
+                    hit = q.inside(B, A, _rigid_inverse(M))
                 exact[i] = True
+                if hit:
+                    volume[i] = q.volume(A, B, M)
+                    distance[i] = 0.0
+                    contact[i] = True
+                else:
+                    distance[i] = d
         reports.append(_pair_report(pair, poses, volume, distance, exact, contact, u, vol_zero))
     stats = q.stats(time.perf_counter() - t_start)
     stats.update({f"pruned_{k}" if k != "pairposes" else "pair_poses": float(v)

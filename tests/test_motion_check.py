@@ -152,7 +152,7 @@ def test_sphere_distances_equal_analytic_within_twice_mesh_tolerance():
     rep = check_motion([Body(name="s1", mesh=m1), Body(name="s2", mesh=m2)],
                        {"s1": fixed(n), "s2": translations(cb)},
                        [Pair(a="s1", b="s2", kind="free", min_clearance=clearance)],
-                       poses_deg=np.degrees(theta), mesh_tolerance=t)
+                       poses_deg=np.degrees(theta), mesh_tolerance=t, distance_margin=0.5)
     pr = rep.pair("s1", "s2")
     truth = D - r1 - r2
     ex = pr.distance_exact
@@ -191,8 +191,9 @@ def test_layer_pruning_plates_on_two_layers():
     np.testing.assert_allclose(pr.distance[overl], 0.5, atol=1e-9)  # the z gap, a lower bound
     assert np.all(pr.distance <= truth + 1e-9)
     assert rep.passed
-    # with the default margin the exact distance is read and equals the analytic one
-    rep2 = check_motion(*args, [pair], poses_deg=np.arange(n), mesh_tolerance=0.01)
+    # with a margin beyond the threshold the exact distance is read and equals the analytic one
+    rep2 = check_motion(*args, [pair], poses_deg=np.arange(n), mesh_tolerance=0.01,
+                        distance_margin=0.5)
     pr2 = rep2.pairs[0]
     assert pr2.distance_exact[overl].all()
     np.testing.assert_allclose(pr2.distance[pr2.distance_exact], truth[pr2.distance_exact],
@@ -233,6 +234,13 @@ def test_pin_in_bore_radial_clearance_and_too_small_hole():
     assert np.all(np.abs(pr.distance - c) <= 2 * t)
     assert pr.clearance.name == "radial_clearance" and pr.clearance.passed and rep.passed
     assert rep.to_dict()["pairs"][0]["radial_clearance"] == pytest.approx(c, abs=2 * t)
+    # a pin fixed in its link (constant relative pose) is measured once, at any world motion
+    tf_fixed = {"link": T_link, "pin": T_link}
+    rep_f = check_motion([link, pin], tf_fixed, [pair], poses_deg=np.degrees(theta),
+                         mesh_tolerance=t)
+    assert rep_f.stats["n_distance"] == 1 and rep_f.stats["pruned_repeated_relative_pose"] == n - 1
+    assert np.all(rep_f.pairs[0].distance == rep_f.pairs[0].distance[0])
+    assert abs(rep_f.pairs[0].distance[0] - c) <= 2 * t and rep_f.pairs[0].distance_exact.all()
     # a fit asking for more than is there fails
     strict = Pair(a="pin", b="link", kind="joint", min_clearance=0.11)
     assert not check_motion([link, pin], tf, [strict], poses_deg=np.degrees(theta),
