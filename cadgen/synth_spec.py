@@ -567,10 +567,14 @@ def _finish_line(spec: Spec, prob, a, b, c_, d, tracer, t0, scale):
 
     from .kinematics.synthesis import batch_pose, best_tracer_lp
     cons = spec.constraints
-    L = {"crank": a * scale, "coupler": b * scale, "walker": c_ * scale, "ground": d * scale}
+    units = {"crank": a, "coupler": b, "walker": c_, "ground": d}
+    if cons["fixed"]:                     # hold the first fixed link exactly by the scale
+        n0, v0 = next(iter(cons["fixed"].items()))
+        scale = v0 / units[n0]
+    L = {k: v * scale for k, v in units.items()}
     changed = False
     for n, v in cons["fixed"].items():
-        changed |= L[n] != v
+        changed |= abs(L[n] - v) > 1e-12 * v
         L[n] = v
     if cons["length_step"] is not None:
         s = cons["length_step"]
@@ -578,6 +582,7 @@ def _finish_line(spec: Spec, prob, a, b, c_, d, tracer, t0, scale):
             q = round(L[n] / s) * s
             changed |= abs(q - L[n]) > 0
             L[n] = q
+    L = {k: _r(v) for k, v in L.items()}
     if spec.family == "hoeken":
         L["walker"] = L["coupler"]
         w = complex(2 * L["coupler"], 0.0)

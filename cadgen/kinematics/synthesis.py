@@ -230,7 +230,9 @@ def _violations(prob: LineProblem, p, X, ok, theta, stroke_units):
         g += [(L - lo) / max(lo, 1.0), (hi - L) / max(hi, 1.0)]
     for k, val in prob.fixed.items():
         L = scale * lens[k]
-        g.append(1e-4 - np.abs(L - val) / val)     # equality within 1e-4 relative
+        # held within 0.5 %: the finished design is rescaled to hold it exactly, which moves
+        # the stroke by the same factor (the stroke tolerance is 1 %)
+        g.append(5e-3 - np.abs(L - val) / val)
     if prob.min_transmission is not None or prob.max_transmission is not None:
         th = theta
         if prob.transmission_full_turn:
@@ -250,6 +252,7 @@ def _violations(prob: LineProblem, p, X, ok, theta, stroke_units):
     if prob.footprint is not None:
         x0, y0, x1, y1 = prob.footprint
         A, e, _ = batch_pose(a, b, c, d, theta, prob.branch)
+        A, e = np.where(np.isfinite(A), A, 1e30), np.where(np.isfinite(e), e, 0)
         pts = np.concatenate([A, A + b * e, X, d + 0 * A[:, :1], 0 * A[:, :1]], axis=1) * scale
         g += [(np.nanmin(pts.real, axis=1, keepdims=True) - x0) / prob.stroke,
               (x1 - np.nanmax(pts.real, axis=1, keepdims=True)) / prob.stroke,
@@ -311,7 +314,10 @@ def evaluate_line(prob: LineProblem, Y, *, exact_zone=False):
 
 
 def _penalised(prob: LineProblem, Y):
-    ev = evaluate_line(prob, Y)
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        ev = evaluate_line(prob, Y)
     f = np.where(ev["feasible"], ev["ratio"], np.nan)
     pen = 10.0 + ev["viol"] + np.where(ev["allok"], 0.0, 10.0 + np.maximum(-ev["margin"], 0))
     return np.where(np.isfinite(f), f, pen)
@@ -794,7 +800,8 @@ def optimize_points(prob: PointsProblem, *, seed=0, maxiter=300, popsize=20, pro
 
     it = {"k": 0}
 
-    def cb(res):
+    def cb(intermediate_result):
+        res = intermediate_result
         it["k"] += 1
         if progress is not None:
             progress(it["k"], maxiter, float(res.fun))
