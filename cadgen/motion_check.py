@@ -18,13 +18,17 @@ How it stays fast (see ARCHITECTURE.md, "Mesh checks"):
   at once with numpy from the bounding spheres and the world axis-aligned boxes of the convex
   hulls (for planar layers, the box gap along z is the layer gap). Where it is positive the
   pair cannot touch: the volume is exactly 0 and no mesh query runs;
-* where contact cannot be excluded, fcl ``collide`` (about 2 ms) is the first exact test; only
-  when it reports contact does manifold3d compute the intersection volume (5-10 ms). fcl only
-  tests surfaces, so a body entirely inside another is caught by a winding-number test of one
-  vertex (the boxes must nest for this to be possible, so it rarely runs);
-* fcl ``distance`` (about 9 ms) runs only where it can bind: where the lower bound is at most
-  ``threshold + uncertainty + distance_margin``. Elsewhere the lower bound is reported and
-  flagged as such (``distance_exact`` is False).
+* where contact cannot be excluded, one exact fcl query settles contact: ``distance`` is 0
+  exactly when the surfaces meet (about 0.05 ms then, and the distance is needed anyway when
+  they do not), or ``collide`` first with ``collide_first=True``. Only on contact does
+  manifold3d compute the intersection volume (5-10 ms). fcl only tests surfaces, so a body
+  entirely inside another is caught by a winding-number test of one vertex (run only where
+  the world boxes nest);
+* fcl ``distance`` runs only where it can bind: where the lower bound is at most
+  ``threshold + uncertainty + distance_margin`` (margin 0 by default). Elsewhere the lower
+  bound is reported and flagged as such (``distance_exact`` is False);
+* a relative pose of a pair that repeats (to 1e-7: a pin fixed in its link, bodies at rest
+  relative to each other) is measured once.
 
 Tessellation. A clearance read on meshes is good to about twice the mesh tolerance ``t``
 (each of the two surfaces may sit up to ``t`` from the true one, inward on convex faces and
@@ -518,8 +522,13 @@ def _place(body: Body, T: np.ndarray) -> _Placed:
     """World bounding sphere and exact world AABB of the mesh at every pose (vectorised)."""
     R, t = T[:, :3, :3], T[:, :3, 3]
     centre = np.einsum("nij,j->ni", R, body._centre) + t
-    proj = np.einsum("nij,kj->nik", R, body._hull)  # (n, 3, k)
-    return _Placed(centre, proj.min(axis=2) + t, proj.max(axis=2) + t)
+    lo = np.empty_like(t)
+    hi = np.empty_like(t)
+    for ax in range(3):  # one axis at a time: (n, k) floats, not (n, 3, k)
+        proj = R[:, ax, :] @ body._hull.T
+        lo[:, ax] = proj.min(axis=1)
+        hi[:, ax] = proj.max(axis=1)
+    return _Placed(centre, lo + t, hi + t)
 
 
 def _lower_bounds(pa: _Placed, ra: float, pb: _Placed, rb: float) -> dict[str, np.ndarray]:

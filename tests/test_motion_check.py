@@ -306,7 +306,8 @@ def test_rotational_backlash_flags_interference_and_no_engagement():
 
 
 # ---------------------------------------------------------------------------- independent route
-def test_pruned_check_agrees_with_plain_check_on_random_poses():
+@pytest.mark.parametrize("collide_first", [False, True])
+def test_pruned_check_agrees_with_plain_check_on_random_poses(collide_first):
     rng = np.random.default_rng(20240607)
     sec = 48
     meshes = {
@@ -328,7 +329,8 @@ def test_pruned_check_agrees_with_plain_check_on_random_poses():
     pairs = [Pair(a=a, b=b, kind="free", min_clearance=0.4)
              for i, a in enumerate(names) for b in names[i + 1:]]
     kw = dict(poses_deg=np.arange(n) * 12.0, mesh_tolerance=0.005)
-    fast = check_motion(bodies, tf, pairs, **kw)
+    fast = check_motion(bodies, tf, pairs, collide_first=collide_first, **kw)
+    assert (fast.stats["n_collide"] > 0) == collide_first
     plain = check_motion_plain(bodies, tf, pairs, **kw)
     assert fast.stats["n_intersection"] < plain.stats["n_intersection"]
     some_overlap = some_pruned = 0
