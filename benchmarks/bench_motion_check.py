@@ -147,7 +147,8 @@ def main() -> None:
     print(f"pruned: {t_fast:.2f} s  (collide {int(s['n_collide'])} / {s['t_collide_s']:.2f} s, "
           f"distance {int(s['n_distance'])} / {s['t_distance_s']:.2f} s, intersection "
           f"{int(s['n_intersection'])} / {s['t_intersection_s']:.2f} s; pair-poses settled "
-          f"without a mesh query: {int(s['pruned_lower_bound_only'])} of {int(s['pair_poses'])})")
+          f"by bounds: {int(s['pruned_lower_bound_only'])}, as a repeated relative pose: "
+          f"{int(s['pruned_repeated_relative_pose'])}, of {int(s['pair_poses'])})")
     for a_, b_, c in fast.failures():
         print(f"  FAIL {a_}|{b_} {c.name}: worst {c.worst_value:.4g} at {c.worst_pose_deg:.1f} deg, "
               f"bands {c.fail_bands[:3]}{'...' if len(c.fail_bands) > 3 else ''}")
