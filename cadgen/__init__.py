@@ -14,10 +14,10 @@ def load_design(path, overrides=None):
     return _load(path, overrides)
 
 
-def analyze(design, at=(), samples=None):
+def analyze(design, at=(), samples=None, within=None):
     """Kinematic analysis of a design (see :func:`cadgen.analysis.analyze`)."""
     from .analysis import analyze as _analyze
-    return _analyze(design, at=at, samples=samples)
+    return _analyze(design, at=at, samples=samples, within=within)
 
 
 __all__ = ["__version__", "load_design", "analyze"]

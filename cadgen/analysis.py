@@ -132,9 +132,61 @@ def sample_interval(design: Design, samples: int) -> np.ndarray:
     return np.linspace(mo.start, mo.end, samples)
 
 
-def analyze(design: Design, at=(), samples: int | None = None) -> Analysis:
+def search_domain(design: Design) -> tuple[float, float, bool]:
+    """Crank domain (rad) reachable on the design's branch from its motion interval: the full
+    turn (periodic) when the crank turns and no change point lies on the way, else the crank
+    range holding the interval, cut at change points. (start, end, periodic)."""
+    mo = design.motion
+    if design.kind != "fourbar":
+        return mo.start, mo.start + 2 * math.pi, True
+    fb = design.mechanism()
+    ranges = fb.crank_ranges()
+    cps = [e.crank for e in fb.events() if e.kind == "change_point"]
+    if ranges == [(0.0, 2 * math.pi)] and not cps:
+        return mo.start, mo.start + 2 * math.pi, True
+    lo, hi = mo.start - 2 * math.pi, mo.end + 2 * math.pi
+    for r0, r1 in ranges:
+        k = math.floor((mo.start - r0) / (2 * math.pi))
+        a, b = r0 + k * 2 * math.pi, r1 + k * 2 * math.pi
+        if a - 1e-9 <= mo.start and mo.end <= b + 1e-9:
+            lo, hi = a, b
+    for c in cps:
+        for k in range(-2, 3):
+            x = c + 2 * math.pi * k
+            if x <= mo.start + 1e-12:
+                lo = max(lo, x)
+            elif x >= mo.end - 1e-12:
+                hi = min(hi, x)
+    return lo, hi, False
+
+
+def longest_within(design: Design, tolerance: float, samples: int = 3600) -> dict:
+    """The longest crank interval (over :func:`search_domain`) whose tracer path stays within a
+    minimum-zone straightness of ``tolerance`` mm."""
+    if not (isinstance(tolerance, (int, float)) and math.isfinite(tolerance) and tolerance > 0):
+        raise DesignError("--within", f"must be > 0 (mm), got {tolerance}")
+    from .kinematics.straightness import longest_interval_within
+    lo, hi, periodic = search_domain(design)
+    th = np.linspace(lo, hi, samples, endpoint=not periodic)
+    mech = design.mechanism()
+    p = mech.tracer_path(th)
+    ok = np.isfinite(p)
+    th, p = th[ok], p[ok]
+    iv = longest_interval_within(th, to_xy(p), float(tolerance), periodic=periodic)
+    d = iv.to_dict()
+    d.pop("zone", None)
+    if periodic and iv.count >= len(th):       # the whole turn stays within the tolerance
+        d.update(start_deg=math.degrees(lo), end_deg=math.degrees(lo) + 360.0, span_deg=360.0,
+                 start=lo, end=lo + 2 * math.pi)
+    d["domain_deg"] = [math.degrees(lo), math.degrees(hi)]
+    d["samples"] = int(len(th))
+    return d
+
+
+def analyze(design: Design, at=(), samples: int | None = None, within: float | None = None) -> Analysis:
     """Analyse a design; ``at`` crank angles in degrees; ``samples`` path points over the
-    interval (also used for straightness; default the design's motion.samples)."""
+    interval (also used for straightness; default the design's motion.samples); ``within``: a
+    straightness tolerance (mm) for which the longest crank interval is reported."""
     if samples is not None and not (2 <= int(samples) <= MAX_SAMPLES):
         raise DesignError("--samples", f"must be in 2..{MAX_SAMPLES}, got {samples}")
     n = int(samples) if samples is not None else design.motion.samples
@@ -185,6 +237,8 @@ def analyze(design: Design, at=(), samples: int | None = None) -> Analysis:
         turning["crank_deg"] = np.degrees(th).tolist()
         turning["d_w"] = [num(v) for v in g.d_w]
     poses = tuple(pose_reports(design, at))
+    if within is not None:
+        extra["longest_within"] = longest_within(design, within)
     return Analysis(name=design.name, kind=design.kind, summary=summary, poses=poses, path=path,
                     straightness={"interval_deg": [design.motion.start_deg, design.motion.end_deg],
                                   "samples": n, **{k: v for k, v in sdict.items()

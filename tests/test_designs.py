@@ -65,3 +65,40 @@ def test_cardan_design_is_straight():
     assert pose["inflection_circle"]["diameter"] == pytest.approx(2 * d.linkage.planet_radius)
     assert np.allclose(pose["inflection_circle"]["center"], pose["joints"]["A"])
     assert pose["tracer"]["radius_of_curvature"] is None
+
+
+def test_longest_interval_within_against_direct_zone():
+    from cadgen.kinematics.straightness import minimum_zone
+    from cadgen.planar import to_xy
+    d = load_design(next(p for p in DESIGNS if p.stem == "hoeken"))
+    lw = analyze(d, within=0.1).to_dict()["longest_within"]
+    fb = d.mechanism()
+    inside = np.radians(np.linspace(lw["start_deg"], lw["end_deg"], 4001))
+    assert minimum_zone(to_xy(fb.tracer_path(inside))).width <= 0.1 + 1e-9
+    # half a degree more on either side breaks the tolerance
+    for a, b in ((lw["start_deg"] - 0.5, lw["end_deg"]), (lw["start_deg"], lw["end_deg"] + 0.5)):
+        th = np.radians(np.linspace(a, b, 4001))
+        assert minimum_zone(to_xy(fb.tracer_path(th))).width > 0.1
+    cardan = load_design(next(p for p in DESIGNS if p.stem == "cardan"))
+    assert analyze(cardan, within=1e-6).to_dict()["longest_within"]["span_deg"] == 360.0
+
+
+def test_degenerate_poses_are_named_with_null_fields():
+    from cadgen.design import from_dict
+    base = {"schema": 1, "name": "x", "motion": {"start_deg": 10.0, "end_deg": 80.0}}
+    # a parallelogram: the coupler translates, the pole is at infinity
+    par = from_dict({**base, "linkage": {"kind": "fourbar", "ground": 40.0, "crank": 20.0, "coupler": 40.0,
+                                         "walker": 20.0, "branch": "open", "tracer": [10.0, 5.0]}})
+    pose = analyze(par, at=[30.0]).to_dict()["poses"][0]
+    assert pose["state"] == "translation"
+    assert pose["velocity_pole"] is None and pose["inflection_circle"] is None and pose["ball_point"] is None
+    # the tracer still moves like the crank pin (translation): speed = crank length
+    assert pose["tracer"]["speed"] == pytest.approx(20.0)
+    # a triple rocker at its crank toggle: velocities undefined
+    tri = from_dict({**base, "linkage": {"kind": "fourbar", "ground": 45.0, "crank": 20.0, "coupler": 30.0,
+                                         "walker": 25.0, "branch": "open", "tracer": [10.0, 0.0]},
+                     "motion": {"start_deg": 60.0, "end_deg": 80.0}})
+    lo = math.degrees(tri.mechanism().crank_ranges()[0][0])
+    pose = analyze(tri, at=[lo]).to_dict()["poses"][0]
+    assert pose["state"] == "toggle" and pose["tracer"]["velocity"] is None and pose["velocity_pole"] is None
+    assert pose["joints"]["B"] is not None

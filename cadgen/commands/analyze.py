@@ -12,6 +12,9 @@ def add_arguments(p) -> None:
                    help="crank angle (deg) for the full pole geometry; repeatable")
     p.add_argument("--samples", type=int, default=None, metavar="N",
                    help="path samples over the motion interval (also used for straightness)")
+    p.add_argument("--within", type=float, default=None, metavar="MM",
+                   help="also report the longest crank interval whose path stays within this "
+                        "minimum-zone straightness (mm)")
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")
 
 
@@ -19,7 +22,7 @@ def run(args) -> int:
     from ..analysis import analyze
     from ..design import load_design
     design = load_design(args.design, args.overrides)
-    res = analyze(design, at=args.at, samples=args.samples)
+    res = analyze(design, at=args.at, samples=args.samples, within=args.within)
     d = res.to_dict()
     if args.json:
         print(json.dumps(d, indent=1, allow_nan=False))
@@ -70,6 +73,11 @@ def format_table(d: dict) -> str:
     lines.append(f"  straightness over {s['interval_deg'][0]}..{s['interval_deg'][1]} deg "
                  f"({s['samples']} samples): zone {s['zone_width']:.6g} mm, stroke {s['stroke']:.4f} mm, "
                  f"velocity variation {_p(vv, 4)}")
+    if "longest_within" in d:
+        lw = d["longest_within"]
+        lines.append(f"  longest interval within {lw['tolerance']} mm: crank {lw['start_deg']:.3f}.."
+                     f"{lw['end_deg']:.3f} deg ({lw['span_deg']:.3f} deg), zone {lw['width']:.6g} mm, "
+                     f"stroke {lw['stroke']:.4f} mm")
     tc = d["turning_circle"]
     lines.append(f"  turning circle d_w over the interval: min {_p(tc['min'])} max {_p(tc['max'])} mm; "
                  + ", ".join(f"{x['kind']} {x['d_w']:.3f} at {x['crank_deg']:.2f} deg" for x in tc["extrema"]))
