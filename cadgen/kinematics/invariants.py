@@ -73,7 +73,8 @@ class InstantGeometry:
     # ---------------------------------------------------------------- ray coordinates
     def polar(self, X):
         """(psi, r): angle of X - P from t (rad) and |X - P| (mm), per pose."""
-        z = (np.asarray(X, dtype=complex) - self.P) / self.t
+        with np.errstate(invalid="ignore", divide="ignore"):
+            z = (np.asarray(X, dtype=complex) - self.P) / self.t
         return np.angle(z), np.abs(z)
 
     def from_polar(self, psi, r):
