@@ -78,6 +78,8 @@ def pos_int(key: str, v: Any) -> int:
 HARDWARE = {
     "material": (string, "aluminium 6082"),
     "density": (positive, 2.70),             # g/cm^3
+    "pin_material": (string, "steel"),       # pins and shafts
+    "pin_density": (positive, 7.85),         # g/cm^3
     "link_thickness": (positive, 4.0),       # stock thickness of links, carrier, tracer plate
     "link_width": (positive, 8.0),           # web width of two-joint links (<= boss_diameter)
     "boss_diameter": (positive, 12.0),       # boss around every pin bore of a link
