@@ -22,7 +22,11 @@ def run(args) -> int:
     from ..errors import DesignError
     from ..synth_spec import dump_design, load_spec, spec_from_dict, synthesize, write_atomic
     if args.from_nomogram:
-        from ..nomogram import spec_from_nomogram
+        try:
+            from ..nomogram import spec_from_nomogram
+        except ImportError:
+            raise DesignError("--from-nomogram", "nomograms are not implemented yet; write the "
+                                                 "equivalent spec (see docs/synthesis.md)") from None
         data = spec_from_nomogram(args.from_nomogram, args.spec, args.overrides)
         if args.method:
             data.setdefault("synthesis", {})["method"] = args.method
