@@ -1,0 +1,44 @@
+"""cadgen build DESIGN [-o out/] [--format step,stl,3mf,dxf,svg] [--no-cache] [--json]"""
+from __future__ import annotations
+
+import json
+
+HELP = "build the parts: STEP, STL, 3MF, DXF, SVG, BOM and manifest into OUT/<name>/"
+FORMATS = ("step", "stl", "3mf", "dxf", "svg")
+
+
+def add_arguments(p) -> None:
+    p.add_argument("design", help="design TOML file")
+    p.add_argument("-o", "--out", default="out", metavar="DIR",
+                   help="output folder (default out/); the parts go to DIR/<name>/")
+    p.add_argument("--format", default=",".join(FORMATS), metavar="LIST",
+                   help="comma-separated formats from step,stl,3mf,dxf,svg (default all)")
+    p.add_argument("--no-cache", action="store_true",
+                   help="rebuild every part (ignore and do not fill DIR/.cache/)")
+    p.add_argument("--json", action="store_true", help="print the build summary as JSON")
+
+
+def run(args) -> int:
+    from ..design import load_design
+    from ..errors import DesignError
+    design = load_design(args.design, args.overrides)
+    formats = [f.strip().lower() for f in args.format.split(",") if f.strip()]
+    bad = [f for f in formats if f not in FORMATS]
+    if bad or not formats:
+        raise DesignError("--format", f"unknown format {bad[0] if bad else ''!r} (use a comma-separated "
+                                      f"list of {', '.join(FORMATS)})")
+    from ..export import build
+    res = build(design, args.out, formats, cache=not args.no_cache)
+    if args.json:
+        d = res.to_dict()
+        d["items"] = [{"item": i.name, "quantity": i.quantity, "volume_mm3": i.props["volume"]}
+                      for i in res.items]
+        print(json.dumps(d, indent=1))
+        return 0
+    print(f"{design.name}: {sum(i.quantity for i in res.items)} parts ({len(res.items)} distinct) "
+          f"-> {res.out_dir}/  [{res.timings['total']:.2f} s{', all cached' if res.cached else ''}]")
+    for i in res.items:
+        print(f"  {i.quantity:3d} x {i.name:18s} {i.props['volume']:12.2f} mm^3  {i.description}")
+    for w in res.warnings:
+        print(f"  warning: {w}")
+    return 0
