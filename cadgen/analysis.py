@@ -195,8 +195,17 @@ def analyze(design: Design, at=(), samples: int | None = None, within: float | N
     body = m.coupler if design.kind == "fourbar" else m.planet
     xy = to_xy(m.tracer.position)
     from .kinematics.straightness import straightness
-    st = straightness(th, xy, np.abs(m.tracer.velocity))
+    # an interval may end on a toggle or change point, where velocities are undefined: the
+    # velocity variation is taken over the poses where they exist
+    speed = np.abs(m.tracer.velocity)
+    finite = np.isfinite(speed)
+    st = straightness(th, xy, None)
     sdict = st.to_dict()
+    if finite.sum() >= 2 and np.nanmean(speed) > 0:
+        from .kinematics.straightness import velocity_variation
+        sdict["velocity_variation"] = velocity_variation(speed[finite])
+    else:
+        sdict["velocity_variation"] = None
     g = instant_geometry(body)
     ext = extrema(th, g.d_w)
     turning = {"extrema": [{"kind": e["kind"], "crank_deg": math.degrees(e["theta"]),

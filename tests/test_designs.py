@@ -102,3 +102,15 @@ def test_degenerate_poses_are_named_with_null_fields():
     pose = analyze(tri, at=[lo]).to_dict()["poses"][0]
     assert pose["state"] == "toggle" and pose["tracer"]["velocity"] is None and pose["velocity_pole"] is None
     assert pose["joints"]["B"] is not None
+
+
+def test_interval_ending_on_the_change_point_is_analysed():
+    d = load_design(next(p for p in DESIGNS if p.stem == "rau"))
+    fb = d.mechanism()
+    cp = [e.crank for e in fb.events() if e.kind == "change_point"]
+    assert cp, "Rau's four-bar is a change-point linkage"
+    start = math.degrees(cp[0]) % 360.0
+    d2 = load_design(next(p for p in DESIGNS if p.stem == "rau"), {"motion.start_deg": start})
+    res = analyze(d2, samples=201).to_dict()
+    vv = res["straightness"]["velocity_variation"]
+    assert vv is not None and math.isfinite(vv)
