@@ -455,7 +455,7 @@ class _Builder:
         self.joints.append((a, b, via))
 
     def pin_stack(self, joint, members, *, diameter, bore_d, bottom, top, role="pin",
-                  description=""):
+                  description="", bare=False):
         """A pin at ``joint`` through ``members`` [(part name, z0, z1)], spacers in the gaps."""
         hw = self.hw
         name = f"{role}_{joint}"
@@ -467,7 +467,19 @@ class _Builder:
         for k, (lo, hi) in enumerate(zip(ms, ms[1:])):
             self.join(lo[0], hi[0], f"{role} {joint}")
             gap = hi[1] - lo[2]
-            if gap > 1e-9:
+            if bare and gap > hw["layer_gap"] + 1e-9:
+                # the pin crosses another layer bare: a washer on each joined face
+                wt = hw["layer_gap"] / 2
+                od = max(hw["spacer_diameter"], bore_d + 2 * hw["min_wall"])
+                for tag, z0, other in (("lo", lo[2], lo[0]), ("hi", hi[1] - wt, hi[0])):
+                    sname = f"washer_{joint}_{tag}"
+                    self.add(sname, "spacer", SpacerSpec(outer_diameter=round(od, 6),
+                                                         inner_diameter=round(bore_d, 6),
+                                                         length=round(wt, 6)),
+                             z0, wt, f"point:{joint}", True, f"washer on {role} {joint}")
+                    self.join(sname, name, f"{role} {joint}")
+                    self.join(sname, other, f"{role} {joint}")
+            elif gap > 1e-9:
                 sname = f"spacer_{joint}" + (f"_{k + 1}" if len(ms) > 2 else "")
                 od = max(hw["spacer_diameter"], bore_d + 2 * hw["min_wall"])
                 spec = SpacerSpec(outer_diameter=round(od, 6), inner_diameter=round(bore_d, 6),
@@ -526,10 +538,26 @@ def _fourbar(design) -> Layout:
     A, B = m.A[ok], m.B[ok]
     T = m.tracer.position[ok]
     A0, B0 = np.zeros_like(A), np.full_like(A, complex(d, 0))
-    shapes = {  # link -> (vertices, boss radius) for the distance test
-        "crank": ([A0, A], max(Rb, Rh)),
-        "walker": ([B0, B], Rb),
-        "coupler": (([A, B, T] if (u, v) != (0.0, 0.0) else [A, B]), Rb),
+    w2 = hw["link_width"] / 2
+    fil = hw["fillet_radius"]
+
+    def dogbone(J1, J2, R1, R2, L):
+        """Distance function of a two-boss link (conservative over its fillets)."""
+        if w2 >= min(R1, R2) - 1e-9:
+            return lambda p: _seg_dist(p, J1, J2) - max(R1, R2)
+        s1 = math.sqrt((R1 + fil) ** 2 - (w2 + fil) ** 2)
+        s2 = math.sqrt((R2 + fil) ** 2 - (w2 + fil) ** 2)
+        if s1 + s2 > L:
+            return lambda p: _seg_dist(p, J1, J2) - max(R1, R2)
+        u_ = (J2 - J1) / L
+        return lambda p: np.minimum.reduce([_seg_dist(p, J1, J1 + s1 * u_) - R1,
+                                            _seg_dist(p, J2 - s2 * u_, J2) - R2,
+                                            _seg_dist(p, J1, J2) - w2])
+
+    shapes = {  # link -> distance function of a point array to the link's outline
+        "crank": dogbone(A0, A, Rh, Rb, a),
+        "walker": dogbone(B0, B, Rb, Rb, c),
+        "coupler": (lambda p, V=([A, B, T] if (u, v) != (0.0, 0.0) else [A, B]): _poly_dist(p, V) - Rb),
     }
     pts = {"A0": A0, "B0": B0, "A": A, "B": B, "T": T}
     # joint -> members (layer names); "base" below everything, "top" above everything
@@ -541,22 +569,30 @@ def _fourbar(design) -> Layout:
     evals = []
     for order in orders:
         lev = {"base": -1, "top": 3, **{n: i for i, n in enumerate(order)}}
-        worst, worst_what = math.inf, ""
+        worst, worst_what, bare = math.inf, "", set()
         for j, (p, q) in joins.items():
             lo, hi = sorted((lev[p], lev[q]))
-            for link in order:
-                if lo < lev[link] < hi:
-                    verts, R = shapes[link]
-                    dist = float(np.min(_poly_dist(pts[j], verts))) - R - r_stack
-                    if dist < worst:
-                        worst, worst_what = dist, f"{link} vs pin stack {j}"
-        evals.append((order, worst, worst_what))
+            dj = [float(np.min(shapes[link](pts[j]))) for link in order if lo < lev[link] < hi]
+            if not dj:
+                continue
+            dmin = min(dj)
+            # a pin stack crossing a link's layer wears a spacer; if that does not clear, the
+            # bare pin crosses it (the joined parts located by washers); the tracer pin is bare
+            if q == "top" or dmin - r_stack < clear:
+                bare.add(j)
+                dist = dmin - pin_d / 2
+            else:
+                dist = dmin - r_stack
+            if dist < worst:
+                link = [lk_ for lk_ in order if lo < lev[lk_] < hi][int(np.argmin(dj))]
+                worst, worst_what = dist, f"{link} vs pin stack {j}"
+        evals.append((order, worst, worst_what, bare))
     feasible = [e for e in evals if e[1] >= clear]
     warnings = []
     if feasible:
-        order, worst, _ = feasible[0]
+        order, worst, _, bare = feasible[0]
     else:
-        order, worst, what = max(evals, key=lambda e: e[1])
+        order, worst, what, bare = max(evals, key=lambda e: e[1])
         warnings.append(f"no stacking order keeps every link clear of the pin stacks crossing its "
                         f"layer; best {'/'.join(order)} with {worst:.3f} mm ({what})")
     lev = {n: i for i, n in enumerate(order)}
@@ -593,13 +629,14 @@ def _fourbar(design) -> Layout:
 
     B_.pin_stack("A0", [("base", -tb, 0.0), mem("crank")], diameter=shaft_d, bore_d=sbore_d,
                  bottom=-tb - hw["shaft_extension"], top=z_of["crank"] + t + pp, role="shaft",
-                 description="input shaft at A0")
+                 description="input shaft at A0", bare="A0" in bare)
     B_.pin_stack("B0", [("base", -tb, 0.0), mem("walker")], diameter=pin_d, bore_d=bore_d,
-                 bottom=-tb - pp, top=z_of["walker"] + t + pp, description="fixed pivot pin B0")
+                 bottom=-tb - pp, top=z_of["walker"] + t + pp, description="fixed pivot pin B0",
+                 bare="B0" in bare)
     for j, (p, q) in (("A", ("crank", "coupler")), ("B", ("walker", "coupler"))):
         lo, hi = sorted((z_of[p], z_of[q]))
         B_.pin_stack(j, [mem(p), mem(q)], diameter=pin_d, bore_d=bore_d, bottom=lo - pp,
-                     top=hi + t + pp, description=f"joint pin {j}")
+                     top=hi + t + pp, description=f"joint pin {j}", bare=j in bare)
     if "tracer" in [h.role for h in coupler.holes]:
         zc = z_of["coupler"]
         B_.pin_stack("T", [mem("coupler")], diameter=pin_d, bore_d=bore_d, bottom=zc - pp,
@@ -607,7 +644,9 @@ def _fourbar(design) -> Layout:
                      description="tracer pin (stylus)")
     return Layout(name=design.name, kind="fourbar", parts=B_.parts, pairs=B_.pairs(),
                   layers={"order": list(order), "z": z_of, "min_stack_clearance": worst,
-                          "evaluated": [{"order": list(o), "clearance": w, "worst": s} for o, w, s in evals]},
+                          "bare_pins": sorted(bare),
+                          "evaluated": [{"order": list(o), "clearance": w, "worst": s_}
+                                        for o, w, s_, _ in evals]},
                   start=design.motion.start, sweep=sweep, warnings=tuple(warnings),
                   extra={"fits": _fit_info(hw)})
 

@@ -1,0 +1,252 @@
+"""layout.py: plain part specs, layers, transforms and pairs (no CAD imports needed)."""
+import math
+import sys
+
+import numpy as np
+import pytest
+
+from cadgen import fits
+from cadgen.design import load_design
+from cadgen.design_tables import fitted
+from cadgen.errors import DesignError
+from cadgen.layout import (Arc, Line, PinSpec, PlateSpec, hull_outline, layout, link_outline,
+                           outline_polygon, part_transforms)
+
+from conftest import DESIGNS, ROOT
+
+IDS = [p.stem for p in DESIGNS]
+
+
+@pytest.fixture(scope="module", params=DESIGNS, ids=IDS)
+def lay(request):
+    d = load_design(request.param)
+    return d, layout(d)
+
+
+def _hole(spec, role):
+    hs = [h for h in spec.holes if h.role == role]
+    assert len(hs) == 1, (role, spec.holes)
+    return hs[0]
+
+
+def _world(M, x, y, z=0.0):
+    return (M @ np.array([x, y, z, 1.0]))[..., :3]
+
+
+def test_layout_is_cad_free():
+    import subprocess
+    code = ("import sys; import cadgen.layout, cadgen.design, cadgen.design_tables; "
+            "bad=[m for m in ('build123d','OCP','cadquery','trimesh') if m in sys.modules]; "
+            "print(bad); sys.exit(1 if bad else 0)")
+    assert subprocess.run([sys.executable, "-c", code], cwd=ROOT).returncode == 0
+
+
+def test_outlines_closed_and_consistent(lay):
+    d, L = lay
+    for name, p in L.parts.items():
+        if not isinstance(p.spec, PlateSpec):
+            continue
+        segs = p.spec.outline()
+        for s1, s2 in zip(segs, segs[1:] + segs[:1]):
+            assert math.dist(s1.end, s2.start) < 1e-9, name
+        poly = outline_polygon(segs, 0.05)
+        x, y = poly[:, 0], poly[:, 1]
+        area = 0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)
+        assert area > 0, name  # CCW
+        for h in p.spec.holes:  # every hole inside its outline, with material around it
+            from matplotlib.path import Path as MPath
+            assert MPath(poly).contains_point((h.x, h.y)), (name, h)
+
+
+def test_link_bores(lay):
+    d, L = lay
+    hw = d.table("hardware")
+    bore, pin = fitted(hw, hw["pin_diameter"])
+    sbore, _ = fitted(hw, hw["shaft_diameter"])
+    lk = d.linkage
+    P = L.parts
+    if d.kind == "fourbar":
+        for link, length, h0, h1 in (("crank", lk.crank, "shaft A0", "pin A"),
+                                     ("walker", lk.walker, "pin B0", "pin B"),
+                                     ("coupler", lk.coupler, "pin A", "pin B")):
+            a, b = _hole(P[link].spec, h0), _hole(P[link].spec, h1)
+            assert abs(math.hypot(b.x - a.x, b.y - a.y) - length) < 1e-6
+        assert _hole(P["crank"].spec, "shaft A0").d == pytest.approx(sbore, abs=1e-6)
+        assert _hole(P["crank"].spec, "pin A").d == pytest.approx(bore, abs=1e-6)
+        t = _hole(P["coupler"].spec, "tracer")
+        assert (t.x, t.y) == pytest.approx(lk.tracer, abs=1e-9)
+        assert P["pin_A"].spec.diameter == pytest.approx(pin, abs=1e-6)
+    else:
+        c = P["carrier"].spec
+        a, b = _hole(c, "shaft O"), _hole(c, "planet pin")
+        assert abs(math.hypot(b.x - a.x, b.y - a.y) - lk.ring_radius / 2) < 1e-6
+        t = _hole(P["tracer_plate"].spec, "tracer")
+        assert math.hypot(t.x, t.y) == pytest.approx(math.hypot(*lk.tracer), abs=1e-6)
+
+
+def test_transforms_follow_kinematics(lay):
+    d, L = lay
+    th = np.linspace(d.motion.start, d.motion.end, 17)
+    T = part_transforms(d, th)
+    assert all(v.shape == (17, 4, 4) for v in T.values()) and set(T) == set(L.parts)
+    m = d.mechanism().motion(th)
+    P = L.parts
+    tr = np.stack([m.tracer.position.real, m.tracer.position.imag], 1)
+    if d.kind == "fourbar":
+        A = np.stack([m.A.real, m.A.imag], 1)
+        B = np.stack([m.B.real, m.B.imag], 1)
+        ok = m.ok
+        h = _hole(P["crank"].spec, "pin A")
+        np.testing.assert_allclose(_world(T["crank"], h.x, h.y)[ok, :2], A[ok], atol=1e-9)
+        h = _hole(P["walker"].spec, "pin B")
+        np.testing.assert_allclose(_world(T["walker"], h.x, h.y)[ok, :2], B[ok], atol=1e-9)
+        h = _hole(P["coupler"].spec, "pin B")
+        np.testing.assert_allclose(_world(T["coupler"], h.x, h.y)[ok, :2], B[ok], atol=1e-9)
+        h = _hole(P["coupler"].spec, "tracer")
+        np.testing.assert_allclose(_world(T["coupler"], h.x, h.y)[ok, :2], tr[ok], atol=1e-9)
+        np.testing.assert_allclose(_world(T["pin_B"], 0, 0)[ok, :2], B[ok], atol=1e-9)
+    else:
+        h = _hole(P["tracer_plate"].spec, "tracer")
+        np.testing.assert_allclose(_world(T["tracer_plate"], h.x, h.y)[:, :2], tr, atol=1e-9)
+        np.testing.assert_allclose(_world(T["tracer_pin_T"], 0, 0)[:, :2], tr, atol=1e-9)
+        # the planet frame turns with the planet (meshing phase from the involute module)
+        from cadgen.involute import planet_pose
+        _, rot = planet_pose(th, module=d.linkage.module, z_ring=d.linkage.ring_teeth)
+        np.testing.assert_allclose(np.arctan2(T["planet"][:, 1, 0], T["planet"][:, 0, 0]),
+                                   np.angle(np.exp(1j * rot)), atol=1e-9)
+
+
+def _zr(p):
+    return (p.z, p.z + p.height)
+
+
+def _overlap(a, b):
+    return min(a[1], b[1]) - max(a[0], b[0]) > 1e-9
+
+
+def test_layers_and_pins(lay):
+    d, L = lay
+    P = L.parts
+    joined = {frozenset((p.a, p.b)) for p in L.pairs if p.relation == "joint"}
+    moving = [n for n, p in P.items() if isinstance(p.spec, PlateSpec) and n != "base"]
+    # links are on distinct, non-overlapping layers
+    for a, b in zip(moving, moving[1:]):
+        if d.kind == "fourbar":
+            assert not _overlap(_zr(P[a]), _zr(P[b]))
+    # a pin passes only through the parts it joins, except links the layering proved clear
+    for n, p in P.items():
+        if not isinstance(p.spec, PinSpec):
+            continue
+        for m in moving:
+            if _overlap(_zr(p), _zr(P[m])) and frozenset((n, m)) not in joined:
+                assert d.kind == "fourbar" and L.layers["min_stack_clearance"] >= \
+                    d.table("checks")["min_clearance"], (n, m)
+    if d.kind == "cardan":
+        # the tracer pin never reaches down into the carrier's layer
+        assert P["tracer_pin_T"].z > P["carrier"].z + P["carrier"].height
+        assert P["tracer_plate"].z > P["ring"].z + P["ring"].height
+    assert not L.warnings
+
+
+def test_pairs(lay):
+    d, L = lay
+    n = len(L.parts)
+    assert len(L.pairs) == n * (n - 1) // 2
+    assert {p.relation for p in L.pairs} <= {"joint", "gear", "free"}
+    if d.kind == "cardan":
+        assert [(p.a, p.b) for p in L.pairs if p.relation == "gear"] == [("ring", "planet")]
+    else:
+        rel = {frozenset((p.a, p.b)): p.relation for p in L.pairs}
+        assert rel[frozenset(("crank", "coupler"))] == "joint"
+        assert rel[frozenset(("crank", "walker"))] == "free"
+
+
+def test_hull_of_circles():
+    # collinear equal circles: a stadium (middle circle skipped)
+    segs = hull_outline([(0, 0, 5), (10, 0, 5), (30, 0, 5)])
+    assert sum(isinstance(s, Line) for s in segs) == 2 and len(segs) == 4
+    # a triangle of circles: 3 lines and 3 arcs whose sweeps add to a full turn
+    segs = hull_outline([(0, 0, 5), (40, 0, 5), (10, 30, 5)])
+    arcs = [s for s in segs if isinstance(s, Arc)]
+    assert len(arcs) == 3 and sum(a.sweep for a in arcs) == pytest.approx(2 * math.pi)
+    # unequal radii: tangent lines touch both circles
+    def on(p):
+        return [k for k, (x, y, r) in enumerate([(0, 0, 8), (30, 0, 3)])
+                if abs(math.hypot(p[0] - x, p[1] - y) - r) < 1e-9]
+    lines = [s for s in hull_outline([(0, 0, 8), (30, 0, 3)]) if isinstance(s, Line)]
+    assert len(lines) == 2
+    for s in lines:
+        assert sorted(on(s.start) + on(s.end)) == [0, 1]
+        # tangent: the line is perpendicular to the radius at its ends
+        d = complex(s.x1 - s.x0, s.y1 - s.y0)
+        assert abs((complex(*s.start) * d.conjugate()).real) < 1e-9 * abs(d) * 8 or \
+            abs((complex(s.x0 - 30, s.y0) * d.conjugate()).real) < 1e-9 * abs(d) * 8
+
+
+def test_dogbone_fillets_tangent():
+    segs = link_outline((0, 0, 8), (30, 0, 6), 8, 3)
+    assert segs is not None and len(segs) == 8
+    for a, b in zip(segs, segs[1:] + segs[:1]):
+        assert math.dist(a.end, b.start) < 1e-9
+    assert link_outline((0, 0, 6), (30, 0, 6), 12, 3) is None  # web as wide as the boss
+
+
+@pytest.mark.parametrize("text,d,hole,shaft", [
+    ("H7/g6", 4.0, (0.0, 0.012), (-0.012, -0.004)),
+    ("H7/g6", 25.0, (0.0, 0.021), (-0.020, -0.007)),
+    ("H8/f7", 10.0, (0.0, 0.022), (-0.028, -0.013)),
+    ("H7/p6", 40.0, (0.0, 0.025), (0.026, 0.042)),
+    ("H7/k6", 6.0, (0.0, 0.012), (0.001, 0.009)),
+    ("G7/h6", 3.0, (0.002, 0.012), (-0.006, 0.0)),
+    ("JS7/js6", 50.0, (-0.0125, 0.0125), (-0.008, 0.008)),
+    ("H11/d11", 120.0, (0.0, 0.220), (-0.340, -0.120)),
+])
+def test_iso286(text, d, hole, shaft):
+    f = fits.fit(text, d)
+    assert (f.hole.lower, f.hole.upper) == pytest.approx(hole, abs=1e-9)
+    assert (f.shaft.lower, f.shaft.upper) == pytest.approx(shaft, abs=1e-9)
+
+
+def test_iso286_errors():
+    for bad in ("H7", "H7/q6", "Z7/g6", "H3/g6", "H7/g13"):
+        with pytest.raises(ValueError):
+            fits.fit(bad, 10.0)
+    with pytest.raises(ValueError, match="500"):
+        fits.fit("H7/g6", 600.0)
+    assert fits.fit("H7/g6", 10).kind == "clearance"
+    assert fits.fit("H7/p6", 10).kind == "interference"
+
+
+@pytest.mark.parametrize("design,key,value,match", [
+    ("hoeken", "hardware.boss_diameter", 5.0, "hardware.boss_diameter"),
+    ("hoeken", "hardware.link_width", 3.0, "hardware.link_width"),
+    ("hoeken", "hardware.fit", "H7/q6", "hardware.fit"),
+    ("hoeken", "hardware.pin_diameter", 30.0, "hardware.boss_diameter"),
+    ("hoeken", "hardware.pin_protrusion", 2.0, "hardware.pin_protrusion"),
+    ("cardan", "gears.face_width", 0, "gears.face_width"),
+    ("cardan", "linkage.ring_teeth", 24, "gears.profile_shift"),
+    ("cardan", "gears.flange_thickness", 20.0, "gears.flange_thickness"),
+    ("cardan", "checks.min_backlash", 0.5, "checks.min_backlash"),
+    ("cardan", "hardware.hole_clearance", -1, "hardware.hole_clearance"),
+    ("cardan", "gears.bolt_count", -1, "gears.bolt_count"),
+    ("cardan", "gears.nonsense", 1, "gears.nonsense"),
+])
+def test_bad_hardware_names_key(design, key, value, match):
+    with pytest.raises(DesignError, match=match.replace(".", r"\.")):
+        load_design(ROOT / "designs" / f"{design}.toml", {key: value})
+
+
+def test_shifted_planet_is_accepted():
+    d = load_design(ROOT / "designs" / "cardan.toml",
+                    {"linkage.ring_teeth": 32, "gears.profile_shift": 0.1, "linkage.tracer": [16.0, 0.0]})
+    assert layout(d).parts["planet"].spec.kwargs()["profile_shift"] == 0.1
+    with pytest.raises(DesignError, match=r"gears\.profile_shift"):
+        load_design(ROOT / "designs" / "cardan.toml", {"linkage.ring_teeth": 32})
+
+
+def test_clearance_fit():
+    d = load_design(ROOT / "designs" / "hoeken.toml", {"hardware.fit": "clearance",
+                                                        "hardware.hole_clearance": 0.3})
+    P = layout(d).parts
+    assert _hole(P["walker"].spec, "pin B").d == pytest.approx(4.3)
+    assert P["pin_B"].spec.diameter == pytest.approx(4.0)
