@@ -238,8 +238,8 @@ def test_bad_hardware_names_key(design, key, value, match):
 
 def test_shifted_planet_is_accepted():
     d = load_design(ROOT / "designs" / "cardan.toml",
-                    {"linkage.ring_teeth": 32, "gears.profile_shift": 0.1, "linkage.tracer": [16.0, 0.0]})
-    assert layout(d).parts["planet"].spec.kwargs()["profile_shift"] == 0.1
+                    {"linkage.ring_teeth": 32, "gears.profile_shift": 0.3, "linkage.tracer": [16.0, 0.0]})
+    assert layout(d).parts["planet"].spec.kwargs()["profile_shift"] == 0.3
     with pytest.raises(DesignError, match=r"gears\.profile_shift"):
         load_design(ROOT / "designs" / "cardan.toml", {"linkage.ring_teeth": 32})
 
