@@ -143,6 +143,9 @@ def spec_from_dict(data: dict, source: str | None = None) -> Spec:
     line = points = rau = ball = pos = None
     if method in ("optimize", "ball"):
         has_line, has_pts = "line" in syn, "points" in syn
+        if method == "ball" and has_pts:
+            raise DesignError("synthesis.points", "method 'ball' makes a straight line; give "
+                                                  "[synthesis.line] or [synthesis.ball]")
         if method == "optimize" and has_line == has_pts:
             raise DesignError("synthesis", "give exactly one target: [synthesis.line] or "
                                            "[synthesis.points]")
@@ -156,7 +159,7 @@ def spec_from_dict(data: dict, source: str | None = None) -> Spec:
         rau = _parse_rau(syn.get("rau"))
     if method == "positions":
         pos = _parse_positions(syn.get("positions"))
-    _cross_checks(method, family, line, points, cons)
+    _cross_checks(method, family, line, points, cons, ball)
     return Spec(name=name, description=desc, method=method, seed=seed, family=family,
                 branch=branch, samples=samples, output_samples=out_samples, maxiter=maxiter,
                 popsize=popsize, line=line, points=points, constraints=cons, rau=rau, ball=ball,
@@ -324,12 +327,14 @@ def _parse_ball(raw, line) -> dict:
     t = _table(raw, k, BALL_KEYS)
     out = {"pose_deg": number(f"{k}.pose_deg", t["pose_deg"]) if "pose_deg" in t else None}
     if line is None and "stroke" not in t:
-        raise DesignError(f"{k}.stroke", "is required (or give [synthesis.line])")
+        raise DesignError(f"{k}.stroke", "is required (mm; or give [synthesis.line])")
     out["stroke"] = positive(f"{k}.stroke", t["stroke"]) if "stroke" in t else line["stroke"]
-    w = t.get("window_deg", line["window_deg"] if line else 60.0)
-    w = positive(f"{k}.window_deg", w)
-    if w >= 360:
-        raise DesignError(f"{k}.window_deg", f"must be < 360 deg, got {w:g}")
+    w = t.get("window_deg", line["window_deg"] if line else None)
+    if w is not None:
+        w = positive(f"{k}.window_deg", w)
+        if w >= 360:
+            raise DesignError(f"{k}.window_deg", f"a crank window must be shorter than one turn "
+                                                 f"(360 deg), got {w:g}")
     out["window_deg"] = w
     return out
 
@@ -377,7 +382,7 @@ def _parse_positions(raw) -> dict:
     return out
 
 
-def _cross_checks(method, family, line, points, cons):
+def _cross_checks(method, family, line, points, cons, ball=None):
     c = "synthesis.constraints"
     if family == "hoeken":
         if points is not None:
@@ -410,8 +415,11 @@ def _cross_checks(method, family, line, points, cons):
                 raise DesignError(f"{c}.bounds.{n}",
                                   f"[{lo:g}, {hi:g}] mm does not meet the ratio bounds "
                                   f"[{rlo:g}, {rhi:g}] x crank {a:g} mm")
-    if method == "rau" and (line or points):
-        pass
+    if method == "ball" and ball is not None and ball["window_deg"] is None \
+            and "crank" not in cons["fixed"]:
+        raise DesignError("synthesis.ball.window_deg",
+                          "is required unless the crank is held (synthesis.constraints.fixed.crank): "
+                          "either the window or the crank length sets the scale of the stroke")
 
 
 # ============================================================================= running a spec
@@ -607,7 +615,11 @@ def synthesize(spec: Spec, *, progress: bool = False) -> Outcome:
     if spec.method == "rau":
         return _run_rau(spec)
     if spec.method == "ball":
-        return _run_ball(spec)
+        cb, close = _progress_factory(progress)
+        try:
+            return _run_ball(spec, cb)
+        finally:
+            close()
     if spec.method == "positions":
         return _run_positions(spec)
     cb, close = _progress_factory(progress)
@@ -710,8 +722,56 @@ def _run_rau(spec: Spec) -> Outcome:
     return Outcome(data=data, figures=fig, header=_header(spec, fig))
 
 
-def _run_ball(spec: Spec) -> Outcome:   # replaced below when implemented
-    raise CheckFailed("method 'ball' is not implemented yet")
+def _run_ball(spec: Spec, cb=None) -> Outcome:
+    """Tracer at Ball's point of the pose; proportions and pose searched (kinematics.synthesis
+    .ball_search); the design's motion interval is the window centred on the pose."""
+    from .kinematics.synthesis import LineProblem, ball_search
+    bl, c = spec.ball, spec.constraints
+    crank_mm = c["fixed"].get("crank")
+    win = bl["window_deg"]
+    tr = c["transmission"]
+    fixed = {n: v for n, v in c["fixed"].items() if n != "crank"}
+    prob = LineProblem(window=math.radians(win) if win is not None else math.pi, start=None,
+                       family="general", branch=1 if spec.branch == "open" else -1,
+                       ratio_bounds=dict(c["ratio_bounds"]), tracer_radius=c["tracer_radius"],
+                       stroke=bl["stroke"], mm_bounds=dict(c["bounds"]), fixed=fixed,
+                       min_transmission=None if tr is None else math.radians(tr[0]),
+                       max_transmission=None if tr is None else math.radians(tr[1]),
+                       transmission_full_turn=c["transmission_over"] == "turn",
+                       crank_rotates=c["crank_rotates"], footprint=c["footprint"],
+                       max_velocity_variation=c["max_velocity_variation"], samples=spec.samples)
+    pose = None if bl["pose_deg"] is None else math.radians(bl["pose_deg"])
+    res = ball_search(prob, pose=pose, crank_mm=None if win is not None else crank_mm,
+                      seed=spec.seed, maxiter=spec.maxiter, popsize=spec.popsize, progress=cb)
+    if res is None:
+        raise CheckFailed("the search ended without a feasible Ball's-point design; nothing "
+                          "written (loosen the constraints, widen the bounds or the window)")
+    s = res.scale
+    w = res.tracer * s
+    desc = (f"Ball's-point four-bar synthesised by cadgen synth (ball, seed {spec.seed}): tracer at "
+            f"Ball's point of crank {math.degrees(res.pose):.4f} deg, stroke {bl['stroke']:g} mm")
+    half = math.degrees(res.window) / 2
+    data = _design_data(spec, ground=res.d * s, crank=res.a * s, coupler=res.b * s,
+                        walker=res.c * s, branch=prob.branch, tracer=(w.real, w.imag),
+                        start_deg=math.degrees(res.pose) - half,
+                        end_deg=math.degrees(res.pose) + half, description=desc)
+    fig = _verify(spec, data, check_line=False)
+    bad = []
+    if abs(fig["stroke_mm"] - bl["stroke"]) > 0.01 * bl["stroke"]:
+        bad.append(f"stroke {fig['stroke_mm']:.6g} mm is not within 1 % of {bl['stroke']:g} mm")
+    tol = spec.line["tolerance"] if spec.line else None
+    if tol is not None and fig["zone_width_mm"] > tol:
+        bad.append(f"straightness {fig['zone_width_mm']:.6g} mm exceeds the tolerance {tol:g} mm")
+    if bad:
+        raise CheckFailed("the search ended without a feasible design (" + "; ".join(bad) +
+                          "); nothing written")
+    fig["ball"] = {"pose_deg": math.degrees(res.pose), "window_deg": math.degrees(res.window),
+                   "ratios": {"coupler": res.b, "walker": res.c, "ground": res.d},
+                   "search_ratio_percent": 100 * res.ratio, "evaluations": res.evaluations,
+                   "search_seconds": round(res.seconds, 3),
+                   "bounds": {k: list(v) for k, v in c["ratio_bounds"].items()},
+                   "tracer_radius_crank_lengths": c["tracer_radius"]}
+    return Outcome(data=data, figures=fig, header=_header(spec, fig))
 
 
 def _run_positions(spec: Spec) -> Outcome:   # replaced below when implemented
@@ -726,6 +786,9 @@ def _header(spec: Spec, fig: dict) -> list[str]:
                      f"{fig['stroke_mm']:.6g} mm ({fig['straightness_per_stroke_percent']:.6g} %), "
                      f"transmission {fig['transmission_deg'][0]:.3f}..{fig['transmission_deg'][1]:.3f} deg, "
                      f"{fig['classification']}.")
+    if "ball" in fig:
+        lines.append(f"Ball's point of crank {fig['ball']['pose_deg']:.4f} deg; window "
+                     f"{fig['ball']['window_deg']:.4f} deg centred on it.")
     if "rau" in fig:
         ra = fig["rau"]
         lines.append(f"Rau: usable span {ra['usable_span_deg']:.3f} deg of crank from the change "
