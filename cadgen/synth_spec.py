@@ -85,7 +85,8 @@ CONS_KEYS = {"crank_rotates", "transmission_deg", "transmission_over", "footprin
 RAU_KEYS = {"ring_radius", "ring_teeth", "module", "e", "e_ratio", "vertex", "tolerance", "span_deg",
             "tracer_angle_deg"}
 BALL_KEYS = {"stroke", "pose_deg", "window_deg"}
-POS_KEYS = {"point_a", "point_b", "crank", "finite", "third"}
+POS_KEYS = {"point_a", "point_b", "finite", "third", "tracer", "window_deg"}
+POS_POINT_KEYS = {"at", "tangent_deg", "path", "radius", "joint", "pivot"}
 
 
 def load_spec(path: str | Path, overrides: dict | None = None,
@@ -339,46 +340,77 @@ def _parse_ball(raw, line) -> dict:
     return out
 
 
+def _xy(key: str, v: Any) -> complex:
+    if not isinstance(v, list) or len(v) != 2:
+        raise DesignError(key, f"must be [x, y] (mm), got {v!r}")
+    return complex(number(f"{key}[0]", v[0]), number(f"{key}[1]", v[1]))
+
+
 def _parse_positions(raw) -> dict:
+    """[synthesis.positions]: two wanted coupler-point paths at the design pose (world frame)."""
     k = "synthesis.positions"
     t = _table(raw, k, POS_KEYS)
-    out = {}
+    third = one_of("finite", "infinitesimal")(f"{k}.third", t.get("third", "infinitesimal"))
+    out: dict = {"third": third}
     for pk in ("point_a", "point_b"):
-        sub = _table(t.get(pk), f"{k}.{pk}", {"at", "tangent_deg", "path", "radius"})
+        if pk not in t:
+            raise DesignError(f"{k}.{pk}", "is required (a table: at, tangent_deg, path, ...)")
+        sub = _table(t.get(pk), f"{k}.{pk}", POS_POINT_KEYS)
         if "at" not in sub:
             raise DesignError(f"{k}.{pk}.at", "is required ([x, y] mm)")
-        at = sub["at"]
-        if not isinstance(at, list) or len(at) != 2:
-            raise DesignError(f"{k}.{pk}.at", f"must be [x, y], got {at!r}")
-        path = one_of("line", "circle")(f"{k}.{pk}.path", sub.get("path", "line"))
         if "tangent_deg" not in sub:
             raise DesignError(f"{k}.{pk}.tangent_deg", "is required (path direction, deg)")
-        rad = None
+        path = one_of("line", "circle")(f"{k}.{pk}.path", sub.get("path", "line"))
+        at = _xy(f"{k}.{pk}.at", sub["at"])
+        tan = math.radians(number(f"{k}.{pk}.tangent_deg", sub["tangent_deg"]))
+        rad = centre = None
         if path == "circle":
             if "radius" not in sub:
                 raise DesignError(f"{k}.{pk}.radius", "is required for a circular path "
-                                                      "(signed, + centre to the left, mm)")
+                                                      "(signed mm: + centre to the left of the tangent)")
             rad = number(f"{k}.{pk}.radius", sub["radius"])
             if rad == 0:
-                raise DesignError(f"{k}.{pk}.radius", "must not be 0")
-        out[pk] = {"at": complex(number(f"{k}.{pk}.at[0]", at[0]), number(f"{k}.{pk}.at[1]", at[1])),
-                   "tangent": math.radians(number(f"{k}.{pk}.tangent_deg", sub["tangent_deg"])),
-                   "path": path, "radius": rad}
+                raise DesignError(f"{k}.{pk}.radius", "must not be 0 (a straight path is "
+                                                      "path = 'line')")
+            centre = at + rad * 1j * complex(math.cos(tan), math.sin(tan))
+        elif "radius" in sub:
+            raise DesignError(f"{k}.{pk}.radius", "is only for path = 'circle'")
+        if third == "finite" and path == "circle":
+            raise DesignError(f"{k}.{pk}.path", "a circular path fixes the pivot at its centre "
+                                                "(three infinitely close positions); with third = "
+                                                "'finite' give only at and tangent_deg")
+        for jk in ("joint", "pivot"):
+            if jk in sub and (path == "circle" or third == "finite"):
+                raise DesignError(f"{k}.{pk}.{jk}", "is only for a straight path with "
+                                                    "third = 'infinitesimal'")
+        out[pk] = {"at": at, "tangent": tan, "path": path, "radius": rad, "centre": centre,
+                   "joint": _xy(f"{k}.{pk}.joint", sub["joint"]) if "joint" in sub else None,
+                   "pivot": _xy(f"{k}.{pk}.pivot", sub["pivot"]) if "pivot" in sub else None}
     if out["point_a"]["at"] == out["point_b"]["at"]:
         raise DesignError(f"{k}.point_b.at", "coincides with point_a")
-    out["third"] = one_of("finite", "infinitesimal")(f"{k}.third", t.get("third", "infinitesimal"))
+    out["finite"] = None
     if "finite" in t:
+        if third != "finite":
+            raise DesignError(f"{k}.finite", "is only for third = 'finite'")
         f = _table(t["finite"], f"{k}.finite", {"a", "b"})
-        out["finite"] = {}
         for pk in ("a", "b"):
-            v = f.get(pk)
-            if not isinstance(v, list) or len(v) != 2:
-                raise DesignError(f"{k}.finite.{pk}", "must be [x, y] (mm): the position 3 of "
+            if pk not in f:
+                raise DesignError(f"{k}.finite.{pk}", f"is required: [x, y] mm, position 3 of "
                                                       f"point {pk}")
-            out["finite"][pk] = complex(number(f"{k}.finite.{pk}[0]", v[0]),
-                                        number(f"{k}.finite.{pk}[1]", v[1]))
-    elif out["third"] == "finite":
-        raise DesignError(f"{k}.finite", "is required when third = 'finite'")
+        out["finite"] = (_xy(f"{k}.finite.a", f["a"]), _xy(f"{k}.finite.b", f["b"]))
+    elif third == "finite":
+        raise DesignError(f"{k}.finite", "is required when third = 'finite' (a = [x, y], "
+                                         "b = [x, y]: position 3 of both points)")
+    out["tracer"] = one_of("a", "b")(f"{k}.tracer", t["tracer"]) if "tracer" in t else None
+    w = None
+    if "window_deg" in t:
+        if third == "finite":
+            raise DesignError(f"{k}.window_deg", "with third = 'finite' the motion runs from the "
+                                                 "design pose to position 3")
+        w = positive(f"{k}.window_deg", t["window_deg"])
+        if w >= 360:
+            raise DesignError(f"{k}.window_deg", f"must be < 360 deg, got {w:g}")
+    out["window_deg"] = w          # None: the largest symmetric window up to 20 deg on the branch
     return out
 
 
@@ -774,8 +806,112 @@ def _run_ball(spec: Spec, cb=None) -> Outcome:
     return Outcome(data=data, figures=fig, header=_header(spec, fig))
 
 
-def _run_positions(spec: Spec) -> Outcome:   # replaced below when implemented
-    raise CheckFailed("method 'positions' is not implemented yet")
+def _free_half_window(r, limit_deg: float) -> float:
+    """Largest half window (deg, <= limit) around the design pose that stays assembled and
+    crosses no toggle (bisection on FourBar.check_interval), less 5 %."""
+    fb = r.fourbar()
+    th = r.design_crank
+
+    def ok(h):
+        try:
+            fb.check_interval(th - math.radians(h), th + math.radians(h))
+            return True
+        except ValueError:
+            return False
+    if ok(limit_deg):
+        return limit_deg
+    lo, hi = 0.0, limit_deg
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if ok(mid) else (lo, mid)
+    return 0.95 * lo
+
+
+def _run_positions(spec: Spec) -> Outcome:
+    """Synthesis from infinitely close positions; the result is verified on the FourBar solver:
+    both wanted points pass through their points with their tangents (and, for three
+    infinitely close positions, their curvature) at the design pose; position 3 is reached."""
+    import numpy as np
+
+    from .kinematics.synthesis import positions
+    ps = spec.positions
+    pa, pb = ps["point_a"], ps["point_b"]
+    try:
+        r = positions(at=(pa["at"], pb["at"]), tangent=(pa["tangent"], pb["tangent"]),
+                      centre=(pa["centre"], pb["centre"]), joint=(pa["joint"], pb["joint"]),
+                      pivot=(pa["pivot"], pb["pivot"]), third=ps["third"], finite=ps["finite"],
+                      tracer=ps["tracer"])
+    except ValueError as exc:
+        key, _, msg = str(exc).partition(": ")
+        raise DesignError(f"synthesis.positions.{key}", msg) from None
+    th0 = math.degrees(r.design_crank)
+    if ps["third"] == "finite":
+        d3 = (math.degrees(r.crank3) - th0 + 180.0) % 360.0 - 180.0
+        lo, hi = min(th0, th0 + d3), max(th0, th0 + d3)
+    else:
+        half = ps["window_deg"] / 2 if ps["window_deg"] is not None else _free_half_window(r, 10.0)
+        if half <= 0:
+            raise CheckFailed("the design pose is at a toggle or change point of the constructed "
+                              "four-bar: no motion interval around it; nothing written")
+        lo, hi = th0 - half, th0 + half
+    desc = (f"four-bar from {'two infinitely close positions and a finite third' if ps['third'] == 'finite' else 'three infinitely close positions'}"
+            f" (cadgen synth positions); design pose at crank {th0:.4f} deg")
+    data = _design_data(spec, ground=r.ground, crank=r.crank, coupler=r.coupler, walker=r.walker,
+                        branch=r.branch, tracer=r.tracer, start_deg=lo, end_deg=hi,
+                        description=desc)
+    fig = _verify(spec, data, check_line=False)
+    # independent check on the FourBar solver (the design as written, rounded lengths)
+    from .design import from_dict
+    fb = from_dict(data).mechanism()
+    m = fb.motion(np.array([r.design_crank]))
+    if not m.regular[0]:
+        raise CheckFailed("the design pose is a toggle or change point of the constructed "
+                          "four-bar (its joints are collinear there): velocities are undefined; "
+                          "move a pivot or joint; nothing written")
+    bad, checks = [], {}
+    scale = max(abs(pa["at"] - pb["at"]), 1.0)
+    for key, p in (("a", pa), ("b", pb)):
+        pm = m.point(r.uv(p["at"]))
+        X = complex(r.to_world(pm.position)[0])
+        v = complex(r.frame * pm.velocity[0])
+        tan = complex(math.cos(p["tangent"]), math.sin(p["tangent"]))
+        ang = math.degrees(math.asin(max(-1.0, min(1.0, (np.conj(tan) * v).imag / abs(v)))))
+        kap = float(pm.curvature[0])
+        ch = {"position_error_mm": abs(X - p["at"]), "tangent_error_deg": abs(ang),
+              "curvature_per_mm": kap, "moves_along_tangent": bool((np.conj(tan) * v).real > 0)}
+        if ch["position_error_mm"] > 1e-6 * scale:
+            bad.append(f"point {key} is {ch['position_error_mm']:.3g} mm off its point")
+        if ch["tangent_error_deg"] > 1e-6:
+            bad.append(f"point {key}'s path leaves its tangent by {ch['tangent_error_deg']:.3g} deg")
+        if ps["third"] == "infinitesimal":
+            want = 0.0 if p["radius"] is None else 1.0 / p["radius"]
+            # signed curvature is relative to the direction of travel
+            got = kap if ch["moves_along_tangent"] else -kap
+            ch["wanted_curvature_per_mm"] = want
+            if abs(got - want) > 1e-6 / scale:
+                bad.append(f"point {key}'s path curvature {got:.6g} /mm is not {want:.6g} /mm")
+        checks[key] = ch
+    if ps["third"] == "finite":
+        A3, B3, ok = fb.positions(np.array([r.crank3]))
+        A3w, B3w = complex(r.to_world(A3)[0]), complex(r.to_world(B3)[0])
+        e3 = max(abs(A3w - ps["finite"][0]), abs(B3w - ps["finite"][1])) if ok[0] else math.inf
+        checks["position3_error_mm"] = e3
+        if not e3 <= 1e-6 * scale:
+            bad.append("position 3 is not reached on the assembly branch of the design pose "
+                       "(it lies on the other branch)")
+    if bad:
+        raise CheckFailed("the constructed four-bar fails its check (" + "; ".join(bad) +
+                          "); nothing written")
+    fig["positions"] = {
+        "third": ps["third"], "design_crank_deg": th0,
+        "pole_mm": [r.P.real, r.P.imag],
+        "pivot_a_mm": [r.A0.real, r.A0.imag], "pivot_b_mm": [r.B0.real, r.B0.imag],
+        "joint_a_mm": [r.JA.real, r.JA.imag], "joint_b_mm": [r.JB.real, r.JB.imag],
+        "turning_circle_diameter_mm": r.d_w,
+        "inflection_pole_mm": None if r.W is None else [r.W.real, r.W.imag],
+        "frame_rotation_deg": math.degrees(math.atan2(r.frame.imag, r.frame.real)),
+        "tracer_point": r.tracer_key, "checks": checks}
+    return Outcome(data=data, figures=fig, header=_header(spec, fig))
 
 
 def _header(spec: Spec, fig: dict) -> list[str]:
@@ -793,6 +929,12 @@ def _header(spec: Spec, fig: dict) -> list[str]:
         ra = fig["rau"]
         lines.append(f"Rau: usable span {ra['usable_span_deg']:.3f} deg of crank from the change "
                      f"point; deviation from the exact Cardan line {ra['cardan_line_deviation_mm']:.4g} mm.")
+    if "positions" in fig:
+        po = fig["positions"]
+        lines.append(f"Positions ({po['third']}): design pose crank {po['design_crank_deg']:.4f} deg; "
+                     f"world pivots A0 ({po['pivot_a_mm'][0]:.6g}, {po['pivot_a_mm'][1]:.6g}), "
+                     f"B0 ({po['pivot_b_mm'][0]:.6g}, {po['pivot_b_mm'][1]:.6g}) mm; frame rotated "
+                     f"{po['frame_rotation_deg']:.4f} deg.")
     if "max_point_error_mm" in fig:
         lines.append(f"Largest distance to the target points {fig['max_point_error_mm']:.6g} mm.")
     return lines
