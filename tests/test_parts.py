@@ -111,3 +111,17 @@ def test_cardan_gears_as_designed():
     assert max(bb.max.X, bb.max.Y) > g.tip_radius - kp["module"]
     # the plate screw holes go through the planet
     assert len(_bore_centres(planet, design.table("hardware")["plate_screw_diameter"])) == 2
+
+
+def test_planet_meshes_at_start_pose():
+    """At the start pose the placed planet sits in the placed ring without touching it."""
+    from _builds import built
+    from cadgen.export import _matrix_to_location
+    from cadgen.layout import start_transforms
+    design = built("cardan")[0]
+    S = shapes("cardan")
+    T = start_transforms(design)
+    ring = S["ring"][1].moved(_matrix_to_location(T["ring"]))
+    planet = S["planet"][1].moved(_matrix_to_location(T["planet"]))
+    gap = ring.distance_to(planet)
+    assert 0 < gap < design.table("gears")["backlash"]
