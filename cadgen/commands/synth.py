@@ -11,33 +11,36 @@ def add_arguments(p) -> None:
     p.add_argument("-o", "--output", help="design file to write (schema 1)")
     p.add_argument("--method", choices=["optimize", "rau", "ball", "positions"], default=None)
     p.add_argument("--seed", type=int, default=None, help="random seed (reproducible runs)")
-    p.add_argument("--from-nomogram", default=None, metavar="CHART:X,Y",
-                   help="a point read off a nomogram, e.g. rau-major:0.5,30 or hoeken:2.5,3.25; "
-                        "the spec (optional) supplies the rest")
+    p.add_argument("--from-nomogram", nargs="+", default=None, metavar="CHART KEY=VALUE",
+                   help="a point read off a nomogram (no spec file), e.g. "
+                        "'rau e_over_r=0.25 span_deg=40 vertex=minor R=48' or "
+                        "'hoeken ground_over_crank=2.5 coupler_over_crank=3.25 window_deg=140 crank=20'")
     p.add_argument("--json", action="store_true", help="figures as one JSON object on stdout")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
 
 
 def run(args) -> int:
     from ..errors import DesignError
-    from ..synth_spec import dump_design, load_spec, spec_from_dict, synthesize, write_atomic
+    from ..synth_spec import load_spec, synthesize
     if args.from_nomogram:
-        try:
-            from ..nomogram import spec_from_nomogram
-        except ImportError:
-            raise DesignError("--from-nomogram", "nomograms are not implemented yet; write the "
-                                                 "equivalent spec (see docs/synthesis.md)") from None
-        data = spec_from_nomogram(args.from_nomogram, args.spec, args.overrides)
-        if args.method:
-            data.setdefault("synthesis", {})["method"] = args.method
-        if args.seed is not None:
-            data.setdefault("synthesis", {})["seed"] = args.seed
-        spec = spec_from_dict(data, source=args.spec)
-    else:
-        if not args.spec:
-            raise DesignError("spec", "is required (a synthesis spec TOML file)")
-        spec = load_spec(args.spec, args.overrides, method=args.method, seed=args.seed)
+        from ..nomogram import synth_from_nomogram
+        if args.spec:
+            raise DesignError("spec", "--from-nomogram takes no spec file (the chart point is the "
+                                      "whole input)")
+        if args.method is not None or args.seed is not None:
+            raise DesignError("--from-nomogram", "--method and --seed do not apply to a chart point")
+        chart, *pairs = args.from_nomogram
+        out = synth_from_nomogram(chart, pairs)
+        return _report(args, out, out.data["name"])
+    if not args.spec:
+        raise DesignError("spec", "is required (a synthesis spec TOML file)")
+    spec = load_spec(args.spec, args.overrides, method=args.method, seed=args.seed)
     out = synthesize(spec, progress=not args.no_progress)
+    return _report(args, out, spec.name)
+
+
+def _report(args, out, name) -> int:
+    from ..synth_spec import dump_design, write_atomic
     if args.output:
         write_atomic(args.output, dump_design(out.data, out.header))
     if args.json:
@@ -46,7 +49,7 @@ def run(args) -> int:
     else:
         f = out.figures
         L = f["lengths_mm"]
-        print(f"{spec.name}: {f['method']} -> {args.output or '(not written)'}")
+        print(f"{name}: {f['method']} -> {args.output or '(not written)'}")
         print(f"  links  crank {L['crank']:.6g} coupler {L['coupler']:.6g} walker {L['walker']:.6g} "
               f"ground {L['ground']:.6g} mm, branch {f['branch']}, tracer "
               f"({f['tracer_mm'][0]:.6g}, {f['tracer_mm'][1]:.6g}) mm")
@@ -57,6 +60,8 @@ def run(args) -> int:
               f"{f['velocity_variation']:.4g}")
         for h in out.header[2:]:
             print("  " + h)
+        if "nomogram" in f:
+            print(f"  chart value at this point {f['nomogram']['chart_value_percent']:.6g} %")
         if "max_point_error_mm" in f:
             print(f"  largest distance to the target points {f['max_point_error_mm']:.6g} mm")
     return 0
