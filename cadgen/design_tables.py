@@ -41,6 +41,7 @@ nonneg = _Lazy("nonneg")
 number = _Lazy("number")
 integer = _Lazy("integer")
 string = _Lazy("string")
+xy_pair = _Lazy("pair")
 
 
 def boolean(key: str, v: Any) -> bool:
@@ -122,6 +123,10 @@ CHECKS = {
     "samples": (pos_int, 360),               # poses the motion checker samples
     "min_clearance": (nonneg, 0.2),          # least gap between parts that are not joined
     "min_backlash": (nonneg, 0.01),          # least gear backlash over the motion
+    "max_backlash": (positive, 0.5),         # largest gear backlash over the motion (mm)
+    "max_interference_volume": (nonneg, 0.0),  # allowed overlap of any two parts (mm^3)
+    "transmission_angle": (xy_pair, [0.0, 180.0]),  # [min, max] over the motion (deg)
+    "tracer_tolerance": (nonneg, 0.0),       # straightness + joint play budget (mm); 0: not checked
     "mesh_linear": (positive, 0.01),         # STL/3MF chordal tolerance (mm)
     "mesh_angular_deg": (positive, 5.0),     # STL/3MF angular tolerance (deg)
 }
@@ -284,6 +289,14 @@ def check_checks(design) -> None:
             raise DesignError("checks.min_backlash",
                               f"{_f(c['min_backlash'])} mm is not below the designed gears.backlash "
                               f"{_f(g['backlash'])} mm")
+    if c["max_backlash"] <= c["min_backlash"]:
+        raise DesignError("checks.max_backlash",
+                          f"{_f(c['max_backlash'])} mm is not above checks.min_backlash "
+                          f"{_f(c['min_backlash'])} mm")
+    lo, hi = c["transmission_angle"]
+    if not 0 <= lo <= hi <= 180:
+        raise DesignError("checks.transmission_angle",
+                          f"must be [min, max] with 0 <= min <= max <= 180 deg, got [{_f(lo)}, {_f(hi)}]")
     if c["mesh_angular_deg"] >= 90:
         raise DesignError("checks.mesh_angular_deg", f"must be < 90, got {_f(c['mesh_angular_deg'])}")
 
