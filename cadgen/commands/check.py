@@ -1,0 +1,75 @@
+"""cadgen check DESIGN... [--poses N] [--json] [--junit FILE] [-o out/] [--no-plot]"""
+from __future__ import annotations
+
+import json
+
+HELP = ("assembled-motion validation: interference, clearance, pin fits, gear backlash, tracer "
+        "path, transmission angle, watertight meshes, tracer error budget (exit 1 if any fails)")
+
+
+def add_arguments(p) -> None:
+    p.add_argument("design", nargs="+", help="design TOML file(s)")
+    p.add_argument("--poses", type=int, default=None, metavar="N",
+                   help="sampled poses (default checks.samples, 360: a full turn, or the design "
+                        "interval when the crank does not turn fully)")
+    p.add_argument("-o", "--out", default="out", metavar="DIR",
+                   help="output folder (default out/): parts from DIR/.cache/, the results into "
+                        "DIR/<name>/check.json and check.svg")
+    p.add_argument("--json", action="store_true", help="print the reports as JSON")
+    p.add_argument("--junit", metavar="FILE", help="also write JUnit XML (one test case per check "
+                                                   "per pair)")
+    p.add_argument("--no-plot", action="store_true", help="do not write check.svg")
+    p.add_argument("--no-cache", action="store_true", help="rebuild the parts' meshes")
+
+
+def run(args) -> int:
+    from pathlib import Path
+
+    from ..design import load_design
+    from ..errors import CheckFailed, DesignError
+    if args.poses is not None and args.poses < 1:
+        raise DesignError("--poses", f"must be >= 1, got {args.poses}")
+    designs = [load_design(p, args.overrides) for p in args.design]  # all inputs first: exit 2
+    from ..check import check_design, write_json, write_junit, write_svg
+    reports = []
+    for d in designs:
+        r = check_design(d, args.out, poses=args.poses, cache=not args.no_cache)
+        folder = Path(args.out) / d.name
+        folder.mkdir(parents=True, exist_ok=True)
+        write_json(r, folder / "check.json")
+        if not args.no_plot:
+            write_svg(r, folder / "check.svg")
+        reports.append(r)
+        if not args.json:
+            print(_summary(r, folder))
+    if args.junit:
+        write_junit(reports, Path(args.junit))
+    if args.json:
+        out = [r.to_dict() for r in reports]
+        print(json.dumps(out[0] if len(out) == 1 else out, indent=1, allow_nan=False))
+    bad = [r.name for r in reports if not r.passed]
+    if bad:
+        raise CheckFailed(f"{len(bad)} of {len(reports)} design(s) fail: {', '.join(bad)}")
+    return 0
+
+
+def _summary(r, folder) -> str:
+    n = len(r.verdicts)
+    f = r.failures()
+    head = (f"{r.name}: {'PASS' if not f else 'FAIL'}  {n - len(f)}/{n} checks hold over "
+            f"{len(r.poses_deg)} poses [{r.timings['total_s']:.2f} s] -> {folder}/check.json")
+    lines = [head]
+    tb = r.info.get("tracer_budget")
+    if tb:
+        lines.append(f"  tracer: straightness {tb['zone_mm']:.4g} mm + 2 x {tb['normal_max_mm']:.4g} mm "
+                     f"joint play = {tb['budget_mm']:.4g} mm over {tb['interval_deg'][0]:g}.."
+                     f"{tb['interval_deg'][1]:g} deg")
+    bl = r.info.get("backlash")
+    if bl:
+        v = r.verdict("backlash", "ring|planet")
+        lines.append(f"  backlash: {v.value:.4g}..{v.detail['max_mm']:.4g} mm (designed "
+                     f"{v.detail['designed_mm']:g}, +/- {v.detail['uncertainty_mm']:.3g} mm)")
+    for v in f:
+        bands = ", ".join(f"{a:g}..{b:g}" for a, b in v.fail_bands[:4])
+        lines.append(f"  FAIL {v.check} {v.subject}: {v.message}" + (f"  [bands {bands} deg]" if bands else ""))
+    return "\n".join(lines)
