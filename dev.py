@@ -55,7 +55,7 @@ def main(argv: list[str]) -> int:
     if what == "run":
         design = rest[0] if rest else DEFAULT_DESIGN
         rc = 0
-        for step in ("analyze",):
+        for step in ("analyze", "build"):
             rc = _run([BIN / "cadgen", step, design, *rest[1:]], env=env)
             if rc != 0:
                 return rc

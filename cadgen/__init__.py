@@ -20,4 +20,10 @@ def analyze(design, at=(), samples=None, within=None):
     return _analyze(design, at=at, samples=samples, within=within)
 
 
-__all__ = ["__version__", "load_design", "analyze"]
+def to_cadquery(design):
+    """The design's parts as a ``cadquery.Assembly`` on the same OCP (see :mod:`cadgen.cq_bridge`)."""
+    from .cq_bridge import to_cadquery as _to_cq
+    return _to_cq(design)
+
+
+__all__ = ["__version__", "load_design", "analyze", "to_cadquery"]

@@ -5,7 +5,7 @@ bottom face at z = 0 (the layout places its top face at world z = 0).
 """
 from __future__ import annotations
 
-from cadgen.layout import PlateSpec
+from cadgen.specs import PlateSpec
 
 from .links import make_plate
 

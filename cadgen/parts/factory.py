@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from build123d import Part, Pos, Wire, Face, extrude
 
-from cadgen.layout import GearSpec, PinSpec, PlateSpec, SpacerSpec
+from cadgen.specs import GearSpec, PinSpec, PlateSpec, SpacerSpec
 
 __all__ = ["make_part", "make_planet", "make_ring"]
 

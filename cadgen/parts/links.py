@@ -9,7 +9,7 @@ import math
 
 from build123d import Edge, Face, Part, Pos, Vector, Wire, extrude
 
-from cadgen.layout import Arc, Line, PlateSpec
+from cadgen.specs import Arc, Line, PlateSpec
 
 __all__ = ["make_plate", "make_link", "plate_face", "outline_wire"]
 
