@@ -252,3 +252,202 @@ def test_bad_spec_messages_say_why():
 def test_every_example_spec_loads():
     for p in sorted(SPECS.glob("*.toml")):
         load_spec(p)
+
+
+# ------------------------------------------------------------------------------ ball
+def _fd_curvature(fb, th, h=2e-3):
+    """Path curvature of the tracer by central finite differences of FourBar.tracer_path."""
+    k = np.arange(-2, 3)
+    X = fb.tracer_path(np.asarray(th)[:, None] + h * k[None, :])
+    d1 = (X[:, 0] - 8 * X[:, 1] + 8 * X[:, 3] - X[:, 4]) / (12 * h)
+    d2 = (-X[:, 0] + 16 * X[:, 1] - 30 * X[:, 2] + 16 * X[:, 3] - X[:, 4]) / (12 * h * h)
+    return (np.conj(d1) * d2).imag / np.abs(d1) ** 3
+
+
+def test_ball_design_has_stationary_zero_curvature(capsys, tmp_path):
+    out = tmp_path / "b.toml"
+    j = synth(capsys, SPECS / "ball.toml", out)
+    d = load_design(out)
+    fb = d.mechanism()
+    pose = math.radians(j["figures"]["ball"]["pose_deg"])
+    assert 0.5 * (d.motion.start + d.motion.end) == pytest.approx(pose, abs=1e-9)
+    assert d.motion.end_deg - d.motion.start_deg == pytest.approx(60.0, abs=1e-6)
+    st = analyze(d).to_dict()["straightness"]
+    assert st["stroke"] == pytest.approx(40.0, rel=0.01)
+    # curvature and its derivative vanish at the pose (finite differences of the path);
+    # compare with the crank joint's curvature scale 1/crank
+    s = 0.01
+    kap = _fd_curvature(fb, np.array([pose - s, pose, pose + s]))
+    assert abs(kap[1]) * fb.crank < 1e-6
+    assert abs((kap[2] - kap[0]) / (2 * s)) * fb.crank < 1e-5
+    # ... while the second derivative does not (a generic Ball's point, not a higher one)
+    assert abs((kap[2] - 2 * kap[1] + kap[0]) / s**2) * fb.crank > 1e-4
+    # a point 2 % of the crank away from the tracer is visibly worse
+    off = FourBar(ground=fb.ground, crank=fb.crank, coupler=fb.coupler, walker=fb.walker,
+                  branch=fb.branch, tracer=(fb.tracer[0] + 0.02 * fb.crank, fb.tracer[1]))
+    assert abs(_fd_curvature(off, np.array([pose]))[0]) * fb.crank > 1e-4
+
+
+def test_ball_window_from_held_crank(tmp_path, capsys):
+    spec = tmp_path / "s.toml"
+    spec.write_text('schema = 1\nname = "bc"\n[synthesis]\nmethod = "ball"\nseed = 2\nmaxiter = 40\n'
+                    '[synthesis.ball]\nstroke = 60.0\n[synthesis.constraints]\n'
+                    'transmission_deg = [40, 140]\n[synthesis.constraints.fixed]\ncrank = 20.0\n'
+                    '[synthesis.constraints.ratio_bounds]\ncoupler = [0.3, 5.0]\n'
+                    'walker = [0.3, 5.0]\nground = [0.3, 5.0]\n')
+    out = tmp_path / "bc.toml"
+    synth(capsys, spec, out)
+    j = synth(capsys, spec, tmp_path / "bc2.toml")          # same seed: same design, figures
+    assert tomllib.loads((tmp_path / "bc2.toml").read_text()) == tomllib.loads(out.read_text())
+    d, res = check_written(out, spec, j["figures"])
+    assert d.mechanism().crank == 20.0
+    assert res["straightness"]["stroke"] == pytest.approx(60.0, rel=0.01)
+
+
+def test_ball_tracer_matches_fourbar_instant_geometry():
+    from cadgen.kinematics.invariants import instant_geometry
+    from cadgen.kinematics.synthesis import ball_tracer
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        b, c, d = rng.uniform(2.0, 4.0, 3)
+        th = rng.uniform(0, 2 * math.pi)
+        fb = FourBar(ground=d, crank=1.0, coupler=b, walker=c)
+        m = fb.motion([th])
+        if not m.regular[0]:
+            continue
+        U = instant_geometry(m.coupler).U
+        w = ball_tracer(np.array([1.0]), b, c, d, th, 1)
+        assert w[0] == pytest.approx(complex((U - m.A)[0] * np.exp(-1j * m.theta3[0])), abs=1e-9)
+
+
+# ------------------------------------------------------------------------------ positions
+def _world_point_check(j, spec, d):
+    """Wanted points at the design pose: position, tangent and (FD) curvature on the FourBar."""
+    fb = d.mechanism()
+    po = j["figures"]["positions"]
+    th = math.radians(po["design_crank_deg"])
+    rot = np.exp(1j * math.radians(po["frame_rotation_deg"]))
+    A0 = complex(*po["pivot_a_mm"])
+    A, B, ok = fb.positions(np.array([th]))
+    e = (B - A)[0] / fb.coupler
+    out = {}
+    for key in ("a", "b"):
+        p = spec.positions[f"point_{key}"]
+        w = ((p["at"] - A0) * np.conj(rot) - A[0]) / e            # its (u, v) on the coupler
+        tr = FourBar(ground=fb.ground, crank=fb.crank, coupler=fb.coupler, walker=fb.walker,
+                     branch=fb.branch, tracer=(w.real, w.imag))
+        X = A0 + tr.tracer_path(np.array([th]))[0] * rot
+        assert abs(X - p["at"]) < 1e-6
+        h = 1e-4
+        v = (tr.tracer_path(np.array([th + h]))[0] - tr.tracer_path(np.array([th - h]))[0]) * rot
+        tan = complex(math.cos(p["tangent"]), math.sin(p["tangent"]))
+        assert abs((np.conj(tan) * v).imag) / abs(v) < 1e-6
+        sgn = 1.0 if (np.conj(tan) * v).real > 0 else -1.0
+        out[key] = sgn * _fd_curvature(tr, np.array([th]))[0]
+    return out
+
+
+def test_positions_three_infinitely_close(capsys, tmp_path):
+    out = tmp_path / "p.toml"
+    j = synth(capsys, SPECS / "positions.toml", out)
+    d = load_design(out)
+    spec = load_spec(SPECS / "positions.toml")
+    kap = _world_point_check(j, spec, d)
+    assert kap["a"] == pytest.approx(1 / 20.0, rel=1e-5)          # circle of radius 20 mm
+    assert abs(kap["b"]) < 1e-7                                    # straight line
+    po = j["figures"]["positions"]
+    assert po["pivot_b_mm"] == pytest.approx([80.0, -30.0])        # the given walker pivot
+    assert po["pivot_a_mm"] == pytest.approx([-20.0, 0.0], abs=1e-12)   # circle centre
+    d.mechanism().check_interval(d.motion.start, d.motion.end)
+
+
+def test_positions_two_circles_and_a_joint(tmp_path, capsys):
+    base = {"schema": 1, "name": "pp", "synthesis": {"method": "positions", "positions": {
+        "point_a": {"at": [0.0, 0.0], "tangent_deg": 90.0, "path": "circle", "radius": 20.0},
+        "point_b": {"at": [50.0, 10.0], "tangent_deg": 80.0, "path": "circle", "radius": -60.0}}}}
+    import tomli_w
+    p = tmp_path / "s.toml"
+    p.write_text(tomli_w.dumps(base))
+    j = synth(capsys, p, tmp_path / "o.toml")
+    kap = _world_point_check(j, load_spec(p), load_design(tmp_path / "o.toml"))
+    assert kap["a"] == pytest.approx(1 / 20, rel=1e-5) and kap["b"] == pytest.approx(-1 / 60, rel=1e-5)
+    # a straight path guided through a given joint (its pivot by Euler-Savary)
+    base["synthesis"]["positions"]["point_b"] = {"at": [40.0, 30.0], "tangent_deg": 10.0,
+                                                 "path": "line", "joint": [100.0, -40.0]}
+    p.write_text(tomli_w.dumps(base))
+    j = synth(capsys, p, tmp_path / "o2.toml")
+    kap = _world_point_check(j, load_spec(p), load_design(tmp_path / "o2.toml"))
+    assert abs(kap["b"]) < 1e-7 and kap["a"] == pytest.approx(1 / 20, rel=1e-5)
+    assert j["figures"]["positions"]["joint_b_mm"] == pytest.approx([100.0, -40.0])
+
+
+def test_positions_finite_third(capsys, tmp_path):
+    out = tmp_path / "f.toml"
+    j = synth(capsys, SPECS / "positions_finite.toml", out)
+    d = load_design(out)
+    spec = load_spec(SPECS / "positions_finite.toml")
+    _world_point_check(j, spec, d)
+    po = j["figures"]["positions"]
+    rot = np.exp(1j * math.radians(po["frame_rotation_deg"]))
+    A0 = complex(*po["pivot_a_mm"])
+    fb = d.mechanism()
+    # position 3 is a pose of the linkage at one end of the motion interval
+    hits = []
+    for th in (d.motion.start, d.motion.end):
+        A, B, ok = fb.positions(np.array([th]))
+        hits.append(max(abs(A0 + A[0] * rot - spec.positions["finite"][0]),
+                        abs(A0 + B[0] * rot - spec.positions["finite"][1])))
+    assert min(hits) < 1e-6
+    # each pivot is equidistant from positions 1-2 and 3 of its joint
+    for key, i in (("a", 0), ("b", 1)):
+        piv = complex(*po[f"pivot_{key}_mm"])
+        assert abs(piv - spec.positions[f"point_{key}"]["at"]) == pytest.approx(
+            abs(piv - spec.positions["finite"][i]), rel=1e-9)
+
+
+POS = {"point_a": {"at": [0.0, 0.0], "tangent_deg": 90.0, "path": "circle", "radius": 20.0},
+       "point_b": {"at": [40.0, 30.0], "tangent_deg": 10.0, "path": "line", "pivot": [80.0, -30.0]}}
+
+
+@pytest.mark.parametrize("patch,key", [
+    ({"point_b": {"at": [40.0, 30.0], "tangent_deg": 10.0, "path": "line"}}, "point_b.joint"),
+    ({"point_b": {"at": [40.0, 30.0], "tangent_deg": 90.0, "path": "line", "pivot": [1, 1]}},
+     "point_b.tangent_deg"),
+    ({"point_a": {"at": [0.0, 0.0], "tangent_deg": 90.0, "path": "circle"}}, "point_a.radius"),
+    ({"point_b": {"at": [0.0, 0.0], "tangent_deg": 10.0, "path": "line", "pivot": [1, 1]}}, "point_b.at"),
+    ({"third": "finite", "point_a": {"at": [0.0, 0.0], "tangent_deg": 90.0},
+      "point_b": {"at": [40.0, 30.0], "tangent_deg": 10.0}}, "finite"),
+    ({"third": "finite", "point_b": {"at": [40.0, 30.0], "tangent_deg": 10.0}}, "point_a.path"),
+    ({"window_deg": 400}, "window_deg"),
+    ({"tracer": "c"}, "tracer"),
+    ({"speed": 3}, "speed"),
+])
+def test_positions_bad_spec_exit_2(tmp_path, capsys, patch, key):
+    import tomli_w
+    pos = {k: dict(v) for k, v in POS.items()}
+    pos.update(patch)
+    data = {"schema": 1, "name": "bad", "synthesis": {"method": "positions", "positions": pos}}
+    p = tmp_path / "bad.toml"
+    p.write_text(tomli_w.dumps(data))
+    out = tmp_path / "o.toml"
+    rc = main(["synth", str(p), "-o", str(out), "--no-progress"])
+    err = capsys.readouterr().err.strip().splitlines()
+    full = f"synthesis.positions.{key}"
+    assert rc == 2 and len(err) == 1 and full in err[0], err
+    assert not out.exists()
+    with pytest.raises(DesignError, match=full.replace(".", r"\.")):
+        from cadgen.synth_spec import synthesize
+        synthesize(spec_from_dict(data))
+
+
+def test_positions_finite_not_rigid_and_ball_without_scale():
+    pos = {"point_a": {"at": [0.0, 0.0], "tangent_deg": 90.0},
+           "point_b": {"at": [50.0, 10.0], "tangent_deg": 80.0},
+           "third": "finite", "finite": {"a": [3.0, 10.0], "b": [54.0, 20.0]}}
+    from cadgen.synth_spec import synthesize
+    with pytest.raises(DesignError, match=r"synthesis\.positions\.finite\.b: .*rigid"):
+        synthesize(spec_from_dict({"synthesis": {"method": "positions", "positions": pos}}))
+    with pytest.raises(DesignError, match=r"synthesis\.ball\.window_deg"):
+        spec_from_dict({"synthesis": {"method": "ball", "ball": {"stroke": 40.0}}})
+    with pytest.raises(DesignError, match=r"synthesis\.ball\.stroke"):
+        spec_from_dict({"synthesis": {"method": "ball", "ball": {"window_deg": 40.0}}})
