@@ -207,8 +207,11 @@ def _flank_edge(g: ToothGeometry, side: int, centre: float, r_from: float, r_to:
     r = rb * np.sqrt(1.0 + t * t)
     a = centre + side * g.lobe_half_angle(r)
     pts = [_v(ri * math.cos(ai), ri * math.sin(ai)) for ri, ai in zip(r, a)]
-    # the involute is analytic in its roll angle: interpolate at parameters t (or -t)
-    par = list(t) if t[-1] > t[0] else list(-t)
+    # interpolate at parameters proportional to arc length (rb t^2 / 2 from the base circle):
+    # the roll angle itself has zero speed at the base circle, which leaves a degenerate spline
+    # end that OCCT's mesher folds (non-manifold STL edges)
+    s = 0.5 * t * t
+    par = list(s) if s[-1] > s[0] else list(-s)
     return Edge.make_spline(pts, parameters=par)
 
 
