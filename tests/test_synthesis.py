@@ -148,7 +148,9 @@ def test_search_without_feasible_design_exits_1(tmp_path, capsys):
 def test_rau_design_file_matches_the_rau_method(capsys, tmp_path):
     out = tmp_path / "r.toml"
     j = synth(capsys, SPECS / "rau.toml", out)
-    assert tomllib.loads(out.read_text()) == tomllib.loads((ROOT / "designs" / "rau.toml").read_text())
+    got, ref = tomllib.loads(out.read_text()), tomllib.loads((ROOT / "designs" / "rau.toml").read_text())
+    for table in ("linkage", "motion"):     # designs/rau.toml may add hardware tables of its own
+        assert got[table] == ref[table]
     d = load_design(ROOT / "designs" / "rau.toml")
     fb = d.mechanism()
     assert fb.classification().change_point
