@@ -431,7 +431,7 @@ def tracer_budget(design, theta: np.ndarray | None = None, *, samples: int = 200
     hw = design.table("hardware")
     bore_d, pin_d = fitted(hw, hw["pin_diameter"])
     sbore_d, shaft_d = fitted(hw, hw["shaft_diameter"])
-    dp, ds = bore_d - pin_d, sbore_d - shaft_d
+    dp, ds = max(bore_d - pin_d, 0.0), max(sbore_d - shaft_d, 0.0)  # play; none in a press fit
     if theta is None:
         theta = np.linspace(design.motion.start, design.motion.end, 361)
     th = np.asarray(theta, float)

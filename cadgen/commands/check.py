@@ -67,9 +67,14 @@ def _summary(r, folder) -> str:
     bl = r.info.get("backlash")
     if bl:
         v = r.verdict("backlash", "ring|planet")
-        lines.append(f"  backlash: {v.value:.4g}..{v.detail['max_mm']:.4g} mm (designed "
+        lines.append(f"  backlash: {_g(v.value)}..{_g(v.detail['max_mm'])} mm (designed "
                      f"{v.detail['designed_mm']:g}, +/- {v.detail['uncertainty_mm']:.3g} mm)")
     for v in f:
         bands = ", ".join(f"{a:g}..{b:g}" for a, b in v.fail_bands[:4])
         lines.append(f"  FAIL {v.check} {v.subject}: {v.message}" + (f"  [bands {bands} deg]" if bands else ""))
     return "\n".join(lines)
+
+
+def _g(x) -> str:
+    import math
+    return "none (teeth touch)" if x is None or not math.isfinite(x) else f"{x:.4g}"

@@ -1,0 +1,278 @@
+"""cadgen check: good designs pass, bad-on-purpose designs fail with the right pair and a pose
+inside the band where they really collide (checked against independent geometry), the pruned /
+co-rotated / folded verdicts equal the plain method's, outputs and exit codes."""
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import tomllib
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cadgen.check import (assemble, assembly_transforms, check_design, poses_of, run_motion,
+                          tracer_budget)
+from cadgen.cli import main
+from cadgen.design import load_design
+from cadgen.layout import PinSpec, layout
+
+from conftest import DESIGNS, ROOT
+
+BAD = ROOT / "tests" / "designs_bad"
+DEFECTS = tomllib.loads((BAD / "defects.toml").read_text())
+POSES = 180
+
+
+@pytest.fixture(scope="session")
+def out(tmp_path_factory) -> Path:
+    """One output folder (and part cache) for the whole session: parts are built once."""
+    return tmp_path_factory.mktemp("check_out")
+
+
+def _defective(design, defect: dict, out):
+    """The assembly of ``design`` with a defect from defects.toml applied to its layout."""
+    lay = layout(design)
+    parts = dict(lay.parts)
+    rot = {}
+    if "move" in defect:
+        m = defect["move"]
+        parts[m["part"]] = dataclasses.replace(parts[m["part"]], z=parts[m["to_layer_of"]].z)
+    if "extend" in defect:
+        m = defect["extend"]
+        p = parts[m["part"]]
+        spec = dataclasses.replace(p.spec, length=round(p.spec.length + m["dz_top"] + m["dz_bottom"], 6))
+        parts[m["part"]] = dataclasses.replace(p, spec=spec, z=p.z - m["dz_bottom"], height=spec.length)
+    if "flip" in defect:
+        m = defect["flip"]
+        p = parts[m["part"]]
+        top = p.z + p.height
+        host = next(q for q in parts.values() if q.role in ("coupler", "tracer_plate")
+                    and any(h.role == "tracer" for h in q.spec.holes))
+        top = host.z + host.height + 0.5  # the pin's top just above its part; its body below
+        spec = dataclasses.replace(p.spec, length=round(top - m["bottom_z"], 6))
+        parts[m["part"]] = dataclasses.replace(p, spec=spec, z=m["bottom_z"], height=spec.length)
+    if "rotate" in defect:
+        m = defect["rotate"]
+        z = design.linkage.ring_teeth // 2
+        rot[m["part"]] = m["pitches"] * 2 * math.pi / z
+    return assemble(design, out, lay=dataclasses.replace(lay, parts=parts), own_rotation=rot)
+
+
+@pytest.fixture(scope="session")
+def bad_reports(out):
+    reps = {}
+    for name, defect in DEFECTS.items():
+        d = load_design(BAD / f"{name}.toml")
+        asm = _defective(d, defect, out)
+        reps[name] = (d, asm, check_design(d, out, poses=POSES, asm=asm))
+    return reps
+
+
+# ----------------------------------------------------------------------------- good designs
+@pytest.mark.parametrize("path", DESIGNS, ids=[p.stem for p in DESIGNS])
+def test_every_design_passes(path, out, capsys):
+    rc = main(["check", str(path), "-o", str(out), "--junit", str(out / f"{path.stem}.xml")])
+    text = capsys.readouterr().out
+    assert rc == 0, text
+    d = load_design(path)
+    rep = json.loads((out / d.name / "check.json").read_text())
+    assert rep["passed"] and rep["n_poses"] == d.table("checks")["samples"]
+    assert (out / d.name / "check.svg").read_text().lstrip().startswith("<?xml")
+    checks = {v["check"] for v in rep["verdicts"]}
+    assert {"interference", "clearance", "radial_clearance", "tracer_path", "watertight",
+            "tracer_budget_model"} <= checks
+    assert ("backlash" in checks) == (d.kind == "cardan")
+    assert ("transmission_angle" in checks) == (d.kind == "fourbar")
+    # JUnit: one test case per check per pair, no failures
+    suite = ET.parse(out / f"{path.stem}.xml").getroot().find("testsuite")
+    assert int(suite.get("tests")) == len(rep["verdicts"]) == len(suite.findall("testcase"))
+    assert int(suite.get("failures")) == 0
+
+
+# ----------------------------------------------------------------------------- bad designs
+def test_each_bad_design_fails_with_the_right_pair(bad_reports):
+    for name, (d, asm, rep) in bad_reports.items():
+        check, subject = DEFECTS[name]["expect"]
+        assert not rep.passed, name
+        v = rep.verdict(check, subject)
+        assert not v.passed, (name, [f"{x.check} {x.subject}" for x in rep.failures()])
+        assert v.fail_bands and v.worst_pose_deg is not None
+
+
+def test_bad_exit_code_and_junit(out):
+    junit = out / "bad.xml"
+    rc = main(["check", str(BAD / "tight_hole.toml"), "-o", str(out), "--poses", "12",
+               "--junit", str(junit), "--no-plot"])
+    assert rc == 1
+    suite = ET.parse(junit).getroot().find("testsuite")
+    failed = {c.get("name") for c in suite.findall("testcase") if c.find("failure") is not None}
+    assert "interference coupler|pin_A" in failed and int(suite.get("failures")) == len(failed)
+
+
+def test_bad_input_exits_2(out, tmp_path):
+    assert main(["check", str(tmp_path / "missing.toml"), "-o", str(out)]) == 2
+    assert main(["check", str(DESIGNS[0]), "-o", str(out), "--poses", "0"]) == 2
+    assert main(["check", str(DESIGNS[0]), "-o", str(out), "--set", "checks.max_backlash=0"]) == 2
+
+
+def _seg_seg(p1, p2, q1, q2):
+    """Distance (n,) between segments [p1, p2] and [q1, q2] (complex arrays)."""
+    def ps(p, a, b):
+        ab = b - a
+        t = np.clip(((p - a) * np.conj(ab)).real / np.abs(ab) ** 2, 0, 1)
+        return np.abs(p - (a + t * ab))
+
+    def cross(u, v):
+        return (np.conj(u) * v).imag
+    d = np.minimum.reduce([ps(p1, q1, q2), ps(p2, q1, q2), ps(q1, p1, p2), ps(q2, p1, p2)])
+    hit = ((np.sign(cross(p2 - p1, q1 - p1)) != np.sign(cross(p2 - p1, q2 - p1)))
+           & (np.sign(cross(q2 - q1, p1 - q1)) != np.sign(cross(q2 - q1, p2 - q1))))
+    return np.where(hit, 0.0, d)
+
+
+def _fail_mask(rep, v):
+    x = rep.poses_deg
+    m = np.zeros(len(x), bool)
+    for a, b in v.fail_bands:
+        m |= (x >= a - 1e-9) & (x <= b + 1e-9)
+    return m
+
+
+def test_same_layer_links_collide_where_they_cross(bad_reports):
+    d, asm, rep = bad_reports["same_layer"]
+    v = rep.verdict("interference", "crank|walker")
+    th = np.radians(rep.poses_deg)
+    m = d.mechanism().motion(th)
+    hw = d.table("hardware")
+    gap = _seg_seg(np.zeros_like(m.A), m.A, np.full_like(m.A, d.linkage.ground), m.B)
+    surely = gap < hw["link_width"]                # the two webs (half-width 4 each) overlap
+    never = gap > hw["hub_diameter"] / 2 + hw["boss_diameter"] / 2
+    fail = _fail_mask(rep, v)
+    assert surely.any() and np.all(fail[surely]) and not np.any(fail[never])
+    i = int(np.argmin(np.abs(rep.poses_deg - v.worst_pose_deg)))
+    assert surely[i]
+
+
+def _dist_to_hull(p, verts):
+    """Distance from point p to the convex polygon verts (complex), 0 inside (independent)."""
+    n = len(verts)
+    d = np.min([np.abs(p - (verts[k] + np.clip(((p - verts[k]) * np.conj(verts[(k + 1) % n] - verts[k])).real
+                                               / np.abs(verts[(k + 1) % n] - verts[k]) ** 2, 0, 1)
+                                       * (verts[(k + 1) % n] - verts[k]))) for k in range(n)], axis=0)
+    cr = np.array([((verts[(k + 1) % n] - verts[k]) * np.conj(p - verts[k])).imag for k in range(n)])
+    inside = np.all(cr <= 0, axis=0) | np.all(cr >= 0, axis=0)
+    return np.where(inside, 0.0, d)
+
+
+def test_long_ground_pin_hits_the_coupler(bad_reports):
+    d, asm, rep = bad_reports["long_ground_pin"]
+    v = rep.verdict("interference", "coupler|shaft_A0")
+    m = d.mechanism().motion(np.radians(rep.poses_deg))
+    hw = d.table("hardware")
+    r_shaft = asm.lay.parts["shaft_A0"].spec.diameter / 2
+    # the coupler is the hull of three equal bosses at A, B and the tracer
+    dist = _dist_to_hull(np.zeros(len(m.A), complex), [m.A, m.B, m.tracer.position]) - hw["boss_diameter"] / 2
+    surely, never = dist < -r_shaft - 0.05, dist > r_shaft + 0.05
+    fail = _fail_mask(rep, v)
+    assert surely.any() and np.all(fail[surely]) and not np.any(fail[never])
+    i = int(np.argmin(np.abs(rep.poses_deg - v.worst_pose_deg)))
+    assert dist[i] < r_shaft
+
+
+def test_tracer_pin_hits_the_base(bad_reports):
+    from cadgen.layout import outline_polygon
+    d, asm, rep = bad_reports["tracer_hits_base"]
+    v = rep.verdict("interference", "base|tracer_pin_T")
+    T = d.mechanism().motion(np.radians(rep.poses_deg)).tracer.position
+    base = asm.lay.parts["base"].spec
+    r = asm.lay.parts["tracer_pin_T"].spec.diameter / 2
+    poly = outline_polygon(base.outline(), step=0.2)
+    poly = poly[:, 0] + 1j * poly[:, 1]
+    from matplotlib.path import Path as MPath
+    inside = MPath(np.c_[poly.real, poly.imag]).contains_points(np.c_[T.real, T.imag])
+    edge = np.min(np.abs(T[:, None] - poly[None, :]), axis=1)
+    hole = np.min([np.abs(T - complex(h.x, h.y)) - h.d / 2 for h in base.holes], axis=0)
+    surely = inside & (edge > r + 0.3) & (hole > r + 0.3)     # pin disc entirely over material
+    never = ~inside & (edge > r + 0.3)
+    fail = _fail_mask(rep, v)
+    assert surely.any() and np.all(fail[surely]) and not np.any(fail[never])
+    i = int(np.argmin(np.abs(rep.poses_deg - v.worst_pose_deg)))
+    assert surely[i]
+
+
+def test_gear_defects_against_the_plain_intersection(bad_reports):
+    """Half a tooth out of phase and zero backlash: the teeth overlap at every pose; checked
+    against manifold3d intersections of the unfolded placements at a few poses."""
+    from cadgen.motion_check import check_motion_plain, Pair
+    for name in ("half_tooth", "low_backlash"):
+        d, asm, rep = bad_reports[name]
+        v = rep.verdict(*DEFECTS[name]["expect"])
+        assert v.fail_bands == [(rep.poses_deg[0], rep.poses_deg[-1])]
+        th = np.radians(np.array([0.0, 13.0, 100.0, 271.0]))
+        T = assembly_transforms(asm, th)
+        plain = check_motion_plain([asm.bodies["ring"], asm.bodies["planet"]], T,
+                                   [Pair(a="ring", b="planet", kind="gear")],
+                                   poses_deg=np.degrees(th), mesh_tolerance=asm.mesh_tolerance)
+        vol = plain.pairs[0].volume
+        if name == "half_tooth":
+            # a tooth on a tooth: far more overlap than tessellation slivers
+            assert np.all(vol > 1.0)
+        else:
+            assert rep.verdict("backlash", "ring|planet").value < d.table("checks")["min_backlash"]
+
+
+def test_tight_hole_against_the_fit(bad_reports):
+    from cadgen.fits import fit
+    d, asm, rep = bad_reports["tight_hole"]
+    f = fit(d.table("hardware")["fit"], d.table("hardware")["pin_diameter"])
+    assert f.hole.mean < f.shaft.mean                      # the hole is smaller than its pin
+    v = rep.verdict("radial_clearance", "pin_A|coupler")
+    assert not v.passed and v.detail["nominal_mm"] == pytest.approx((f.hole.mean - f.shaft.mean) / 2)
+    iv = rep.verdict("interference", "coupler|pin_A")
+    assert iv.fail_bands == [(rep.poses_deg[0], rep.poses_deg[-1])]
+
+
+# ----------------------------------------------------------------------------- exactness
+@pytest.mark.parametrize("stem", ["hoeken", "cardan"])
+def test_deduplicated_equals_plain(stem, out):
+    """Co-rotated revolved parts and the folded gear mesh give the plain method's verdicts, and
+    its distances to the mesh uncertainty, on every pair that is not pruned by layer."""
+    from cadgen.motion_check import check_motion_plain
+    d = load_design(ROOT / "designs" / f"{stem}.toml")
+    asm = assemble(d, out)
+    th = poses_of(d, 16)
+    rep, T = run_motion(asm, th, dedup=True)
+    pairs = [p for p in rep.pairs if np.any(p.distance_exact)]
+    assert any(p.pair.kind == "joint" for p in pairs)
+    names = {n for p in pairs for n in (p.pair.a, p.pair.b)}
+    plain = check_motion_plain([asm.bodies[n] for n in names], T, [p.pair for p in pairs],
+                               poses_deg=np.degrees(th), mesh_tolerance=asm.mesh_tolerance)
+    u = rep.distance_uncertainty
+    for a, b in zip(pairs, plain.pairs):
+        assert [c.passed for c in a.checks] == [c.passed for c in b.checks], a.pair.label
+        ex = a.distance_exact
+        assert np.allclose(a.distance[ex], b.distance[ex], atol=u), a.pair.label
+        assert np.allclose(a.volume, b.volume, atol=max(rep.volume_zero, 1e-3)), a.pair.label
+
+
+def test_tracer_budget_linear_against_sampling():
+    d = load_design(ROOT / "designs" / "hoeken.toml")
+    tb = tracer_budget(d, samples=1000)
+    assert 0 < tb["sampled_normal_max_mm"] <= tb["normal_max_mm"] * (1 + 1e-3)
+    # the linear maximiser through the exact loop attains the bound to second order
+    assert tb["attained_normal_max_mm"] == pytest.approx(tb["normal_max_mm"], rel=1e-3)
+    assert tb["budget_mm"] == pytest.approx(tb["zone_mm"] + 2 * tb["normal_max_mm"])
+    # zero play: zero displacement
+    d0 = load_design(ROOT / "designs" / "hoeken.toml", {"hardware.fit": "clearance",
+                                                        "hardware.hole_clearance": 0.0})
+    assert tracer_budget(d0, samples=100)["normal_max_mm"] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_tracer_tolerance_key(out):
+    d = load_design(ROOT / "designs" / "hoeken.toml", {"checks.tracer_tolerance": 0.2})
+    rep = check_design(d, out, poses=8)
+    v = rep.verdict("tracer_tolerance", "tracer")
+    assert not v.passed and v.value > 0.2     # straightness 0.195 + joint play > 0.2 mm
