@@ -3,6 +3,7 @@
 
     python3 dev.py run    create/refresh .venv/, then run the main job on the default design
     python3 dev.py test   create/refresh .venv/, then run the import contracts and the test suite
+                          (as root it apt-installs Debian's chromium for the browser test)
 
 Both create the virtual environment at .venv/ in the repository root when it is missing
 (python3 -m venv, then pip installs the pinned uv into it) and bring it to the lock file with
@@ -44,6 +45,24 @@ def ensure_env() -> None:
         sys.exit(f"dev.py: uv sync failed (exit {rc})")
 
 
+def ensure_browser() -> None:
+    """The report's browser test drives Debian's headless Chromium (never a downloaded browser).
+
+    Installed with apt-get when missing and this runs as root (as CI does); otherwise the test
+    fails and says what to install.
+    """
+    if Path("/usr/bin/chromium").exists() or not Path("/usr/bin/apt-get").exists():
+        return
+    if hasattr(os, "geteuid") and os.geteuid() != 0:
+        print("dev.py: /usr/bin/chromium is missing (apt-get install chromium); the browser "
+              "test will fail", file=sys.stderr)
+        return
+    env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
+    if _run(["apt-get", "update", "-qq"], env=env) != 0 or \
+            _run(["apt-get", "install", "-y", "-qq", "chromium"], env=env) != 0:
+        print("dev.py: could not install chromium with apt-get", file=sys.stderr)
+
+
 def main(argv: list[str]) -> int:
     if not argv or argv[0] not in ("run", "test"):
         print(__doc__, file=sys.stderr)
@@ -60,6 +79,7 @@ def main(argv: list[str]) -> int:
             if rc != 0:
                 return rc
         return rc
+    ensure_browser()
     rc = _run([BIN / "lint-imports", "--config", ROOT / ".importlinter"], env=env)
     if rc != 0:
         return rc
