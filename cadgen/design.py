@@ -327,27 +327,31 @@ def _check_motion(design: Design) -> None:
                                     f"{_fmt(design.motion.end_deg)} deg)") from None
 
 
-def load_design(path: str | Path, overrides: dict[str, Any] | None = None) -> Design:
-    """Read and validate a design file; ``overrides`` maps dotted keys to values (or TOML text)."""
+def read_toml(path: str | Path, key: str = "design") -> dict:
+    """Read a TOML file; every failure is a :class:`DesignError` naming ``key`` (the file's role)."""
     p = Path(path)
     try:
         raw = p.read_bytes()
     except FileNotFoundError:
-        raise DesignError("design", f"no such file: {str(path)!r}") from None
+        raise DesignError(key, f"no such file: {str(path)!r}") from None
     except IsADirectoryError:
-        raise DesignError("design", f"is a directory, not a design file: {str(path)!r}") from None
+        raise DesignError(key, f"is a directory, not a TOML file: {str(path)!r}") from None
     except OSError as exc:
-        raise DesignError("design", f"cannot read {str(path)!r}: {exc.strerror}") from None
+        raise DesignError(key, f"cannot read {str(path)!r}: {exc.strerror}") from None
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
-        raise DesignError("design", f"{p.name}: not UTF-8 text") from None
+        raise DesignError(key, f"{p.name}: not UTF-8 text") from None
     try:
-        data = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise DesignError("design", f"{p.name}: invalid TOML: {exc}") from None
-    data = apply_overrides(data, overrides)
-    return from_dict(data, source=str(p))
+        raise DesignError(key, f"{p.name}: invalid TOML: {exc}") from None
+
+
+def load_design(path: str | Path, overrides: dict[str, Any] | None = None) -> Design:
+    """Read and validate a design file; ``overrides`` maps dotted keys to values (or TOML text)."""
+    data = apply_overrides(read_toml(path, "design"), overrides)
+    return from_dict(data, source=str(Path(path)))
 
 
 def parse_set_args(items: list[str] | None) -> dict[str, Any]:

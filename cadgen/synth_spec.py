@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .design import SLUG, apply_overrides, integer, nonneg, number, one_of, positive, string
+from .design import SLUG, apply_overrides, read_toml, integer, nonneg, number, one_of, positive, string
 from .errors import CheckFailed, DesignError
 
 METHODS = ("optimize", "rau", "ball", "positions")
@@ -92,16 +92,7 @@ POS_POINT_KEYS = {"at", "tangent_deg", "path", "radius", "joint", "pivot"}
 def load_spec(path: str | Path, overrides: dict | None = None,
               method: str | None = None, seed: int | None = None) -> Spec:
     p = Path(path)
-    try:
-        text = p.read_bytes().decode("utf-8")
-    except FileNotFoundError:
-        raise DesignError("spec", f"no such file: {str(path)!r}") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise DesignError("spec", f"cannot read {str(path)!r}: {exc}") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise DesignError("spec", f"{p.name}: invalid TOML: {exc}") from None
+    data = read_toml(p, "spec")
     data = apply_overrides(data, overrides)
     if method is not None:
         data.setdefault("synthesis", {})["method"] = method
