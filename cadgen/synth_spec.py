@@ -10,7 +10,6 @@ Millimetres and degrees in the file; radians inside. Keys: docs/synthesis.md.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
