@@ -1,0 +1,62 @@
+"""Benchmark: `cadgen check` on designs/cardan.toml and designs/hoeken.toml at 360 poses, parts
+already built (a warm-up check fills out/.cache/ first), against the plain method in the same
+run: manifold3d intersection of every pair at every pose, on the same meshes and transforms.
+
+    .venv/bin/python benchmarks/bench_check.py [--poses 360] [--out out] [--plain-distances]
+
+Printed per design: the wall time of `cadgen check` as a subprocess (imports included), the
+in-process check time (meshes from the cache, bodies, all checks), and the plain method's time
+with the ratio. --plain-distances adds an fcl distance at every pair and pose to the plain run.
+"""
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--poses", type=int, default=360)
+    ap.add_argument("--out", default=str(ROOT / "out"))
+    ap.add_argument("--plain-distances", action="store_true")
+    args = ap.parse_args()
+    from cadgen.check import assemble, assembly_transforms, check_design, poses_of, _pairs
+    from cadgen.design import load_design
+    from cadgen.motion_check import check_motion_plain
+    exe = str(Path(sys.executable).parent / "cadgen")
+    print(f"{'design':8s} {'cli wall s':>10s} {'check s':>8s} {'plain s':>8s} {'ratio':>6s}  verdicts")
+    for stem in ("cardan", "hoeken"):
+        path = ROOT / "designs" / f"{stem}.toml"
+        d = load_design(path)
+        check_design(d, args.out, poses=4)                       # warm-up: parts built and cached
+        t0 = time.perf_counter()
+        rc = subprocess.call([exe, "check", str(path), "--poses", str(args.poses), "-o", args.out],
+                             stdout=subprocess.DEVNULL)
+        wall = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        rep = check_design(d, args.out, poses=args.poses)
+        t_check = time.perf_counter() - t0
+        asm = assemble(d, args.out)
+        th = poses_of(d, args.poses)
+        T = assembly_transforms(asm, th)
+        t0 = time.perf_counter()
+        plain = check_motion_plain(list(asm.bodies.values()), T, _pairs(asm), poses_deg=np.degrees(th),
+                                   mesh_tolerance=asm.mesh_tolerance, distances=args.plain_distances)
+        t_plain = time.perf_counter() - t0
+        same = all(a.interference.passed == b.interference.passed
+                   for a, b in zip(rep.motion.pairs, plain.pairs))
+        print(f"{stem:8s} {wall:10.2f} {t_check:8.2f} {t_plain:8.2f} {t_plain / t_check:6.1f}  "
+              f"rc={rc} interference verdicts equal plain: {same}  "
+              f"[meshes {rep.timings['meshes_s']:.2f}, motion {rep.timings['motion_s']:.2f}, "
+              f"other checks {rep.timings['checks_s']:.2f} s; {len(rep.motion.pairs)} pairs]")
+
+
+if __name__ == "__main__":
+    main()
