@@ -26,6 +26,7 @@ Nonlinear programming (:func:`optimize_line`, :func:`optimize_points`)
 from __future__ import annotations
 
 import math
+import warnings
 import time
 from dataclasses import dataclass, field
 
@@ -254,10 +255,12 @@ def _violations(prob: LineProblem, p, X, ok, theta, stroke_units):
         A, e, _ = batch_pose(a, b, c, d, theta, prob.branch)
         A, e = np.where(np.isfinite(A), A, 1e30), np.where(np.isfinite(e), e, 0)
         pts = np.concatenate([A, A + b * e, X, d + 0 * A[:, :1], 0 * A[:, :1]], axis=1) * scale
-        g += [(np.nanmin(pts.real, axis=1, keepdims=True) - x0) / prob.stroke,
-              (x1 - np.nanmax(pts.real, axis=1, keepdims=True)) / prob.stroke,
-              (np.nanmin(pts.imag, axis=1, keepdims=True) - y0) / prob.stroke,
-              (y1 - np.nanmax(pts.imag, axis=1, keepdims=True)) / prob.stroke]
+        with warnings.catch_warnings():   # an unassembled candidate has no points: nan = infeasible
+            warnings.simplefilter("ignore", RuntimeWarning)
+            g += [(np.nanmin(pts.real, axis=1, keepdims=True) - x0) / prob.stroke,
+                  (x1 - np.nanmax(pts.real, axis=1, keepdims=True)) / prob.stroke,
+                  (np.nanmin(pts.imag, axis=1, keepdims=True) - y0) / prob.stroke,
+                  (y1 - np.nanmax(pts.imag, axis=1, keepdims=True)) / prob.stroke]
     if prob.max_velocity_variation is not None:
         v = np.abs(np.diff(X, axis=1))
         vm = np.nanmean(v, axis=1, keepdims=True)
