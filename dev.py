@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The two entry points of a fresh clone (standard library only).
 
-    python3 dev.py run    create/refresh .venv/, then run the main job on the default design
+    python3 dev.py run    create/refresh .venv/, then the main job on the default design:
+                          cadgen analyze, cadgen build, cadgen check
     python3 dev.py test   create/refresh .venv/, then run the import contracts and the test suite
                           (as root it apt-installs Debian's chromium for the browser test)
 
@@ -74,7 +75,7 @@ def main(argv: list[str]) -> int:
     if what == "run":
         design = rest[0] if rest else DEFAULT_DESIGN
         rc = 0
-        for step in ("analyze", "build"):
+        for step in ("analyze", "build", "check"):
             rc = _run([BIN / "cadgen", step, design, *rest[1:]], env=env)
             if rc != 0:
                 return rc
