@@ -208,8 +208,12 @@ def test_iso286(text, d, hole, shaft):
 
 
 def test_iso286_errors():
-    for bad in ("H7", "H7/q6", "Z7/g6", "H3/g6", "H7/g13"):
-        with pytest.raises(ValueError):
+    for bad, msg in (("H7", "hole/shaft like 'H7/g6', got 'H7'"),
+                     ("H7/q6", "shaft deviation 'q' not supported"),
+                     ("Z7/g6", "hole deviation 'Z' not supported"),
+                     ("H3/g6", "IT grade must be one of .*got 3"),
+                     ("H7/g13", "IT grade must be one of .*got 13")):
+        with pytest.raises(ValueError, match=msg):
             fits.fit(bad, 10.0)
     with pytest.raises(ValueError, match="500"):
         fits.fit("H7/g6", 600.0)
