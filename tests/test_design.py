@@ -147,3 +147,27 @@ def test_no_traceback_from_the_console_script(tmp_path):
     assert r.returncode == 2
     assert r.stderr.strip() == "cadgen analyze: linkage.crank: must be > 0, got -3"
     assert "Traceback" not in r.stderr
+
+
+def _extra_table_junk():
+    from cadgen.design import EXTRA_TABLES
+    return st.fixed_dictionaries({}, optional={
+        t: st.dictionaries(st.sampled_from(sorted(keys) + ["zz"]),
+                           st.one_of(toml_values, st.floats(-1e3, 1e3), st.integers(-5, 100),
+                                     st.sampled_from(["H7/g6", "clearance", "steel", "H7/q6", ""])),
+                           max_size=6)
+        for t, keys in EXTRA_TABLES.items()})
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(extra=_extra_table_junk(), which=st.sampled_from([HOEKEN, CARDAN]))
+def test_junk_in_hardware_gears_checks_never_crashes(extra, which):
+    import tomllib
+    from cadgen.design import from_dict
+    data = tomllib.loads(which.read_text())
+    for t, vals in extra.items():
+        data.setdefault(t, {}).update(vals)
+    try:
+        from_dict(data)
+    except DesignError as exc:
+        assert str(exc) and "\n" not in str(exc)
