@@ -83,34 +83,16 @@ def _mesh_tolerance(design) -> float:
 
 
 def part_meshes(design, lay, out: str | Path = "out", *, cache: bool = True) -> dict:
-    """name -> trimesh of every part of ``lay`` at the design's mesh tolerance (cache first)."""
+    """name -> trimesh of every part of ``lay`` at the design's mesh tolerance (the part cache
+    of :func:`cadgen.export.part_meshes`); instances of one spec share one mesh."""
     import trimesh
-    from . import export
-    out = Path(out)
-    code = export._code_hash()
-    items = export._items(lay, code)
-    pc = export.PartCache(out / ".cache", enabled=cache)
-    mk = export._mesh_key(design)
-    chk = design.table("checks")
-    lin, ang = chk["mesh_linear"], math.radians(chk["mesh_angular_deg"])
-    meshes = {}
-    for it in items:
-        npz = pc.file(it.hash, f"part-{mk}.npz")
-        if cache and npz.is_file():
-            dat = np.load(npz)
-            v, f = dat["v"], dat["f"]
-        else:
-            m = export.to_trimesh(*export.part_mesh(pc.shape(it), it.spec, lin, ang))
-            v, f = m.vertices, m.faces
-            if cache:  # the same files `cadgen build` writes, so it reuses them
-                buf = io.BytesIO()
-                np.savez(buf, v=v, f=f)
-                export._atomic_write(npz, buf.getvalue())
-                export._atomic_write(npz.with_suffix(".stl"), m.export(file_type="stl"))
-        mesh = trimesh.Trimesh(vertices=np.asarray(v, float), faces=np.asarray(f, np.int64),
-                               process=False)
-        for n in it.instances:
-            meshes[n] = mesh
+    from .export import part_meshes as cached_meshes
+    meshes, by_arrays = {}, {}
+    for name, (v, f) in cached_meshes(design, lay, out, cache=cache, by="part").items():
+        key = (id(v), id(f))
+        if key not in by_arrays:
+            by_arrays[key] = trimesh.Trimesh(vertices=v, faces=f, process=False)
+        meshes[name] = by_arrays[key]
     return meshes
 
 
@@ -650,8 +632,8 @@ def check_design(design, out: str | Path = "out", *, poses: int | None = None, a
 
 # ----------------------------------------------------------------------------- outputs
 def write_json(report: CheckReport, path: Path) -> None:
-    from .export import _atomic_write
-    _atomic_write(Path(path), json.dumps(report.to_dict(), indent=1, allow_nan=False))
+    from .export import atomic_write
+    atomic_write(Path(path), json.dumps(report.to_dict(), indent=1, allow_nan=False))
 
 
 def write_svg(report: CheckReport, path: Path) -> None:
@@ -688,8 +670,8 @@ def write_svg(report: CheckReport, path: Path) -> None:
     fig.tight_layout()
     buf = io.StringIO()
     fig.savefig(buf, format="svg", metadata={"Date": None})
-    from .export import _atomic_write
-    _atomic_write(Path(path), buf.getvalue())
+    from .export import atomic_write
+    atomic_write(Path(path), buf.getvalue())
 
 
 def write_junit(reports: list, path: Path) -> None:
@@ -713,5 +695,5 @@ def write_junit(reports: list, path: Path) -> None:
                              f"{escape(body)}</failure></testcase>")
         lines.append("</testsuite>")
     lines.append("</testsuites>")
-    from .export import _atomic_write
-    _atomic_write(Path(path), "\n".join(lines) + "\n")
+    from .export import atomic_write
+    atomic_write(Path(path), "\n".join(lines) + "\n")

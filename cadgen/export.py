@@ -65,12 +65,17 @@ def file_sha256(path: Path) -> str:
     return h.hexdigest()
 
 
-def _atomic_write(path: Path, data: bytes | str) -> None:
+def atomic_write(path: Path, data: bytes | str) -> None:
+    """Write ``data`` to ``path`` through a temporary file in the same folder (never half a file)."""
+    path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-")
     with os.fdopen(fd, "wb") as f:
         f.write(data.encode() if isinstance(data, str) else data)
     os.replace(tmp, path)
+
+
+_atomic_write = atomic_write   # the name used inside this module
 
 
 # ----------------------------------------------------------------------------- items (BOM lines)
@@ -464,6 +469,54 @@ class BuildResult:
 def _mesh_key(design) -> str:
     c = design.table("checks")
     return f"{c['mesh_linear']:g}-{c['mesh_angular_deg']:g}"
+
+
+def items(lay) -> list[Item]:
+    """The distinct parts (BOM items) of a layout, each with its spec hash and instances."""
+    return _items(lay, _code_hash())
+
+
+def part_meshes(design, lay=None, out: str | Path = "out", *, cache: bool = True,
+                by: str = "item") -> dict:
+    """Meshes of a design's parts in memory, at the design's ``checks.mesh_linear`` /
+    ``checks.mesh_angular_deg``: ``{item name: (vertices (n, 3) float, faces (m, 3) int)}``
+    in each part's own frame (``by="part"``: keyed by part instance, the instances of one item
+    sharing the very same arrays).
+
+    Read from the part cache ``out/.cache/parts/<spec hash>/part-<mesh key>.npz`` (what
+    ``cadgen build`` writes); a missing part is built (its BREP stored), meshed and stored there
+    (npz and STL), so a later ``cadgen build`` reuses it. ``lay`` defaults to ``layout(design)``.
+    """
+    if by not in ("item", "part"):
+        raise ValueError(f"by must be 'item' or 'part', got {by!r}")
+    lay = layout(design) if lay is None else lay
+    out = Path(out)
+    its = items(lay)
+    pc = PartCache(out / ".cache", enabled=cache)
+    mk = _mesh_key(design)
+    chk = design.table("checks")
+    lin, ang = chk["mesh_linear"], math.radians(chk["mesh_angular_deg"])
+    res = {}
+    for it in its:
+        npz = pc.file(it.hash, f"part-{mk}.npz")
+        if cache and npz.is_file():
+            dat = np.load(npz)
+            v, f = dat["v"], dat["f"]
+        else:
+            m = to_trimesh(*part_mesh(pc.shape(it), it.spec, lin, ang))
+            v, f = m.vertices, m.faces       # watertightness is the caller's check
+            if cache:
+                buf = io.BytesIO()
+                np.savez(buf, v=v, f=f)
+                atomic_write(npz, buf.getvalue())
+                atomic_write(npz.with_suffix(".stl"), m.export(file_type="stl"))
+        mesh = (np.asarray(v, float), np.asarray(f, np.int64))
+        if by == "item":
+            res[it.name] = mesh
+        else:
+            for n in it.instances:
+                res[n] = mesh
+    return res
 
 
 def _versions() -> dict:
