@@ -76,6 +76,42 @@ def pos_int(key: str, v: Any) -> int:
     return n
 
 
+#: the links a four-bar stacks (hardware.layer_order names them)
+FOURBAR_LINKS = ("crank", "walker", "coupler")
+#: joints whose pin hardware.pin_extension may lengthen, per linkage kind
+EXTENDABLE_PINS = {"fourbar": ("A0", "B0", "A", "B"), "cardan": ("O", "A")}
+
+
+def layer_order(key: str, v: Any):
+    """"auto", or the links bottom-up: each entry a link name or a list of link names that share
+    one layer, e.g. ["walker", "crank", "coupler"] or [["crank", "walker"], "coupler"]."""
+    if v == "auto":
+        return v
+    if not isinstance(v, list) or not v:
+        raise DesignError(key, f'must be "auto" or a list of the links bottom-up, e.g. '
+                               f'["crank", "walker", "coupler"], got {v!r}')
+    out = []
+    for k, e in enumerate(v):
+        names = e if isinstance(e, list) else [e]
+        if not names or not all(isinstance(n, str) for n in names):
+            raise DesignError(f"{key}[{k}]", f"must be a link name or a list of link names, got {e!r}")
+        out.append(tuple(names))
+    return tuple(out)
+
+
+def pin_extension(key: str, v: Any) -> dict:
+    """{joint: extra length (mm) at the pin's top end}, e.g. {A0 = 10.0}."""
+    if not isinstance(v, dict):
+        raise DesignError(key, f"must be a table of joint = mm, e.g. {{A0 = 10.0}}, got {v!r}")
+    return {str(j): nonneg(f"{key}.{j}", x) for j, x in v.items()}
+
+
+def up_down(key: str, v: Any) -> str:
+    if v not in ("up", "down"):
+        raise DesignError(key, f'must be "up" or "down", got {v!r}')
+    return v
+
+
 HARDWARE = {
     "material": (string, "aluminium 6082"),
     "density": (positive, 2.70),             # g/cm^3
@@ -94,12 +130,15 @@ HARDWARE = {
     "fillet_radius": (nonneg, 3.0),          # fillets between link web and bosses
     "spacer_diameter": (positive, 8.0),      # outer diameter of spacers and washers
     "pin_protrusion": (nonneg, 0.5),         # pin end beyond the outermost joined part
-    "tracer_pin_length": (positive, 15.0),   # stylus length above the tracer's part
+    "tracer_pin": (up_down, "up"),           # the stylus points up (away from the base) or down
+    "tracer_pin_length": (positive, 15.0),   # stylus length beyond the tracer's part
     "shaft_extension": (positive, 15.0),     # input shaft length below the base
     "base_thickness": (positive, 6.0),
     "base_margin": (positive, 12.0),         # base outline distance beyond pivots / ring flange
     "mount_hole_diameter": (positive, 5.5),  # base mounting holes (M5 clearance)
     "plate_screw_diameter": (positive, 2.7), # screws fixing the tracer plate to the planet (M2.5)
+    "layer_order": (layer_order, "auto"),    # four-bar links bottom-up ("auto": the layout's search)
+    "pin_extension": (pin_extension, {}),    # {joint: mm} extra pin length at its top end
 }
 
 GEARS = {
@@ -117,6 +156,7 @@ GEARS = {
     "bolt_count": (count, 6),
     "bolt_hole_diameter": (positive, 4.5),
     "allow_undercut": (boolean, False),
+    "planet_phase_teeth": (number, 0.0),     # extra planet phase in planet tooth pitches (0.5: half)
 }
 
 CHECKS = {
@@ -199,6 +239,32 @@ def check_hardware(design) -> None:
         raise DesignError("hardware.mount_hole_diameter",
                           f"{_f(hw['mount_hole_diameter'])} mm does not fit in hardware.base_margin "
                           f"{_f(hw['base_margin'])} mm")
+    order = hw["layer_order"]
+    if order != "auto":
+        if design.kind != "fourbar":
+            raise DesignError("hardware.layer_order",
+                              'applies to four-bars only (the Cardan stack base, carrier, gears, '
+                              'tracer plate is fixed); remove it or set "auto"')
+        names = [n for layer in order for n in layer]
+        for n in names:
+            if n not in FOURBAR_LINKS:
+                raise DesignError("hardware.layer_order",
+                                  f"unknown link {n!r} (the links are {', '.join(FOURBAR_LINKS)})")
+        for n in FOURBAR_LINKS:
+            if names.count(n) != 1:
+                raise DesignError("hardware.layer_order",
+                                  f"must name each of {', '.join(FOURBAR_LINKS)} exactly once "
+                                  f"({n!r} appears {names.count(n)} times)")
+    allowed = EXTENDABLE_PINS[design.kind]
+    for j in hw["pin_extension"]:
+        if j not in allowed:
+            hint = (" (the tracer pin's length is hardware.tracer_pin_length)" if j == "T" else "")
+            raise DesignError(f"hardware.pin_extension.{j}",
+                              f"is not a pin of this {design.kind} (use {', '.join(allowed)}){hint}")
+    if design.kind == "cardan" and hw["tracer_pin"] != "up":
+        raise DesignError("hardware.tracer_pin",
+                          '"down" does not apply to a Cardan pair: the tracer lies inside the '
+                          "planet's tooth band, so a downward stylus would run into the gears")
     if design.kind == "fourbar":
         lk = design.linkage
         need = hole + wall

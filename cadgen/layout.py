@@ -163,6 +163,7 @@ class _Builder:
         self.hw = design.table("hardware")
         self.parts: dict[str, PartLayout] = {}
         self.joints: list[tuple[str, str, str]] = []   # (a, b, via)
+        self.ends: dict[str, tuple[str, str]] = {}      # pin -> kind of its (bottom, top) end
 
     def add(self, name, role, spec, z, height, motion, flat, description="", colour=None):
         self.parts[name] = PartLayout(name=name, role=role, spec=spec, z=float(z),
@@ -174,10 +175,14 @@ class _Builder:
         self.joints.append((a, b, via))
 
     def pin_stack(self, joint, members, *, diameter, bore_d, bottom, top, role="pin",
-                  description="", bare=False):
-        """A pin at ``joint`` through ``members`` [(part name, z0, z1)], spacers in the gaps."""
+                  description="", bare=False, ends=("protrusion", "protrusion")):
+        """A pin at ``joint`` through ``members`` [(part name, z0, z1)], spacers in the gaps.
+
+        ``ends``: what the pin's (bottom, top) end is: "protrusion" (``pin_protrusion`` beyond
+        the outermost member, for a clip), "extension", "stylus" or "shaft"."""
         hw = self.hw
         name = f"{role}_{joint}"
+        self.ends[name] = tuple(ends)
         self.add(name, role, PinSpec(diameter=round(diameter, 6), length=round(top - bottom, 6)),
                  bottom, top - bottom, f"point:{joint}", False, description)
         ms = sorted(members, key=lambda m: m[1])
@@ -236,6 +241,119 @@ def _base_plate(hw, centres, holes, margin_r):
                      thickness=hw["base_thickness"], shape="hull")
 
 
+FOURBAR_LINKS = ("crank", "walker", "coupler")
+
+
+def _order_text(levels: dict) -> str:
+    """'crank/walker/coupler' bottom-up; links sharing a layer joined by '+'."""
+    by = {}
+    for n, k in levels.items():
+        by.setdefault(k, []).append(n)
+    return "/".join("+".join(sorted(by[k], key=FOURBAR_LINKS.index)) for k in sorted(by))
+
+
+def _revolved_clearance(B_, pts: dict, design, warnings: list) -> dict:
+    """Keep the pin stacks (pins, shafts, spacers, washers) of different joints apart.
+
+    For every two revolved parts on different axes: their least distance over the sweep (the
+    xy distance of the axes at ``pts``, poses over the layout sweep, and the axial gap of their
+    z ranges) must be at least ``checks.min_clearance`` + 2 ``checks.mesh_linear`` (what
+    ``cadgen check`` needs to prove it on the meshes). Where it is not:
+
+    * a spacer or washer is reduced to the largest outer diameter that clears (rounded down to
+      0.1 mm; recorded in ``layers.spacer_diameters``); below its bore + 1 mm -> DesignError
+      naming ``hardware.spacer_diameter``;
+    * two pin ends that protrude (``hardware.pin_protrusion``) into the same layer gap from both
+      sides and pass over each other -> DesignError naming ``hardware.pin_protrusion``
+      (2 x pin_protrusion + min_clearance + 2 x mesh_linear must be <= layer_gap there);
+    * any other two pins (an extension, a stylus: the designer's choice) -> a warning; the
+      layout honours it and ``cadgen check`` reports the collision.
+    """
+    hw = B_.hw
+    chk = design.table("checks")
+    clear = chk["min_clearance"]
+    need = clear + 2 * chk["mesh_linear"]
+    n_pose = len(next(iter(pts.values())))
+    rev = {}
+    for name, p in B_.parts.items():
+        if not isinstance(p.spec, (PinSpec, SpacerSpec)):
+            continue
+        if p.motion.startswith("point:"):
+            axis, xy = p.motion[6:], pts[p.motion[6:]]
+        elif p.motion.startswith("fixed:"):
+            x, y = (float(q) for q in p.motion[6:].split(","))
+            axis, xy = name, np.full(n_pose, complex(x, y))
+        else:  # pragma: no cover
+            continue
+        r = (p.spec.diameter if isinstance(p.spec, PinSpec) else p.spec.outer_diameter) / 2
+        rev[name] = (axis, xy, r, p.z, p.z + p.height, isinstance(p.spec, SpacerSpec))
+    limit: dict[str, tuple[float, str, float]] = {}
+    for na, nb in itertools.combinations(rev, 2):
+        ax_a, xa, ra, za0, za1, sa = rev[na]
+        ax_b, xb, rb, zb0, zb1, sb = rev[nb]
+        if ax_a == ax_b or (ax_a == na and ax_b == nb):   # one axis, or two fixed parts
+            continue
+        dz = max(zb0 - za1, za0 - zb1)
+        if dz >= need:
+            continue
+        dxy = float(np.nanmin(np.abs(xa - xb)))
+        w = dxy - ra - rb
+        dist = math.hypot(max(dz, 0.0), max(w, 0.0)) if (dz >= 0 or w >= 0) else min(dz, w)
+        if dist >= need:
+            continue
+        if sa or sb:
+            # the radius this spacer may have (w: shared by two spacers)
+            w_req = need if dz < 0 else math.sqrt(need * need - dz * dz)
+            room = dxy - w_req                   # for the two radii together
+            for nm, s_, r_other, other in ((na, sa, rb, nb), (nb, sb, ra, na)):
+                if not s_:
+                    continue
+                rmax = (room / 2) if (sa and sb) else room - r_other
+                if nm not in limit or rmax < limit[nm][0]:
+                    limit[nm] = (rmax, other, dxy)
+            continue
+        if dz >= 0:
+            below, above = (na, nb) if za1 <= zb0 else (nb, na)
+            kinds = (B_.ends.get(below, ("", ""))[1], B_.ends.get(above, ("", ""))[0])
+            if kinds == ("protrusion", "protrusion"):
+                pp, g = hw["pin_protrusion"], hw["layer_gap"]
+                pp_max = math.floor((g - need) / 2 * 1000) / 1000
+                g_min = math.ceil((2 * pp + need) * 1000) / 1000
+                raise DesignError(
+                    "hardware.pin_protrusion",
+                    f"{_f3(pp)} mm: the ends of {below} and {above} protrude into the same "
+                    f"{_f3(g)} mm layer gap from both sides ({_f3(dz)} mm apart) and pass over "
+                    f"each other (axes {_f3(dxy)} mm apart); where pin stacks on adjacent layers "
+                    f"pass over each other, 2 x hardware.pin_protrusion + checks.min_clearance + "
+                    f"2 x checks.mesh_linear must be <= hardware.layer_gap: set "
+                    + (f"hardware.pin_protrusion <= {pp_max:g} or " if pp_max >= 0 else "")
+                    + f"hardware.layer_gap >= {g_min:g}")
+        warnings.append(f"{na} and {nb} come within {dist:.3f} mm of each other "
+                        f"(< checks.min_clearance {clear:g} mm)")
+    reduced = {}
+    for nm, (rmax, other, dxy) in limit.items():
+        p = B_.parts[nm]
+        sp = p.spec
+        od = math.floor(2 * rmax * 10 + 1e-9) / 10
+        least = sp.inner_diameter + 1.0
+        if od < least:
+            raise DesignError(
+                "hardware.spacer_diameter",
+                f"{nm} passes {dxy:.3f} mm (axis to axis) from {other}: no spacer of at least "
+                f"{least:.3g} mm (its bore + 1 mm) keeps checks.min_clearance {clear:g} mm; "
+                f"set hardware.layer_order so that these pin stacks do not share a layer gap, "
+                f"or lower checks.min_clearance or hardware.pin_diameter")
+        if od < sp.outer_diameter:
+            from dataclasses import replace
+            B_.parts[nm] = replace(p, spec=replace(sp, outer_diameter=round(od, 6)))
+            reduced[nm] = od
+    return {"spacer_diameters": reduced}
+
+
+def _f3(x: float) -> str:
+    return f"{x:.3g}"
+
+
 def _fourbar(design) -> Layout:
     hw = design.table("hardware")
     lk = design.linkage
@@ -279,46 +397,95 @@ def _fourbar(design) -> Layout:
         "coupler": (lambda p, V=([A, B, T] if (u, v) != (0.0, 0.0) else [A, B]): _poly_dist(p, V) - Rb),
     }
     pts = {"A0": A0, "B0": B0, "A": A, "B": B, "T": T}
-    # joint -> members (layer names); "base" below everything, "top" above everything
+    has_T = (u, v) != (0.0, 0.0) and (u, v) != (b, 0.0)
+    # joint -> the layers it joins ("base" is the base plate)
     joins = {"A0": ("base", "crank"), "B0": ("base", "walker"), "A": ("crank", "coupler"),
-             "B": ("walker", "coupler"), "T": ("coupler", "top")}
-    orders = [("crank", "walker", "coupler"), ("walker", "crank", "coupler"),
-              ("crank", "coupler", "walker"), ("walker", "coupler", "crank"),
-              ("coupler", "crank", "walker"), ("coupler", "walker", "crank")]
-    evals = []
-    for order in orders:
-        lev = {"base": -1, "top": 3, **{n: i for i, n in enumerate(order)}}
-        worst, worst_what, bare = math.inf, "", set()
-        for j, (p, q) in joins.items():
-            lo, hi = sorted((lev[p], lev[q]))
-            dj = [float(np.min(shapes[link](pts[j]))) for link in order if lo < lev[link] < hi]
-            if not dj:
-                continue
-            dmin = min(dj)
-            # a pin stack crossing a link's layer wears a spacer; if that does not clear, the
-            # bare pin crosses it (the joined parts located by washers); the tracer pin is bare
-            if q == "top" or dmin - r_stack < clear:
+             "B": ("walker", "coupler")}
+    if has_T:
+        joins["T"] = ("coupler",)
+    r_pin = {j: (shaft_d if j == "A0" else pin_d) / 2 for j in joins}
+    pp, ext = hw["pin_protrusion"], hw["pin_extension"]
+    tb = hw["base_thickness"]
+    down = hw["tracer_pin"] == "down"
+    L_T = hw["tracer_pin_length"]
+
+    def z_range(n, z_of):
+        return (-tb, 0.0) if n == "base" else (z_of[n], z_of[n] + t)
+
+    def pin_span(j, z_of):
+        """(bottom, top, spacer zone lo, spacer zone hi) of the pin stack at joint j (mm)."""
+        ms = sorted((z_range(n, z_of) for n in joins[j]), key=lambda r: r[0])
+        lo, hi = ms[0], ms[-1]
+        if j == "T":
+            zc0, zc1 = lo
+            return ((zc0 - L_T, zc1 + pp, 0.0, 0.0) if down else (zc0 - pp, zc1 + L_T, 0.0, 0.0))
+        bottom = -tb - hw["shaft_extension"] if j == "A0" else lo[0] - pp
+        return (bottom, hi[1] + pp + ext.get(j, 0.0), lo[1], hi[0])
+
+    def evaluate(levels):
+        """(levels, worst clearance of a link to a pin stack crossing its layer, what, bare)."""
+        z_of = {n: g + levels[n] * (t + g) for n in levels}
+        worst, worst_what, bare, crossing = math.inf, "", set(), set()
+        for j in joins:
+            bottom, top, s0, s1 = pin_span(j, z_of)
+            spacer, naked = [], []
+            for link in levels:
+                if link in joins[j]:
+                    continue
+                zl0, zl1 = z_of[link], z_of[link] + t
+                if min(top, zl1) - max(bottom, zl0) <= 1e-9:
+                    continue
+                dl = float(np.min(shapes[link](pts[j])))
+                (spacer if zl0 >= s0 - 1e-9 and zl1 <= s1 + 1e-9 else naked).append((dl, link))
+            # a pin stack crossing a link's layer between its members wears a spacer; if that
+            # does not clear, the bare pin crosses it (the joined parts located by washers);
+            # beyond its members (the stylus, an extension) the pin is bare
+            if spacer and min(spacer)[0] - r_stack < clear:
                 bare.add(j)
-                dist = dmin - pin_d / 2
-            else:
-                dist = dmin - r_stack
-            if dist < worst:
-                link = [lk_ for lk_ in order if lo < lev[lk_] < hi][int(np.argmin(dj))]
-                worst, worst_what = dist, f"{link} vs pin stack {j}"
-        evals.append((order, worst, worst_what, bare))
-    feasible = [e for e in evals if e[1] >= clear]
+            if naked:
+                crossing.add(j)
+            for dl, link in spacer + naked:
+                dist = dl - (r_stack if (dl, link) in spacer and j not in bare else r_pin[j])
+                if dist < worst:
+                    worst, worst_what = dist, f"{link} vs pin stack {j}"
+        return (levels, worst, worst_what, bare, crossing)
+
+    if hw["layer_order"] == "auto":
+        orders = [("crank", "walker", "coupler"), ("walker", "crank", "coupler"),
+                  ("crank", "coupler", "walker"), ("walker", "coupler", "crank"),
+                  ("coupler", "crank", "walker"), ("coupler", "walker", "crank")]
+        evals = [evaluate({n: i for i, n in enumerate(o)}) for o in orders]
+        feasible = [e for e in evals if e[1] >= clear]
+    else:   # the designer's order, honoured as given (two links may share a layer)
+        evals = [evaluate({n: k for k, layer in enumerate(hw["layer_order"]) for n in layer})]
+        feasible = [e for e in evals if e[1] >= clear]
     warnings = []
     if feasible:
-        order, worst, _, bare = feasible[0]
+        levels, worst, _, bare, crossing = feasible[0]
     else:
-        order, worst, what, bare = max(evals, key=lambda e: e[1])
+        levels, worst, what, bare, crossing = max(evals, key=lambda e: e[1])
         warnings.append(f"no stacking order keeps every link clear of the pin stacks crossing its "
-                        f"layer; best {'/'.join(order)} with {worst:.3f} mm ({what})")
-    lev = {n: i for i, n in enumerate(order)}
+                        f"layer; {'best' if len(evals) > 1 else 'hardware.layer_order'} "
+                        f"{_order_text(levels)} with {worst:.3f} mm ({what})")
+    order = tuple(sorted(levels, key=lambda n: (levels[n], FOURBAR_LINKS.index(n))))
+    lev = levels
     z_of = {n: g + lev[n] * (t + g) for n in order}
+    # links sharing a layer must not meet: a conservative gap from sampled skeletons
+    skel = {"crank": ([(A0, A)], max(Rh, Rb)), "walker": ([(B0, B)], Rb),
+            "coupler": ([(A, B), (B, T), (T, A)] if has_T else [(A, B)], Rb)}
+    shared = {}
+    for la, lb in itertools.combinations(order, 2):
+        if lev[la] != lev[lb]:
+            continue
+        segs, r_a = skel[la]
+        s_ = np.linspace(0.0, 1.0, 41)[:, None]
+        gap_ab = min(float(np.nanmin(shapes[lb](p0[None, :] + s_ * (p1 - p0)[None, :]))) for p0, p1 in segs) - r_a
+        shared[f"{la}|{lb}"] = gap_ab
+        if gap_ab < clear:
+            warnings.append(f"hardware.layer_order puts {la} and {lb} on one layer, and they come "
+                            f"within {gap_ab:.3f} mm of each other (< 0: they collide)")
 
     B_ = _Builder(design)
-    tb = hw["base_thickness"]
     margin = max(Rh, Rb, hw["spacer_diameter"] / 2) + hw["base_margin"]
     base = _base_plate(hw, [(0.0, 0.0), (d, 0.0)],
                        [Hole(0.0, 0.0, round(sbore_d, 6), "shaft A0"),
@@ -341,31 +508,29 @@ def _fourbar(design) -> Layout:
                           ("walker", walker, "walker (rocker) B0-B"),
                           ("coupler", coupler, "coupler A-B with the tracer")):
         B_.add(n, n, spec, z_of[n], t, n, True, desc)
-    pp = hw["pin_protrusion"]
-
-    def mem(n):
-        return (n, z_of[n], z_of[n] + t)
-
-    B_.pin_stack("A0", [("base", -tb, 0.0), mem("crank")], diameter=shaft_d, bore_d=sbore_d,
-                 bottom=-tb - hw["shaft_extension"], top=z_of["crank"] + t + pp, role="shaft",
-                 description="input shaft at A0", bare="A0" in bare)
-    B_.pin_stack("B0", [("base", -tb, 0.0), mem("walker")], diameter=pin_d, bore_d=bore_d,
-                 bottom=-tb - pp, top=z_of["walker"] + t + pp, description="fixed pivot pin B0",
-                 bare="B0" in bare)
-    for j, (p, q) in (("A", ("crank", "coupler")), ("B", ("walker", "coupler"))):
-        lo, hi = sorted((z_of[p], z_of[q]))
-        B_.pin_stack(j, [mem(p), mem(q)], diameter=pin_d, bore_d=bore_d, bottom=lo - pp,
-                     top=hi + t + pp, description=f"joint pin {j}", bare=j in bare)
-    if "tracer" in [h.role for h in coupler.holes]:
-        zc = z_of["coupler"]
-        B_.pin_stack("T", [mem("coupler")], diameter=pin_d, bore_d=bore_d, bottom=zc - pp,
-                     top=zc + t + hw["tracer_pin_length"], role="tracer_pin",
-                     description="tracer pin (stylus)")
+    members = {j: [(n, *z_range(n, z_of)) for n in ms] for j, ms in joins.items()}
+    for j in ("A0", "B0", "A", "B"):
+        bottom, top, _, _ = pin_span(j, z_of)
+        shaft = j == "A0"
+        B_.pin_stack(j, members[j], diameter=shaft_d if shaft else pin_d,
+                     bore_d=sbore_d if shaft else bore_d, bottom=bottom, top=top,
+                     role="shaft" if shaft else "pin",
+                     description=("input shaft at A0" if shaft else
+                                  "fixed pivot pin B0" if j == "B0" else f"joint pin {j}"),
+                     bare=j in bare, ends=("shaft" if shaft else "protrusion",
+                                           "extension" if ext.get(j) else "protrusion"))
+    if has_T:
+        bottom, top, _, _ = pin_span("T", z_of)
+        B_.pin_stack("T", members["T"], diameter=pin_d, bore_d=bore_d, bottom=bottom, top=top,
+                     role="tracer_pin", description=f"tracer pin (stylus, pointing {hw['tracer_pin']})",
+                     ends=("stylus", "protrusion") if down else ("protrusion", "stylus"))
+    post = _revolved_clearance(B_, pts, design, warnings)
     return Layout(name=design.name, kind="fourbar", parts=B_.parts, pairs=B_.pairs(),
                   layers={"order": list(order), "z": z_of, "min_stack_clearance": worst,
-                          "bare_pins": sorted(bare),
-                          "evaluated": [{"order": list(o), "clearance": w, "worst": s_}
-                                        for o, w, s_, _ in evals]},
+                          "bare_pins": sorted(bare | crossing),
+                          "levels": dict(lev), "shared_layers": shared,
+                          "evaluated": [{"order": _order_text(o), "clearance": w, "worst": s_}
+                                        for o, w, s_, _, _ in evals], **post},
                   start=design.motion.start, sweep=sweep, warnings=tuple(warnings),
                   extra={"fits": _fit_info(hw)})
 
@@ -378,9 +543,13 @@ def _fit_info(hw) -> dict:
 
 
 def planet_phase(design) -> float:
+    """Rotation (rad) of the planet's frame at carrier angle 0: the phase that meshes with the
+    ring (:func:`cadgen.involute.planet_phase_for_mesh`) plus ``gears.planet_phase_teeth``
+    planet tooth pitches (0 for a sound design; 0.5 puts the planet's teeth on the ring's)."""
     from .involute import planet_phase_for_mesh
     z = design.linkage.ring_teeth
-    return planet_phase_for_mesh(z, z // 2, 0.0)
+    extra = design.table("gears").get("planet_phase_teeth", 0.0)
+    return planet_phase_for_mesh(z, z // 2, 0.0) + extra * 2 * math.pi / (z // 2)
 
 
 def _cardan(design) -> Layout:
@@ -475,21 +644,30 @@ def _cardan(design) -> Layout:
     B_.add("tracer_plate", "tracer_plate", plate, z_plate, t, "planet", True,
            "tracer plate fixed to the planet")
     B_.join("planet", "tracer_plate", "plate screws")
+    ext = hw["pin_extension"]
     B_.pin_stack("O", [("base", -tb, 0.0), ("carrier", z_car, z_car + t)], diameter=shaft_d,
-                 bore_d=sbore_d, bottom=-tb - hw["shaft_extension"], top=z_car + t + pp,
-                 role="shaft", description="input shaft at the ring centre")
+                 bore_d=sbore_d, bottom=-tb - hw["shaft_extension"],
+                 top=z_car + t + pp + ext.get("O", 0.0), role="shaft",
+                 description="input shaft at the ring centre",
+                 ends=("shaft", "extension" if ext.get("O") else "protrusion"))
     B_.pin_stack("A", [("carrier", z_car, z_car + t), ("planet", z_gear, z_gear + fw),
                        ("tracer_plate", z_plate, z_plate + t)], diameter=pin_d, bore_d=bore_d,
-                 bottom=z_car - pp, top=z_plate + t + pp, description="planet pin")
+                 bottom=z_car - pp, top=z_plate + t + pp + ext.get("A", 0.0),
+                 description="planet pin",
+                 ends=("protrusion", "extension" if ext.get("A") else "protrusion"))
     if e > 0:
         B_.pin_stack("T", [("tracer_plate", z_plate, z_plate + t)], diameter=pin_d, bore_d=bore_d,
                      bottom=z_plate - pp, top=z_plate + t + hw["tracer_pin_length"],
-                     role="tracer_pin", description="tracer pin (stylus)")
+                     role="tracer_pin", description="tracer pin (stylus)",
+                     ends=("protrusion", "stylus"))
+    mo = design.mechanism().motion(np.linspace(0.0, 2 * math.pi, 721))
+    post = _revolved_clearance(B_, {"O": np.zeros(721, complex), "A": mo.A,
+                                    "T": mo.tracer.position}, design, warnings)
     res = pair.result()
     return Layout(name=design.name, kind="cardan", parts=B_.parts,
                   pairs=B_.pairs(gear_pairs=[("ring", "planet", "involute mesh")]),
                   layers={"order": ["carrier", "gears", "tracer_plate"],
-                          "z": {"carrier": z_car, "gears": z_gear, "tracer_plate": z_plate}},
+                          "z": {"carrier": z_car, "gears": z_gear, "tracer_plate": z_plate}, **post},
                   start=design.motion.start, sweep=(0.0, 2 * math.pi), warnings=tuple(warnings),
                   extra={"fits": _fit_info(hw), "planet_phase": planet_phase(design),
                          "tracer_local": [e_vec.real, e_vec.imag],

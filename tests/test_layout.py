@@ -234,9 +234,22 @@ def test_iso286_errors():
     ("cardan", "hardware.hole_clearance", -1, "hardware.hole_clearance"),
     ("cardan", "gears.bolt_count", -1, "gears.bolt_count"),
     ("cardan", "gears.nonsense", 1, "gears.nonsense"),
+    ("hoeken", "hardware.layer_order", "bottom-up", "hardware.layer_order"),
+    ("hoeken", "hardware.layer_order", ["crank", "crank", "coupler"], "hardware.layer_order"),
+    ("hoeken", "hardware.layer_order", ["crank", "walker"], "hardware.layer_order"),
+    ("hoeken", "hardware.layer_order", ["crank", "rocker", "coupler"], "hardware.layer_order"),
+    ("hoeken", "hardware.layer_order", [["crank", 1], "coupler"], r"hardware.layer_order[0]"),
+    ("cardan", "hardware.layer_order", ["crank", "walker", "coupler"], "hardware.layer_order"),
+    ("hoeken", "hardware.pin_extension", 10.0, "hardware.pin_extension"),
+    ("hoeken", "hardware.pin_extension", {"A0": -1.0}, "hardware.pin_extension.A0"),
+    ("hoeken", "hardware.pin_extension", {"T": 5.0}, "hardware.pin_extension.T"),
+    ("cardan", "hardware.pin_extension", {"B0": 5.0}, "hardware.pin_extension.B0"),
+    ("hoeken", "hardware.tracer_pin", "sideways", "hardware.tracer_pin"),
+    ("cardan", "hardware.tracer_pin", "down", "hardware.tracer_pin"),
+    ("cardan", "gears.planet_phase_teeth", "half", "gears.planet_phase_teeth"),
 ])
 def test_bad_hardware_names_key(design, key, value, match):
-    with pytest.raises(DesignError, match=match.replace(".", r"\.")):
+    with pytest.raises(DesignError, match=match.replace(".", r"\.").replace("[", r"\[")):
         load_design(ROOT / "designs" / f"{design}.toml", {key: value})
 
 
@@ -254,3 +267,64 @@ def test_clearance_fit():
     P = layout(d).parts
     assert _hole(P["walker"].spec, "pin B").d == pytest.approx(4.3)
     assert P["pin_B"].spec.diameter == pytest.approx(4.0)
+
+
+def test_layer_order_is_honoured():
+    """An explicit order is used as given (even one the search would reject), links may share a
+    layer, and the automatic search stays the default."""
+    auto = layout(load_design(ROOT / "designs" / "hoeken.toml"))
+    d = load_design(ROOT / "designs" / "hoeken.toml",
+                    {"hardware.layer_order": ["walker", "coupler", "crank"]})
+    L = layout(d)
+    t, g = d.table("hardware")["link_thickness"], d.table("hardware")["layer_gap"]
+    assert [L.parts[n].z for n in ("walker", "coupler", "crank")] == pytest.approx([g, g + t + g, g + 2 * (t + g)])
+    assert L.layers["order"] == ["walker", "coupler", "crank"] != auto.layers["order"]
+    assert len(L.layers["evaluated"]) == 1 and len(auto.layers["evaluated"]) == 6
+    # the shaft A0 reaches the crank on top: it crosses walker and coupler layers
+    sh = L.parts["shaft_A0"]
+    assert sh.z + sh.height == pytest.approx(L.parts["crank"].z + t + d.table("hardware")["pin_protrusion"])
+    # two links on one layer that never meet: no warning (the gap is measured)
+    d2 = load_design(ROOT / "designs" / "hoeken.toml",
+                     {"hardware.layer_order": [["crank", "walker"], "coupler"]})
+    L2 = layout(d2)
+    assert L2.parts["crank"].z == L2.parts["walker"].z
+    gap = L2.layers["shared_layers"]["crank|walker"]
+    assert gap > 0 and not any("one layer" in w for w in L2.warnings)
+
+
+def test_pin_ends_facing_in_one_gap_name_pin_protrusion():
+    """rau: the tracer pin's lower end and the A0 shaft's upper end protrude into one 1 mm gap
+    and pass over each other: 2 x 0.5 + 0.2 > 1 is refused, naming the key and what to set."""
+    d = load_design(ROOT / "designs" / "rau.toml", {"hardware.pin_protrusion": 0.5})
+    with pytest.raises(DesignError, match=r"hardware\.pin_protrusion.*shaft_A0 and tracer_pin_T"
+                                          r".*set hardware\.pin_protrusion <= 0\.39 or hardware\.layer_gap >= 1\.22"):
+        layout(d)
+    # independent: the two ends really face each other across the gap and the paths cross
+    L = layout(load_design(ROOT / "designs" / "rau.toml"))
+    hw = d.table("hardware")
+    sh, tp = L.parts["shaft_A0"], L.parts["tracer_pin_T"]
+    assert tp.z - (sh.z + sh.height) == pytest.approx(hw["layer_gap"] - 2 * 0.3)
+    T = d.mechanism().motion(np.linspace(d.motion.start, d.motion.end, 721)).tracer.position
+    assert np.min(np.abs(T)) < sh.spec.diameter / 2 + tp.spec.diameter / 2
+
+
+def test_spacers_are_reduced_to_clear_the_neighbouring_pin():
+    """rau's 6 mm coupler puts pins A and B 6 mm apart: the default 8 mm spacer would touch the
+    other pin; the layout reduces it (to 0.1 mm) so that it keeps checks.min_clearance + 2 t."""
+    d = load_design(ROOT / "designs" / "rau.toml")
+    L = layout(d)
+    hw, chk = d.table("hardware"), d.table("checks")
+    assert hw["spacer_diameter"] == 8.0
+    red = L.layers["spacer_diameters"]
+    assert red and set(red) <= {"spacer_A", "spacer_B"}
+    for nm, od in red.items():
+        other = "pin_B" if nm == "spacer_A" else "pin_A"
+        assert L.parts[nm].spec.outer_diameter == od < 8.0
+        # axis distance = the coupler length (A and B are on the coupler)
+        assert od / 2 + L.parts[other].spec.diameter / 2 + chk["min_clearance"] + 2 * chk["mesh_linear"] \
+            <= d.linkage.coupler + 1e-9
+        assert od > L.parts[nm].spec.inner_diameter + 1.0
+    # no room at all: a clear error naming the key
+    with pytest.raises(DesignError, match=r"hardware\.spacer_diameter.*bore \+ 1 mm"):
+        layout(load_design(ROOT / "designs" / "rau.toml", {"checks.min_clearance": 1.5,
+                                                           "hardware.layer_gap": 2.5}))

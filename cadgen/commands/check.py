@@ -30,6 +30,9 @@ def run(args) -> int:
     if args.poses is not None and args.poses < 1:
         raise DesignError("--poses", f"must be >= 1, got {args.poses}")
     designs = [load_design(p, args.overrides) for p in args.design]  # all inputs first: exit 2
+    from ..layout import layout
+    for d in designs:        # layout errors (hardware.pin_protrusion, spacer_diameter) too
+        layout(d)
     from ..check import check_design, write_json, write_junit, write_svg
     reports = []
     for d in designs:
