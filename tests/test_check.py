@@ -3,12 +3,15 @@ inside the band where they really collide (checked against independent geometry)
 co-rotated / folded verdicts equal the plain method's, outputs and exit codes."""
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import io
 import json
 import math
 import tomllib
 import xml.etree.ElementTree as ET
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -32,42 +35,47 @@ def out(tmp_path_factory) -> Path:
     return tmp_path_factory.mktemp("check_out")
 
 
-def _defective(design, defect: dict, out):
-    """The assembly of ``design`` with a defect from defects.toml applied to its layout."""
-    lay = layout(design)
-    parts = dict(lay.parts)
-    rot = {}
-    if "move" in defect:
-        m = defect["move"]
-        parts[m["part"]] = dataclasses.replace(parts[m["part"]], z=parts[m["to_layer_of"]].z)
-    if "extend" in defect:
-        m = defect["extend"]
-        p = parts[m["part"]]
-        spec = dataclasses.replace(p.spec, length=round(p.spec.length + m["dz_top"] + m["dz_bottom"], 6))
-        parts[m["part"]] = dataclasses.replace(p, spec=spec, z=p.z - m["dz_bottom"], height=spec.length)
-    if "flip" in defect:
-        m = defect["flip"]
-        p = parts[m["part"]]
-        top = p.z + p.height
-        host = next(q for q in parts.values() if q.role in ("coupler", "tracer_plate")
-                    and any(h.role == "tracer" for h in q.spec.holes))
-        top = host.z + host.height + 0.5  # the pin's top just above its part; its body below
-        spec = dataclasses.replace(p.spec, length=round(top - m["bottom_z"], 6))
-        parts[m["part"]] = dataclasses.replace(p, spec=spec, z=m["bottom_z"], height=spec.length)
-    if "rotate" in defect:
-        m = defect["rotate"]
-        z = design.linkage.ring_teeth // 2
-        rot[m["part"]] = m["pitches"] * 2 * math.pi / z
-    return assemble(design, out, lay=dataclasses.replace(lay, parts=parts), own_rotation=rot)
+@dataclasses.dataclass
+class _Report:
+    """``out/<name>/check.json`` of a bad design as written by ``cadgen check``, with the
+    verdicts as attribute objects and the sampled poses (deg) re-derived from the design."""
+
+    data: dict
+    poses_deg: np.ndarray
+    stdout: str
+    rc: int
+
+    @property
+    def passed(self) -> bool:
+        return self.data["passed"]
+
+    def verdict(self, check: str, subject: str):
+        for v in self.data["verdicts"]:
+            if v["check"] == check and v["subject"] == subject:
+                return SimpleNamespace(**{**v, "fail_bands": [tuple(x) for x in v["fail_bands"]]})
+        raise KeyError((check, subject))
+
+    def failures(self) -> list:
+        return [SimpleNamespace(**v) for v in self.data["verdicts"] if not v["passed"]]
+
+
+def _run_check(path: Path, out: Path, poses: int) -> tuple[int, str]:
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        rc = main(["check", str(path), "-o", str(out), "--poses", str(poses), "--no-plot"])
+    return rc, buf.getvalue()
 
 
 @pytest.fixture(scope="session")
 def bad_reports(out):
+    """Every bad design through the CLI: name -> (design, its layout, the check.json report)."""
     reps = {}
-    for name, defect in DEFECTS.items():
-        d = load_design(BAD / f"{name}.toml")
-        asm = _defective(d, defect, out)
-        reps[name] = (d, asm, check_design(d, out, poses=POSES, asm=asm))
+    for name in DEFECTS:
+        path = BAD / f"{name}.toml"
+        d = load_design(path)
+        rc, text = _run_check(path, out, POSES)
+        data = json.loads((out / d.name / "check.json").read_text())
+        reps[name] = (d, layout(d), _Report(data, np.degrees(poses_of(d, POSES)), text, rc))
     return reps
 
 
@@ -94,12 +102,54 @@ def test_every_design_passes(path, out, capsys):
 
 # ----------------------------------------------------------------------------- bad designs
 def test_each_bad_design_fails_with_the_right_pair(bad_reports):
-    for name, (d, asm, rep) in bad_reports.items():
+    for name, (d, lay, rep) in bad_reports.items():
         check, subject = DEFECTS[name]["expect"]
-        assert not rep.passed, name
+        assert rep.rc == 1, (name, rep.stdout)
+        assert not rep.passed and rep.data["n_poses"] == POSES, name
+        assert rep.data["poses_deg"] == pytest.approx([rep.poses_deg[0], rep.poses_deg[-1]])
+        assert f"{check} {subject}" in rep.data["failures"], (name, rep.data["failures"])
         v = rep.verdict(check, subject)
-        assert not v.passed, (name, [f"{x.check} {x.subject}" for x in rep.failures()])
+        assert not v.passed and v.message, name
         assert v.fail_bands and v.worst_pose_deg is not None
+        # the printed summary names the failing check, pair and amount
+        assert f"{d.name}: FAIL" in rep.stdout
+        assert f"FAIL {check} {subject}: {v.message}" in rep.stdout, rep.stdout
+
+
+def test_bad_design_keys_shape_the_layout(bad_reports):
+    """The keys that express the defects do what they say (against the sound layouts)."""
+    sound = {n: layout(load_design(ROOT / "designs" / f"{n}.toml")) for n in ("chebyshev", "hoeken", "cardan")}
+    _, L, _ = bad_reports["same_layer"]
+    assert L.parts["walker"].z == L.parts["crank"].z < L.parts["coupler"].z
+    assert L.layers["levels"] == {"crank": 0, "walker": 0, "coupler": 1}
+    assert any("crank and walker on one layer" in w for w in L.warnings)
+    d, L, _ = bad_reports["long_ground_pin"]
+    hw = d.table("hardware")
+    sh, ok = L.parts["shaft_A0"], sound["hoeken"].parts["shaft_A0"]
+    assert sh.z == ok.z and sh.height == pytest.approx(ok.height + 10.0)
+    cz = L.parts["coupler"].z
+    assert sh.z + sh.height > cz + 1.0                       # the shaft's top is inside the coupler
+    assert [L.parts[n].z for n in ("crank", "walker", "coupler")] == \
+        [sound["hoeken"].parts[n].z for n in ("crank", "walker", "coupler")]
+    d, L, _ = bad_reports["tracer_hits_base"]
+    hw = d.table("hardware")
+    tp, cp = L.parts["tracer_pin_T"], L.parts["coupler"]
+    assert tp.z == pytest.approx(cp.z - hw["tracer_pin_length"]) == pytest.approx(-3.0)
+    assert tp.z + tp.height == pytest.approx(cp.z + cp.height + hw["pin_protrusion"])
+    d, L, _ = bad_reports["half_tooth"]
+    from cadgen.layout import part_transforms
+    th = np.radians([0.0, 37.0, 200.0])
+    ang = lambda M: np.arctan2(M[:, 1, 0], M[:, 0, 0])
+    bad = part_transforms(d, th)
+    good = part_transforms(load_design(ROOT / "designs" / "cardan.toml"), th)
+    half = math.pi / (d.linkage.ring_teeth // 2)             # half a planet tooth pitch
+    for part in ("planet", "tracer_plate"):
+        assert np.allclose(np.angle(np.exp(1j * (ang(bad[part]) - ang(good[part])))), half)
+    # the tracer stays on the kinematic path: its hole in the planet frame turned back
+    h = next(h for h in L.parts["tracer_plate"].spec.holes if h.role == "tracer")
+    M = bad["tracer_plate"]
+    T = d.mechanism().motion(th).tracer.position
+    assert np.allclose(M[:, 0, 0] * h.x + M[:, 0, 1] * h.y + M[:, 0, 3], T.real, atol=1e-9)
 
 
 def test_bad_exit_code_and_junit(out):
@@ -116,6 +166,19 @@ def test_bad_input_exits_2(out, tmp_path):
     assert main(["check", str(tmp_path / "missing.toml"), "-o", str(out)]) == 2
     assert main(["check", str(DESIGNS[0]), "-o", str(out), "--poses", "0"]) == 2
     assert main(["check", str(DESIGNS[0]), "-o", str(out), "--set", "checks.max_backlash=0"]) == 2
+
+
+@pytest.mark.parametrize("design,setting,key", [
+    ("hoeken", 'hardware.layer_order=["crank", "crank", "coupler"]', "hardware.layer_order"),
+    ("hoeken", "hardware.pin_extension.A0=-2", "hardware.pin_extension.A0"),
+    ("hoeken", "hardware.tracer_pin=sideways", "hardware.tracer_pin"),
+    ("cardan", "gears.planet_phase_teeth=half", "gears.planet_phase_teeth"),
+    ("rau", "hardware.pin_protrusion=0.5", "hardware.pin_protrusion"),      # found by the layout
+])
+def test_bad_new_keys_exit_2_naming_the_key(design, setting, key, out, capsys):
+    rc = main(["check", str(ROOT / "designs" / f"{design}.toml"), "-o", str(out), "--set", setting])
+    err = capsys.readouterr().err
+    assert rc == 2 and key in err, err
 
 
 def _seg_seg(p1, p2, q1, q2):
@@ -142,7 +205,7 @@ def _fail_mask(rep, v):
 
 
 def test_same_layer_links_collide_where_they_cross(bad_reports):
-    d, asm, rep = bad_reports["same_layer"]
+    d, lay, rep = bad_reports["same_layer"]
     v = rep.verdict("interference", "crank|walker")
     th = np.radians(rep.poses_deg)
     m = d.mechanism().motion(th)
@@ -168,11 +231,11 @@ def _dist_to_hull(p, verts):
 
 
 def test_long_ground_pin_hits_the_coupler(bad_reports):
-    d, asm, rep = bad_reports["long_ground_pin"]
+    d, lay, rep = bad_reports["long_ground_pin"]
     v = rep.verdict("interference", "coupler|shaft_A0")
     m = d.mechanism().motion(np.radians(rep.poses_deg))
     hw = d.table("hardware")
-    r_shaft = asm.lay.parts["shaft_A0"].spec.diameter / 2
+    r_shaft = lay.parts["shaft_A0"].spec.diameter / 2
     # the coupler is the hull of three equal bosses at A, B and the tracer
     dist = _dist_to_hull(np.zeros(len(m.A), complex), [m.A, m.B, m.tracer.position]) - hw["boss_diameter"] / 2
     surely, never = dist < -r_shaft - 0.05, dist > r_shaft + 0.05
@@ -184,11 +247,11 @@ def test_long_ground_pin_hits_the_coupler(bad_reports):
 
 def test_tracer_pin_hits_the_base(bad_reports):
     from cadgen.layout import outline_polygon
-    d, asm, rep = bad_reports["tracer_hits_base"]
+    d, lay, rep = bad_reports["tracer_hits_base"]
     v = rep.verdict("interference", "base|tracer_pin_T")
     T = d.mechanism().motion(np.radians(rep.poses_deg)).tracer.position
-    base = asm.lay.parts["base"].spec
-    r = asm.lay.parts["tracer_pin_T"].spec.diameter / 2
+    base = lay.parts["base"].spec
+    r = lay.parts["tracer_pin_T"].spec.diameter / 2
     poly = outline_polygon(base.outline(), step=0.2)
     poly = poly[:, 0] + 1j * poly[:, 1]
     from matplotlib.path import Path as MPath
@@ -203,12 +266,13 @@ def test_tracer_pin_hits_the_base(bad_reports):
     assert surely[i]
 
 
-def test_gear_defects_against_the_plain_intersection(bad_reports):
+def test_gear_defects_against_the_plain_intersection(bad_reports, out):
     """Half a tooth out of phase and zero backlash: the teeth overlap at every pose; checked
     against manifold3d intersections of the unfolded placements at a few poses."""
     from cadgen.motion_check import check_motion_plain, Pair
     for name in ("half_tooth", "low_backlash"):
-        d, asm, rep = bad_reports[name]
+        d, lay, rep = bad_reports[name]
+        asm = assemble(d, out)                    # the meshes cadgen check used (part cache)
         v = rep.verdict(*DEFECTS[name]["expect"])
         assert v.fail_bands == [(rep.poses_deg[0], rep.poses_deg[-1])]
         th = np.radians(np.array([0.0, 13.0, 100.0, 271.0]))
@@ -221,12 +285,15 @@ def test_gear_defects_against_the_plain_intersection(bad_reports):
             # a tooth on a tooth: far more overlap than tessellation slivers
             assert np.all(vol > 1.0)
         else:
-            assert rep.verdict("backlash", "ring|planet").value < d.table("checks")["min_backlash"]
+            # the teeth already touch at rest: backlash -inf (JSON null), below any minimum
+            bv = rep.verdict("backlash", "ring|planet")
+            assert bv.value is None and bv.message.startswith("-inf mm")
+            assert bv.threshold[0] == d.table("checks")["min_backlash"] > 0
 
 
 def test_tight_hole_against_the_fit(bad_reports):
     from cadgen.fits import fit
-    d, asm, rep = bad_reports["tight_hole"]
+    d, lay, rep = bad_reports["tight_hole"]
     f = fit(d.table("hardware")["fit"], d.table("hardware")["pin_diameter"])
     assert f.hole.mean < f.shaft.mean                      # the hole is smaller than its pin
     v = rep.verdict("radial_clearance", "pin_A|coupler")
