@@ -379,6 +379,7 @@ def _link_cache(vdir: Path, out: Path) -> None:
     link = vdir / ".cache"
     target = (out / ".cache").resolve()
     target.mkdir(parents=True, exist_ok=True)
+    vdir.mkdir(parents=True, exist_ok=True)
     if link.is_symlink() or link.exists():
         return
     try:
@@ -701,7 +702,22 @@ def _local_executor(jobs: int):
     return ProcessPoolExecutor(max_workers=jobs, mp_context=ctx)
 
 
-def _execute(tasks: list[dict], *, jobs: int, scheduler: str | None,
+def _check_address(address: str) -> None:
+    """A Dask scheduler address that distributed can parse (else it fails slowly on exit)."""
+    from distributed.comm.addressing import parse_address, parse_host_port
+    try:
+        scheme, loc = parse_address(address)
+        if scheme not in ("tcp", "tls", "ws", "wss", "ucx", "inproc"):
+            raise ValueError(f"unknown scheme {scheme!r} (use e.g. tcp://HOST:8786)")
+        if scheme != "inproc":
+            host, port = parse_host_port(loc)
+            if not host:
+                raise ValueError("no host")
+    except (ValueError, TypeError) as exc:
+        raise DesignError("--scheduler", f"not a scheduler address {address!r}: {exc}") from None
+
+
+def _execute(tasks: list[dict], *, jobs: int, scheduler: str | None, connect_timeout: float = 20.0,
              on_done: Callable[[dict, list[dict] | BaseException], None]) -> None:
     """Run tasks in-process (jobs 1), on a local process pool, or on a Dask cluster; on_done(task,
     records or the exception that lost the whole task) for each as it finishes."""
@@ -710,14 +726,15 @@ def _execute(tasks: list[dict], *, jobs: int, scheduler: str | None,
             from distributed import Client, as_completed
         except ImportError:   # pragma: no cover
             raise DesignError("--scheduler", "needs the 'distributed' package (pip install distributed)") from None
+        _check_address(scheduler)
         try:
-            client = Client(scheduler, timeout="20s", set_as_default=False)
+            client = Client(scheduler, timeout=f"{connect_timeout}s", set_as_default=False)
         except Exception as exc:   # noqa: BLE001 - OSError, TimeoutError, ValueError for bad addresses
             raise DesignError("--scheduler", f"cannot connect to {scheduler!r}: {_error_text(exc)}") from None
         try:
             futs = {client.submit(run_batch, t, pure=False, key=f"cadgen-sweep-{uuid.uuid4().hex}"): t
                     for t in tasks}
-            for fut in as_completed(list(futs)):
+            for fut in as_completed(list(futs), loop=client.loop):
                 try:
                     res: Any = fut.result()
                 except Exception as exc:   # noqa: BLE001 - a lost worker, not a bad variant
@@ -774,13 +791,15 @@ def run_sweep(design_path: str | Path, vary: Iterable[str | Vary], *, sample: st
               samples: int | None = None, seed: int = 0, steps=("analyze",), out: str | Path = "out",
               overrides: dict | None = None, scheduler: str | None = None, jobs: int | None = None,
               limit: int | None = None, batch_size: int | None = None, formats=("stl",),
-              poses: int | None = None, progress: bool = True, top: int = 10) -> SweepResult:
+              poses: int | None = None, progress: bool = True, top: int = 10,
+              connect_timeout: float = 20.0) -> SweepResult:
     """Run (or resume) a sweep; see the module docstring and docs/sweep.md.
 
     vary: "KEY=LO:HI:N" strings or :class:`Vary`; steps: a subset of analyze, build, check;
     jobs: local worker processes (default all cores; 1 runs in this process); scheduler: a Dask
     scheduler address (then jobs is ignored); limit: run at most this many not-yet-done
-    variants (the rest stay pending: run again to continue). Input errors raise DesignError.
+    variants (the rest stay pending: run again to continue); connect_timeout: seconds to reach
+    the scheduler. Input errors raise DesignError.
     """
     from .design import SLUG
     t_start = time.perf_counter()
@@ -854,7 +873,8 @@ def run_sweep(design_path: str | Path, vary: Iterable[str | Vary], *, sample: st
             bar.update(len(task["variants"]))
 
     try:
-        _execute(tasks, jobs=jobs, scheduler=scheduler, on_done=on_done)
+        _execute(tasks, jobs=jobs, scheduler=scheduler, connect_timeout=connect_timeout,
+                 on_done=on_done)
     finally:
         if bar is not None:
             bar.close()
