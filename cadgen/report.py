@@ -577,7 +577,7 @@ footer{color:var(--mut);font-size:12px;padding:20px 24px}
 #mech .pitch{fill:none;stroke:#39414b;stroke-width:1;stroke-dasharray:4 3;vector-effect:non-scaling-stroke}
 #mech .joint{fill:#fff;stroke:#111;stroke-width:1.5;vector-effect:non-scaling-stroke}
 #mech .mk{stroke:#fff;stroke-width:1;vector-effect:non-scaling-stroke}
-#mech .lbl{font-weight:600;paint-order:stroke;stroke:#fff;stroke-width:3px}
+#mech .lbl{font-weight:600;paint-order:stroke;stroke:#fff;stroke-linejoin:round}
 """
 
 
@@ -880,7 +880,7 @@ function mark(k,p){var m=$("m-"+k),t=$("t-"+k);if(!m)return;var u=view[2]/110;
   if(!p){show(m,false);show(t,false);m.removeAttribute("data-x");m.removeAttribute("data-y");return;}
   show(m,true);show(t,true);m.setAttribute("cx",p[0]);m.setAttribute("cy",p[1]);m.setAttribute("r",u*0.75);
   m.setAttribute("data-x",p[0]);m.setAttribute("data-y",p[1]);
-  t.setAttribute("x",p[0]+u);t.setAttribute("y",-p[1]-u);t.setAttribute("font-size",u*3.2);}
+  t.setAttribute("x",p[0]+u);t.setAttribute("y",-p[1]-u);t.setAttribute("font-size",u*3.2);t.setAttribute("stroke-width",u*0.5);}
 function fmtP(p){return p?("("+p[0].toFixed(3)+", "+p[1].toFixed(3)+")"):"\u2013";}
 function fmtN(v,d){return (v===null||v===undefined||!isFinite(v))?"\u2013":v.toFixed(d===undefined?3:d);}
 function setText(id,s){var e=$(id);if(e)e.textContent=s;}
@@ -997,7 +997,7 @@ function setPose(i){Object.keys(meshes).forEach(function(k){var a=xf[k],o=12*i,m
 var n=R.data.frames;for(var s=0;s<n;s+=Math.max(1,Math.floor(n/12))){setPose(s);scene.updateMatrixWorld(true);
   Object.keys(meshes).forEach(function(k){if(meshes[k].visible)box.expandByObject(meshes[k]);});}
 var ctr=box.getCenter(new T.Vector3()),rad=box.getSize(new T.Vector3()).length()/2;
-var az=-0.55,el=0.75,dist=rad/Math.sin(cam.fov*Math.PI/360)*1.08;
+var az=-0.55,el=0.75,dist=rad/Math.sin(cam.fov*Math.PI/360)*0.82;
 function place(){cam.position.set(ctr.x+dist*Math.cos(el)*Math.sin(az),ctr.y-dist*Math.cos(el)*Math.cos(az),ctr.z+dist*Math.sin(el));
   cam.lookAt(ctr);cam.near=dist/100;cam.far=dist*10;cam.updateProjectionMatrix();}
 var frames=0;
