@@ -997,7 +997,7 @@ function setPose(i){Object.keys(meshes).forEach(function(k){var a=xf[k],o=12*i,m
 var n=R.data.frames;for(var s=0;s<n;s+=Math.max(1,Math.floor(n/12))){setPose(s);scene.updateMatrixWorld(true);
   Object.keys(meshes).forEach(function(k){if(meshes[k].visible)box.expandByObject(meshes[k]);});}
 var ctr=box.getCenter(new T.Vector3()),rad=box.getSize(new T.Vector3()).length()/2;
-var az=-0.55,el=0.75,dist=rad/Math.sin(cam.fov*Math.PI/360)*0.82;
+var az=-0.55,el=0.75,dist=rad/Math.sin(cam.fov*Math.PI/360)*0.92;
 function place(){cam.position.set(ctr.x+dist*Math.cos(el)*Math.sin(az),ctr.y-dist*Math.cos(el)*Math.cos(az),ctr.z+dist*Math.sin(el));
   cam.lookAt(ctr);cam.near=dist/100;cam.far=dist*10;cam.updateProjectionMatrix();}
 var frames=0;

@@ -98,6 +98,20 @@ def test_hostile_text_is_escaped(tmp_path):
     assert "<script" not in svg
 
 
+def test_stl_reader_and_decimation(tmp_path):
+    import trimesh
+    from cadgen.report import decimate, read_stl
+    m = trimesh.creation.annulus(r_min=10, r_max=20, height=5, sections=400)
+    path = tmp_path / "a.stl"
+    path.write_bytes(m.export(file_type="stl"))
+    v, f = read_stl(path)
+    assert len(f) == len(m.faces) and len(v) == len(m.vertices)
+    v2, f2 = decimate(v, f, 400)
+    assert len(f2) <= 400 and len(f2) > 50
+    assert np.allclose(v2.min(axis=0), v.min(axis=0), atol=0.5)
+    assert np.allclose(v2.max(axis=0), v.max(axis=0), atol=0.5)
+
+
 def test_animation_svg_is_smil(tmp_path):
     from cadgen.report import animation_svg
     for stem in ("hoeken", "cardan"):
