@@ -530,6 +530,7 @@ border-radius:5px;background:#fff;cursor:pointer}
 .legend{display:flex;flex-wrap:wrap;gap:4px 14px;font-size:12px;color:var(--mut);margin-top:4px}
 .legend b{display:inline-block;width:14px;height:0;border-top:2px solid;vertical-align:middle;
 margin-right:4px}
+.legend .dot{display:inline-block;width:8px;height:8px;border-radius:50%;margin-right:4px;vertical-align:middle}
 table{border-collapse:collapse;background:#fff;font-size:13px}
 td,th{border:1px solid var(--line);padding:3px 8px;text-align:left;vertical-align:top}
 th{background:#f0f2f5;font-weight:600}td.num{text-align:right;font-variant-numeric:tabular-nums}
@@ -545,7 +546,7 @@ svg.chart .frame{fill:none;stroke:#9aa3ad}
 svg.chart polyline{fill:none;stroke-width:1.6}
 .s1{stroke:#2255cc}.s2{stroke:#d9480f}.s3{stroke:#2b8a3e}.s4{stroke:#7048e8}.s0{stroke:#adb5bd}
 .lim{stroke:#c62828;stroke-dasharray:5 3;stroke-width:1.2}.zl{stroke:#c62828;stroke-width:1.2}
-.work{fill:#e7f0ff}.okband{fill:#eaf6ec}
+.work{fill:#e7f0ff}.failband{fill:#c62828;fill-opacity:.18}.okband{fill:#eaf6ec}
 svg.chart .cursor{stroke:#111;stroke-width:1;stroke-dasharray:3 2}
 svg.chart .cursor-pt{fill:#d9480f;stroke:#fff;stroke-width:1.5}
 figcaption{font-size:12px;color:var(--mut);padding:2px 6px}
@@ -588,10 +589,15 @@ def _legend_html(kind: str) -> str:
              ("#d6336c", "tracer curvature centre C, osculating circle")]
     if kind == "fourbar":
         items.insert(3, ("#7048e8", "collineation axis PQ"))
-    marks = ("<b style='border-color:#e03131'></b>P velocity pole &nbsp; Q relative pole &nbsp; "
-             "W inflection pole &nbsp; J acceleration pole &nbsp; U Ball's point")
+    marks = [("#e03131", "P velocity pole"), ("#2255cc", "W inflection pole"),
+             ("#e8590c", "J acceleration pole"), ("#0b7285", "U Ball's point"),
+             ("#d6336c", "C tracer curvature centre")]
+    if kind == "fourbar":
+        marks.insert(1, ("#7048e8", "Q relative pole"))
     return ('<div class="legend">' + "".join(f"<span><b style='border-color:{c}'></b>{esc(t)}</span>"
-                                             for c, t in items) + f"<span>{marks}</span></div>")
+                                             for c, t in items)
+            + "".join(f"<span><i class='dot' style='background:{c}'></i>{esc(t)}</span>" for c, t in marks)
+            + "</div>")
 
 
 def _kv_table(rows) -> str:
@@ -737,6 +743,15 @@ def _charts_html(ctx: dict) -> str:
         px = np.asarray(chk["poses_deg"], float)
         rep = chk["report"]
         thr = next((v.get("threshold") for v in rep.get("verdicts", []) if v.get("check") == "clearance"), None)
+        fails = [(float(a), float(b), "failband") for v in rep.get("verdicts", []) if not v.get("passed")
+                 for a, b in (v.get("fail_bands") or [])]
+        merged: list = []
+        for a, b, c in sorted(fails):
+            if merged and a <= merged[-1][1] + 1.0:
+                merged[-1] = (merged[-1][0], max(merged[-1][1], b + 0.5), c)
+            else:
+                merged.append((a, b + 0.5, c))
+        work = work + merged
         if "min_clearance_free" in s:
             y = np.asarray(s["min_clearance_free"], float)
             y = np.where(np.isfinite(y), y, np.nan)
@@ -744,7 +759,7 @@ def _charts_html(ctx: dict) -> str:
                                 "crank angle (deg)", "mm", xr,
                                 series=[(px, y, "s1", "least clearance, free pairs")],
                                 hlines=[(thr, "lim", f"checks.min_clearance {thr:g} mm")] if thr is not None else [],
-                                xbands=work).svg())
+                                xbands=work, caption="red: crank angles where a check fails" if fails else "").svg())
         if "backlash_mm" in s:
             v = next((v for v in rep.get("verdicts", []) if v.get("check") == "backlash"), {})
             lim = v.get("threshold") or [None, None]
