@@ -18,7 +18,11 @@ Stacking (z layers, bottom up; gap ``hardware.layer_gap`` between all stacked pa
 four-bar: base, then crank / walker / coupler in the first order (of all six) in which every
 link stays clear of each pin stack that passes through its layer over the whole motion (the
 full turn if the crank turns fully, else the design interval); the coupler on top is tried
-first so the tracer pin points up into free space. Cardan: base, carrier, gears (the ring
+first so the tracer pin points up into free space. ``hardware.layer_order`` replaces the search
+by the designer's order, honoured as given (links may share a layer; what does not clear is a
+warning, never a silent fix). Pin stacks of different joints are then kept apart
+(:func:`_revolved_clearance`: spacers reduced, facing pin ends refused naming
+``hardware.pin_protrusion``). Cardan: base, carrier, gears (the ring
 raised on spacers), tracer plate: the tracer pin is on the top layer, pointing up, so it never
 passes through the carrier's layer, and the carrier runs below the ring's teeth.
 """
