@@ -696,9 +696,18 @@ def _batches(todo: list, size: int) -> list[list]:
 
 
 def _local_executor(jobs: int):
+    """A process pool whose workers are not forked from this process: once OpenCascade has run
+    here (a build or check in-process), its thread pool's locks would be copied into a forked
+    child without the threads behind them, and the child's first build hangs. A fork server is a
+    fresh single-threaded process (preloading only this module's light imports) that forks the
+    workers; spawn where there is no fork server."""
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor
-    ctx = mp.get_context("fork") if sys.platform != "win32" and "fork" in mp.get_all_start_methods() else None
+    if "forkserver" in mp.get_all_start_methods():
+        ctx = mp.get_context("forkserver")
+        ctx.set_forkserver_preload(["cadgen.sweep"])
+    else:   # pragma: no cover - Windows, macOS without fork server
+        ctx = mp.get_context("spawn")
     return ProcessPoolExecutor(max_workers=jobs, mp_context=ctx)
 
 
