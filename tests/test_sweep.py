@@ -304,6 +304,11 @@ def test_unreachable_scheduler_is_an_input_error(tmp_path):
 # ----------------------------------------------------------------------------- build + check
 def test_build_and_check_sweep(tmp_path):
     vary = ["linkage.crank=19:21:2", "checks.transmission_angle[0]=0:30:2"]
+    # OpenCascade first runs in this process (as after any build here): the pool's workers must
+    # not inherit its thread pool by fork (they used to hang in OSD_ThreadPool)
+    one = run_sweep(HOEKEN, ["linkage.crank=19:19:1", "checks.transmission_angle[0]=0:0:1"],
+                    steps="build", out=tmp_path, jobs=1, progress=False)
+    assert one.counts["ok"] == 1
     res = run_sweep(HOEKEN, vary, steps="analyze,build,check", out=tmp_path, jobs=2,
                     progress=False, poses=90)
     rows = {(r["linkage.crank"], r["checks.transmission_angle[0]"]): r for r in res.rows}
