@@ -26,6 +26,7 @@ import math
 import os
 import shutil
 import tempfile
+import uuid
 import time
 import zipfile
 from dataclasses import dataclass, field
@@ -63,6 +64,18 @@ def file_sha256(path: Path) -> str:
         for chunk in iter(lambda: f.read(1 << 20), b""):
             h.update(chunk)
     return h.hexdigest()
+
+
+
+#: entries of out/<name>/ that a rebuild keeps (a sweep's variants live in their own folders);
+#: check and report outputs describe the previous parts and are replaced by the rebuild
+KEEP_ON_REBUILD = ("sweep",)
+
+
+def _tmp_name(path: Path) -> Path:
+    """A unique temporary sibling of ``path`` (several processes may build the same cached part
+    at once; each writes its own file and the last os.replace wins with a complete file)."""
+    return path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
 
 
 def atomic_write(path: Path, data: bytes | str) -> None:
@@ -383,14 +396,14 @@ def _write_gear_drawing(part, path_dxf: Path | None, path_svg: Path | None) -> N
         exp = ExportDXF()
         exp.add_shape(face)
         path_dxf.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path_dxf.with_name(path_dxf.name + ".tmp")
+        tmp = _tmp_name(path_dxf)
         exp.write(str(tmp))
         os.replace(tmp, path_dxf)
     if path_svg is not None:
         exp = ExportSVG()
         exp.add_shape(face)
         path_svg.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path_svg.with_name(path_svg.name + ".tmp")
+        tmp = _tmp_name(path_svg)
         exp.write(str(tmp))
         os.replace(tmp, path_svg)
 
@@ -428,7 +441,7 @@ class PartCache:
             if self.enabled:
                 from build123d import export_brep
                 brep.parent.mkdir(parents=True, exist_ok=True)
-                tmp = brep.with_name("part.brep.tmp")
+                tmp = _tmp_name(brep)
                 export_brep(part, str(tmp))
                 os.replace(tmp, brep)
         self._shapes[item.hash] = part
@@ -591,7 +604,7 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
                 from build123d import export_step
                 part = pc.shape(it)
                 part.label = it.name
-                tmp = path.with_name(fname + ".tmp")
+                tmp = _tmp_name(path)
                 export_step(part, str(tmp), timestamp=STEP_TIMESTAMP)
                 os.replace(tmp, path)
             elif fname.endswith(".stl"):
@@ -638,7 +651,7 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
         comp = Compound(children=children)
         comp.label = design.name
         adir.mkdir(parents=True, exist_ok=True)
-        tmp = adir / "assembly.step.tmp"
+        tmp = _tmp_name(adir / "assembly.step")
         export_step(comp, str(tmp), timestamp=STEP_TIMESTAMP)
         os.replace(tmp, adir / "assembly.step")
     if "3mf" in formats and not (cache and (adir / "assembly.3mf").is_file()):
@@ -712,6 +725,10 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
         final = out / design.name
         old = None
         if final.exists():
+            # results of other commands that do not describe these parts survive a rebuild
+            for keep in KEEP_ON_REBUILD:
+                if (final / keep).exists() and not (tmpdir / keep).exists():
+                    os.replace(final / keep, tmpdir / keep)
             old = out / f".old-{design.name}-{os.getpid()}"
             if old.exists():
                 shutil.rmtree(old)

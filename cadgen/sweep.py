@@ -42,7 +42,7 @@ from typing import Any, Callable, Iterable
 
 import numpy as np
 
-from .errors import DesignError
+from .errors import CadgenError, DesignError
 
 __all__ = ["Vary", "parse_vary", "resolve_vary", "make_plan", "variant_key", "base_digest",
            "run_batch", "analyze_batch", "run_sweep", "SweepResult", "COLUMNS", "STEPS",
@@ -855,7 +855,8 @@ def run_sweep(design_path: str | Path, vary: Iterable[str | Vary], *, sample: st
     base = {"raw": raw, "source": str(design_path), "steps": list(steps), "out": str(out),
             "sweep_dir": str(sweep_dir), "formats": list(formats), "poses": poses}
     tasks = [dict(base, variants=b) for b in _batches(todo, batch_size)]
-    sweep_dir.mkdir(parents=True, exist_ok=True)
+    if scheduler:
+        _check_address(scheduler)      # bad input: refused before anything is written
 
     bar = None
     if progress:
@@ -881,17 +882,23 @@ def run_sweep(design_path: str | Path, vary: Iterable[str | Vary], *, sample: st
         if bar is not None:
             bar.update(len(task["variants"]))
 
+    refused = False
     try:
         _execute(tasks, jobs=jobs, scheduler=scheduler, connect_timeout=connect_timeout,
                  on_done=on_done)
+    except CadgenError:
+        refused = ran == 0     # e.g. an unreachable scheduler: no variant ran, nothing is written
+        raise
     finally:
         if bar is not None:
             bar.close()
-        rows = table_rows(plan, keys, records, varies)
-        files = write_table(sweep_dir, rows, varies)
-        summary = summary_text(name, rows, varies, steps, top)
-        _atomic_write(sweep_dir / "summary.md", summary)
-        files["summary"] = sweep_dir / "summary.md"
+        if not refused:        # after any run, even an interrupted one, the table is written
+            sweep_dir.mkdir(parents=True, exist_ok=True)
+            rows = table_rows(plan, keys, records, varies)
+            files = write_table(sweep_dir, rows, varies)
+            summary = summary_text(name, rows, varies, steps, top)
+            _atomic_write(sweep_dir / "summary.md", summary)
+            files["summary"] = sweep_dir / "summary.md"
     counts = {s: sum(1 for r in rows if r["status"] == s) for s in ("ok", "fail", "error", "pending")}
     return SweepResult(name=name, sweep_dir=sweep_dir, rows=rows, files=files, counts=counts,
                        ran=ran, reused=reused, seconds=time.perf_counter() - t_start,

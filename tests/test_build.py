@@ -3,7 +3,6 @@ import csv
 import json
 import math
 import shutil
-import time
 import zipfile
 
 import numpy as np
@@ -132,13 +131,24 @@ def test_bom():
     assert sum(r["quantity"] for r in bom["items"]) == 17
 
 
-def test_rebuild_is_cached_and_fast(tmp_path):
+def test_rebuild_is_cached(tmp_path):
+    # speed is measured in benchmarks/bench_build.py; here: an unchanged rebuild builds nothing
     d, res, out = built("cardan")
-    t = time.perf_counter()
     again = __import__("cadgen.export", fromlist=["build"]).build(d, out)
-    dt = time.perf_counter() - t
-    assert again.cached and dt < 3.0
+    assert again.cached
     assert again.files == res.files   # same bytes: STEP timestamps are fixed
+
+
+def test_rebuild_keeps_sweep_results_and_drops_stale_check(tmp_path):
+    from cadgen.export import build
+    d, res, out = built("hoeken")
+    (out / d.name / "sweep").mkdir(exist_ok=True)
+    (out / d.name / "sweep" / "marker.txt").write_text("variant results")
+    (out / d.name / "check.json").write_text("{}")
+    build(d, out)
+    assert (out / d.name / "sweep" / "marker.txt").read_text() == "variant results"
+    assert not (out / d.name / "check.json").exists()
+    assert json.loads((out / d.name / "manifest.json").read_text())["files"] == res.files
 
 
 def test_failed_build_leaves_previous_output(tmp_path):

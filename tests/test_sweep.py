@@ -288,17 +288,17 @@ def test_dask_local_cluster_gives_the_same_table_as_the_local_pool(tmp_path):
     ("127.0.0.1:notaport", "--scheduler: not a scheduler address"),
 ])
 def test_bad_scheduler_address_exits_2(address, msg, tmp_path, capsys):
-    t0 = time.perf_counter()
     rc = main(["sweep", str(HOEKEN), "--vary", "linkage.crank=18:22:2", "-o", str(tmp_path),
                "--scheduler", address, "--no-progress"])
     assert rc == 2 and msg in capsys.readouterr().err
-    assert time.perf_counter() - t0 < 5
+    assert not (tmp_path / "hoeken" / "sweep").exists()     # refused before any work
 
 
 def test_unreachable_scheduler_is_an_input_error(tmp_path):
     with pytest.raises(DesignError, match="--scheduler: cannot connect to 'tcp://127.0.0.1:1'"):
         run_sweep(HOEKEN, ["linkage.crank=18:22:2"], out=tmp_path, scheduler="tcp://127.0.0.1:1",
                   progress=False, connect_timeout=1)
+    assert not (tmp_path / "hoeken" / "sweep").exists()     # nothing half-written
 
 
 # ----------------------------------------------------------------------------- build + check
