@@ -695,7 +695,14 @@ def _batches(todo: list, size: int) -> list[list]:
     return [todo[i:i + size] for i in range(0, len(todo), size)]
 
 
-def _local_executor(jobs: int):
+#: what the fork server imports before it forks workers for build/check variants: importing
+#: the CAD stack starts no OpenCascade threads, so forking after it is safe, and each worker then
+#: starts in milliseconds instead of seconds (no bytecode is cached on this machine)
+HEAVY_PRELOAD = ["cadgen.sweep", "cadgen.export", "cadgen.check", "build123d", "trimesh",
+                 "manifold3d", "fcl"]
+
+
+def _local_executor(jobs: int, heavy: bool = False):
     """A process pool whose workers are not forked from this process: once OpenCascade has run
     here (a build or check in-process), its thread pool's locks would be copied into a forked
     child without the threads behind them, and the child's first build hangs. A fork server is a
@@ -705,7 +712,7 @@ def _local_executor(jobs: int):
     from concurrent.futures import ProcessPoolExecutor
     if "forkserver" in mp.get_all_start_methods():
         ctx = mp.get_context("forkserver")
-        ctx.set_forkserver_preload(["cadgen.sweep"])
+        ctx.set_forkserver_preload(HEAVY_PRELOAD if heavy else ["cadgen.sweep"])
     else:   # pragma: no cover - Windows, macOS without fork server
         ctx = mp.get_context("spawn")
     return ProcessPoolExecutor(max_workers=jobs, mp_context=ctx)
@@ -757,7 +764,8 @@ def _execute(tasks: list[dict], *, jobs: int, scheduler: str | None, connect_tim
             on_done(t, run_batch(t))
         return
     from concurrent.futures import as_completed as cf_completed
-    with _local_executor(min(jobs, len(tasks))) as ex:
+    heavy = any({"build", "check"} & set(t["steps"]) for t in tasks)
+    with _local_executor(min(jobs, len(tasks)), heavy=heavy) as ex:
         futs = {ex.submit(run_batch, t): t for t in tasks}
         try:
             for fut in cf_completed(futs):
