@@ -632,7 +632,7 @@ def check_design(design, out: str | Path = "out", *, poses: int | None = None, a
 
 # ----------------------------------------------------------------------------- outputs
 def write_json(report: CheckReport, path: Path) -> None:
-    from .export import atomic_write
+    from .fileio import atomic_write
     atomic_write(Path(path), json.dumps(report.to_dict(), indent=1, allow_nan=False))
 
 
@@ -670,7 +670,7 @@ def write_svg(report: CheckReport, path: Path) -> None:
     fig.tight_layout()
     buf = io.StringIO()
     fig.savefig(buf, format="svg", metadata={"Date": None})
-    from .export import atomic_write
+    from .fileio import atomic_write
     atomic_write(Path(path), buf.getvalue())
 
 
@@ -695,5 +695,5 @@ def write_junit(reports: list, path: Path) -> None:
                              f"{escape(body)}</failure></testcase>")
         lines.append("</testsuite>")
     lines.append("</testsuites>")
-    from .export import atomic_write
+    from .fileio import atomic_write
     atomic_write(Path(path), "\n".join(lines) + "\n")

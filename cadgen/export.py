@@ -36,6 +36,7 @@ from xml.sax.saxutils import escape
 import numpy as np
 
 from . import __version__
+from .fileio import atomic_write
 from .layout import Arc, GearSpec, Line, PinSpec, PlateSpec, SpacerSpec, layout, start_transforms
 
 FORMATS = ("step", "stl", "3mf", "dxf", "svg")
@@ -76,16 +77,6 @@ def _tmp_name(path: Path) -> Path:
     """A unique temporary sibling of ``path`` (several processes may build the same cached part
     at once; each writes its own file and the last os.replace wins with a complete file)."""
     return path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
-
-
-def atomic_write(path: Path, data: bytes | str) -> None:
-    """Write ``data`` to ``path`` through a temporary file in the same folder (never half a file)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-")
-    with os.fdopen(fd, "wb") as f:
-        f.write(data.encode() if isinstance(data, str) else data)
-    os.replace(tmp, path)
 
 
 _atomic_write = atomic_write   # the name used inside this module

@@ -30,7 +30,6 @@ import hashlib
 import html
 import json
 import math
-import os
 import re
 import struct
 from dataclasses import dataclass, field
@@ -1190,7 +1189,7 @@ def write_report(design, out: str | Path = "out", *, run_build: bool = True, run
     ``out/<name>/report.html`` and ``animation.svg`` atomically. Returns (result, check report
     or None)."""
     import time
-    from .export import _atomic_write
+    from .fileio import atomic_write as _atomic_write
     t0 = time.perf_counter()
     out = Path(out)
     folder = out / design.name

@@ -33,7 +33,6 @@ import math
 import os
 import re
 import sys
-import tempfile
 import time
 import uuid
 from dataclasses import dataclass, field
@@ -42,6 +41,7 @@ from typing import Any, Callable, Iterable
 
 import numpy as np
 
+from .fileio import atomic_write
 from .errors import CadgenError, DesignError
 
 __all__ = ["Vary", "parse_vary", "resolve_vary", "make_plan", "variant_key", "base_digest",
@@ -498,19 +498,7 @@ def run_batch(task: dict) -> list[dict]:
 
 
 # ----------------------------------------------------------------------------- storage
-def _atomic_write(path: Path, data: bytes | str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data.encode() if isinstance(data, str) else data)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+_atomic_write = atomic_write
 
 
 def _json_safe(x):
