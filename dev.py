@@ -81,7 +81,7 @@ def main(argv: list[str]) -> int:
                 return rc
         return rc
     ensure_browser()
-    rc = _run([BIN / "lint-imports", "--config", ROOT / ".importlinter"], env=env)
+    rc = _run([BIN / "lint-imports", ROOT / ".importlinter"], env=env)
     if rc != 0:
         return rc
     return _run([BIN / "python", "-m", "pytest", *rest], env=env)
