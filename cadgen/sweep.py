@@ -29,6 +29,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import contextlib
 import math
 import os
 import re
@@ -690,6 +691,27 @@ HEAVY_PRELOAD = ["cadgen.sweep", "cadgen.export", "cadgen.check", "build123d", "
                  "manifold3d", "fcl"]
 
 
+#: thread-count variables set to 1 for pool workers
+_THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS",
+                "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")
+
+
+@contextlib.contextmanager
+def _worker_env():
+    """Temporarily set the thread-count variables to 1 (a user's own settings are kept)."""
+    saved = {k: os.environ.get(k) for k in _THREAD_VARS}
+    for k in _THREAD_VARS:
+        os.environ.setdefault(k, "1")
+    try:
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
 def _local_executor(jobs: int, heavy: bool = False):
     """A process pool whose workers are not forked from this process: once OpenCascade has run
     here (a build or check in-process), its thread pool's locks would be copied into a forked
@@ -754,7 +776,13 @@ def _execute(tasks: list[dict], *, jobs: int, scheduler: str | None, connect_tim
     from concurrent.futures import as_completed as cf_completed
     heavy = any({"build", "check"} & set(t["steps"]) for t in tasks)
     with _local_executor(min(jobs, len(tasks)), heavy=heavy) as ex:
-        futs = {ex.submit(run_batch, t): t for t in tasks}
+        # one process per core: the workers' numeric libraries must not each start a thread per
+        # core as well (measured: 2 workers with threaded BLAS/numba/OpenMP ran 0.63x of one
+        # process; single-threaded, 1.6x). The fork server and its workers inherit this
+        # environment when they start on the first submit; this process's own libraries are
+        # already loaded and keep their threads.
+        with _worker_env():
+            futs = {ex.submit(run_batch, t): t for t in tasks}
         try:
             for fut in cf_completed(futs):
                 try:
