@@ -157,14 +157,19 @@ def assembly_transforms(asm: Assembly, theta) -> dict[str, np.ndarray]:
     return out
 
 
+#: a sane bound on sampled poses (every pose is a mesh query per pair): 100 per degree
+MAX_POSES = 36_000
+
+
 def poses_of(design, n: int | None = None) -> np.ndarray:
     """Crank angles (rad): ``n`` (default ``checks.samples``) over a full turn when the crank
     turns fully (the Cardan carrier always), else over the design interval (ends included)."""
     lay = layout(design)
+    key = "checks.samples" if n is None else "--poses"
     n = int(design.table("checks")["samples"] if n is None else n)
-    if n < 1:
+    if not 1 <= n <= MAX_POSES:
         from .errors import DesignError
-        raise DesignError("--poses", f"must be >= 1, got {n}")
+        raise DesignError(key, f"must be in 1..{MAX_POSES}, got {n}")
     lo, hi = lay.sweep
     if abs((hi - lo) - 2 * math.pi) < 1e-12:
         return lo + np.arange(n) * (2 * math.pi / n)

@@ -69,6 +69,13 @@ def count(key: str, v: Any) -> int:
     return n
 
 
+def poses_count(key: str, v: Any) -> int:
+    n = integer(key, v)
+    if not 1 <= n <= 36_000:      # = cadgen.check.MAX_POSES
+        raise DesignError(key, f"must be in 1..36000, got {n}")
+    return n
+
+
 def pos_int(key: str, v: Any) -> int:
     n = integer(key, v)
     if n < 1:
@@ -160,7 +167,7 @@ GEARS = {
 }
 
 CHECKS = {
-    "samples": (pos_int, 360),               # poses the motion checker samples
+    "samples": (poses_count, 360),           # poses the motion checker samples
     "min_clearance": (nonneg, 0.2),          # least gap between parts that are not joined
     "min_backlash": (nonneg, 0.01),          # least gear backlash over the motion
     "max_backlash": (positive, 0.5),         # largest gear backlash over the motion (mm)

@@ -96,6 +96,18 @@ def test_samples_bound(capsys, n):
     assert rc == 2 and f"--samples: must be in 2..1000000, got {n}" in err
 
 
+@pytest.mark.parametrize("argv,message", [
+    (["analyze", str(HOEKEN), "--at", "nan"], "--at: must be a finite crank angle in degrees, got nan"),
+    (["check", str(HOEKEN), "--poses", "99999999"], "--poses: must be in 1..36000, got 99999999"),
+    (["check", str(HOEKEN), "--poses", "0"], "--poses: must be in 1..36000, got 0"),
+    (["check", str(HOEKEN), "--set", "checks.samples=100000"], "checks.samples: must be in 1..36000, got 100000"),
+    (["report", str(HOEKEN), "--poses", "40000"], "--poses: must be in 1..36000, got 40000"),
+])
+def test_sane_bounds_on_sample_counts(capsys, argv, message):
+    rc, out, err = run_cli(capsys, *argv)
+    assert rc == 2 and message in err and len(err.strip().splitlines()) == 1
+
+
 def test_set_must_be_key_value(capsys):
     rc, _, err = run_cli(capsys, "analyze", str(HOEKEN), "--set", "linkage.crank")
     assert rc == 2 and "--set: must be KEY=VALUE" in err

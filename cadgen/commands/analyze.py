@@ -19,8 +19,14 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
+    import math
+
     from ..analysis import analyze
     from ..design import load_design
+    from ..errors import DesignError
+    for a in args.at:
+        if not math.isfinite(a):
+            raise DesignError("--at", f"must be a finite crank angle in degrees, got {a}")
     design = load_design(args.design, args.overrides)
     res = analyze(design, at=args.at, samples=args.samples, within=args.within)
     d = res.to_dict()

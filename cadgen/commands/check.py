@@ -27,8 +27,8 @@ def run(args) -> int:
 
     from ..design import load_design
     from ..errors import CheckFailed, DesignError
-    if args.poses is not None and args.poses < 1:
-        raise DesignError("--poses", f"must be >= 1, got {args.poses}")
+    if args.poses is not None and not 1 <= args.poses <= 36_000:
+        raise DesignError("--poses", f"must be in 1..36000, got {args.poses}")
     designs = [load_design(p, args.overrides) for p in args.design]  # all inputs first: exit 2
     from ..layout import layout
     for d in designs:        # layout errors (hardware.pin_protrusion, spacer_diameter) too
