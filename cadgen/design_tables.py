@@ -62,25 +62,20 @@ def fit_text(key: str, v: Any) -> str:
     return s
 
 
-def count(key: str, v: Any) -> int:
-    n = integer(key, v)
-    if n < 0:
-        raise DesignError(key, f"must be >= 0, got {n}")
-    return n
+def _int_range(lo: int, hi: int | None = None):
+    """An integer check: lo <= n (<= hi)."""
+    def check(key: str, v: Any) -> int:
+        n = integer(key, v)
+        if n < lo or (hi is not None and n > hi):
+            raise DesignError(key, f"must be >= {lo}, got {n}" if hi is None
+                              else f"must be in {lo}..{hi}, got {n}")
+        return n
+    return check
 
 
-def poses_count(key: str, v: Any) -> int:
-    n = integer(key, v)
-    if not 1 <= n <= 36_000:      # = cadgen.check.MAX_POSES
-        raise DesignError(key, f"must be in 1..36000, got {n}")
-    return n
-
-
-def pos_int(key: str, v: Any) -> int:
-    n = integer(key, v)
-    if n < 1:
-        raise DesignError(key, f"must be >= 1, got {n}")
-    return n
+count = _int_range(0)
+pos_int = _int_range(1)
+poses_count = _int_range(1, 36_000)      # = cadgen.check.MAX_POSES
 
 
 #: the links a four-bar stacks (hardware.layer_order names them)

@@ -383,20 +383,15 @@ def _write_gear_drawing(part, path_dxf: Path | None, path_svg: Path | None) -> N
     """DXF/SVG of a flat gear (the planet) from its bottom face: involute splines, true arcs."""
     from build123d import Axis, ExportDXF, ExportSVG
     face = part.faces().sort_by(Axis.Z)[0]
-    if path_dxf is not None:
-        exp = ExportDXF()
+    for exporter, path in ((ExportDXF, path_dxf), (ExportSVG, path_svg)):
+        if path is None:
+            continue
+        exp = exporter()
         exp.add_shape(face)
-        path_dxf.parent.mkdir(parents=True, exist_ok=True)
-        tmp = _tmp_name(path_dxf)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = _tmp_name(path)
         exp.write(str(tmp))
-        os.replace(tmp, path_dxf)
-    if path_svg is not None:
-        exp = ExportSVG()
-        exp.add_shape(face)
-        path_svg.parent.mkdir(parents=True, exist_ok=True)
-        tmp = _tmp_name(path_svg)
-        exp.write(str(tmp))
-        os.replace(tmp, path_svg)
+        os.replace(tmp, path)
 
 
 # ----------------------------------------------------------------------------- the part cache
