@@ -381,23 +381,9 @@ def backlash_sweep(asm: Assembly, theta: np.ndarray) -> dict | None:
 
 # ----------------------------------------------------------------------------- tracer budget
 def _fourbar_tracer(fb, theta, e):
-    """Exact tracer (complex, (n,)) with joint offsets e = {A0, B0, A, B, T} (complex, broadcast)
-    at crank angles theta: each offset moves the second member of a joint relative to the
-    first (base->crank at A0, base->walker at B0, crank->coupler at A, walker->coupler at B,
-    coupler->stylus at T). nan where the perturbed loop does not close."""
-    a, b, c, d = fb.crank, fb.coupler, fb.walker, fb.ground
-    Ac = e["A0"] + a * np.exp(1j * theta) + e["A"]
-    Bc_centre = d + e["B0"] + e["B"]                 # walker circle centre, seen by the coupler
-    g = Bc_centre - Ac
-    L = np.abs(g)
-    x = (b * b - c * c + L * L) / (2 * L)
-    h2 = b * b - x * x
-    h = np.sqrt(np.where(h2 >= 0, h2, np.nan))
-    u = g / L
-    # branch: sigma = sign(cross(B0 - A, B - A)) (KINEMATICS.md): B = A + x u + i sigma h u
-    B = Ac + x * u + 1j * fb.sigma * h * u
-    uv = complex(*fb.tracer)
-    return Ac + uv * (B - Ac) / b + e["T"]
+    """Exact tracer with joint offsets e (see :func:`cadgen.kinematics.joint_play.fourbar_tracer`)."""
+    from .kinematics.joint_play import fourbar_tracer_fn
+    return fourbar_tracer_fn(fb, theta)(e)
 
 
 def tracer_budget(design, theta: np.ndarray | None = None, *, samples: int = 2000, seed: int = 0) -> dict:
@@ -413,6 +399,7 @@ def tracer_budget(design, theta: np.ndarray | None = None, *, samples: int = 200
     sampled maximum must not exceed the linear bound by more than second order.
     """
     from .design_tables import fitted
+    from .kinematics import joint_play as jp
     from .kinematics.straightness import minimum_zone
     from .planar import to_xy
     hw = design.table("hardware")
@@ -430,67 +417,21 @@ def tracer_budget(design, theta: np.ndarray | None = None, *, samples: int = 200
     rng = np.random.default_rng(seed)
     if design.kind == "fourbar":
         deltas = {"A0": ds, "B0": dp, "A": dp, "B": dp, "T": dp / 2}
-
-        def tracer(e):
-            return _fourbar_tracer(mech, th, e)
+        tracer = jp.fourbar_tracer_fn(mech, th)
     else:
         lk = design.linkage
         g = design.table("gears")
-        r = lk.ring_radius / 2
         # carrier on its shaft (O), planet pin in carrier and planet (A), stylus in its bore (T),
         # the planet's free rotation within the gear backlash (phi, as an arc on its pitch circle)
         deltas = {"O": ds, "A": dp, "T": dp / 2, "phi": g["backlash"] / 2}
-        local = complex(*lk.tracer)
-
-        def tracer(e):
-            A = e["O"] + r * np.exp(1j * th) + e["A"]
-            phi = np.real(e["phi"]) / r
-            return A + local * np.exp(-1j * th) * np.exp(1j * phi) + e["T"]
-    names = list(deltas)
-    zero = {k: 0j for k in names}
-    p0 = tracer(zero)
-    h = 1e-6
-    J = {}
-    for k in names:
-        cols = []
-        for du in ((1.0, 0.0), (0.0, 1.0)) if k != "phi" else ((1.0, 0.0),):
-            ep, em = dict(zero), dict(zero)
-            ep[k] = complex(*du) * h
-            em[k] = -complex(*du) * h
-            cols.append((tracer(ep) - tracer(em)) / (2 * h))
-        J[k] = cols                                   # each column: complex (n,)
-
-    def support(nc):
-        """Worst-case displacement along unit complex direction(s) nc at each pose."""
-        tot = 0.0
-        for k in names:
-            comps = [np.real(c * np.conj(nc)) for c in J[k]]   # n . column
-            tot = tot + deltas[k] * (np.sqrt(sum(x * x for x in comps)) if k != "phi" else np.abs(comps[0]))
-        return tot
-    normal = support(n_vec)
-    dirs = np.exp(1j * np.linspace(0, math.pi, 181))
-    mag = np.max(np.stack([support(dv) for dv in dirs]), axis=0)
+        tracer = jp.cardan_tracer_fn(th, planet_radius=lk.ring_radius / 2, tracer=complex(*lk.tracer))
+    J = jp.jacobian(tracer, list(deltas))
+    normal = jp.worst_case(J, deltas, n_vec)
+    mag = jp.worst_case_magnitude(J, deltas)
     # sampled cross-check: random vectors on the clearance circles (the extreme set) and inside
-    samp = np.zeros_like(normal)
-    for _ in range(samples // 50):
-        e = {}
-        for k in names:
-            rad = deltas[k] * np.where(rng.random((50, 1)) < 0.5, 1.0, np.sqrt(rng.random((50, 1))))
-            if k == "phi":
-                e[k] = rad * rng.choice([-1.0, 1.0], size=(50, 1))
-            else:
-                e[k] = rad * np.exp(2j * math.pi * rng.random((50, 1)))
-        dpos = tracer(e) - p0
-        samp = np.fmax(samp, np.nanmax(np.abs(np.real(dpos * np.conj(n_vec))), axis=0))
+    samp = jp.sampled_max(tracer, deltas, n_vec, samples=samples, rng=rng, shape=th.shape)
     # the linear maximiser itself, through the exact loop (the bound is attained to 2nd order)
-    e_star = {}
-    for k in names:
-        if k == "phi":
-            e_star[k] = deltas[k] * np.sign(np.real(J[k][0] * np.conj(n_vec)))
-        else:
-            g2 = np.real(J[k][0] * np.conj(n_vec)) + 1j * np.real(J[k][1] * np.conj(n_vec))
-            e_star[k] = deltas[k] * g2 / np.where(np.abs(g2) > 0, np.abs(g2), 1.0)
-    attained = np.real((tracer(e_star) - p0) * np.conj(n_vec))
+    attained = jp.attained(tracer, J, deltas, n_vec)
     okp = np.isfinite(normal)
     i = int(np.nanargmax(np.where(okp, normal, -np.inf)))
     return {"zone_mm": zone.width, "normal_max_mm": float(np.nanmax(normal)),
