@@ -82,7 +82,7 @@ CONS_KEYS = {"crank_rotates", "transmission_deg", "transmission_over", "footprin
              "max_velocity_variation", "length_step", "tracer_radius", "ratio_bounds", "bounds",
              "fixed"}
 RAU_KEYS = {"ring_radius", "ring_teeth", "module", "e", "e_ratio", "vertex", "tolerance", "span_deg",
-            "tracer_angle_deg"}
+            "tracer_angle_deg", "clearance"}
 BALL_KEYS = {"stroke", "pose_deg", "window_deg"}
 POS_KEYS = {"point_a", "point_b", "finite", "third", "tracer", "window_deg"}
 POS_POINT_KEYS = {"at", "tangent_deg", "path", "radius", "joint", "pivot"}
@@ -309,8 +309,16 @@ def _parse_rau(raw) -> dict:
     if span is not None and span >= 360:
         raise DesignError(f"{k}.span_deg", f"must be < 360 deg, got {span:g}")
     ta = number(f"{k}.tracer_angle_deg", t["tracer_angle_deg"]) if "tracer_angle_deg" in t else None
+    clr = None
+    if "clearance" in t:
+        clr = number(f"{k}.clearance", t["clearance"])
+        if not (math.isfinite(clr) and clr >= 0):
+            raise DesignError(f"{k}.clearance", f"must be finite and >= 0 mm, got {clr:g}")
+        if tol is None:
+            raise DesignError(f"{k}.clearance", "needs tolerance (mm): the interval is where line "
+                                                "deviation + joint play <= tolerance")
     return {"ring_radius": R, "ring_teeth": teeth, "module": module, "e": e, "vertex": vertex,
-            "tolerance": tol, "span_deg": span, "tracer_angle_deg": ta}
+            "tolerance": tol, "span_deg": span, "tracer_angle_deg": ta, "clearance": clr}
 
 
 def _parse_ball(raw, line) -> dict:
@@ -712,20 +720,25 @@ def _run_points(spec: Spec, cb) -> Outcome:
 
 
 def _run_rau(spec: Spec) -> Outcome:
+    from .kinematics.joint_play import fourbar_play
     from .kinematics.synthesis import rau
     p = spec.rau
+    clr = p.get("clearance")
     try:
         r = rau(ring_radius=p["ring_radius"], e=p["e"], vertex=p["vertex"],
                 tracer_angle=None if p["tracer_angle_deg"] is None else math.radians(p["tracer_angle_deg"]),
                 tolerance=p["tolerance"],
-                span=None if p["span_deg"] is None else math.radians(p["span_deg"]))
+                span=None if p["span_deg"] is None else math.radians(p["span_deg"]),
+                play=None if clr is None else fourbar_play(clr))
     except ValueError as exc:
         raise DesignError("synthesis.rau", str(exc)) from None
-    if r.span <= 0:
-        raise CheckFailed(f"no crank range keeps the deviation within {p['tolerance']:g} mm; "
-                          "nothing written")
+    if r.span <= 0 or r.usable <= 0:
+        raise CheckFailed(f"no crank range keeps the deviation{'' if clr is None else ' + joint play'} "
+                          f"within {p['tolerance']:g} mm; nothing written")
     desc = (f"Rau's approximate-Cardan four-bar: ring R {r.ring_radius:g} mm, e {r.e:g} mm, "
-            f"{r.vertex} vertex; change-point linkage, one branch from the design pose")
+            f"{r.vertex} vertex; change-point linkage, one branch from the design pose"
+            + ("" if clr is None else f"; interval by line deviation + joint play of "
+               f"{clr:g} mm radial clearance <= {p['tolerance']:g} mm"))
     data = _design_data(spec, ground=r.ground, crank=r.crank, coupler=r.coupler, walker=r.walker,
                         branch=r.branch, tracer=r.tracer, start_deg=math.degrees(r.start),
                         end_deg=math.degrees(r.end), description=desc)
@@ -733,12 +746,19 @@ def _run_rau(spec: Spec) -> Outcome:
     fig.update(rau={"ring_radius_mm": r.ring_radius, "planet_radius_mm": r.ring_radius / 2,
                     "e_mm": r.e, "vertex": r.vertex, "tracer_angle_deg": math.degrees(r.tracer_angle),
                     "design_crank_deg": math.degrees(r.design_crank),
-                    "usable_span_deg": math.degrees(r.span),
+                    "usable_span_deg": math.degrees(r.span if r.play is None else r.usable),
                     "branch_limit_deg": math.degrees(r.branch_limit),
                     "cardan_line_deviation_mm": r.line_deviation,
                     "cardan_position_deviation_mm": r.position_deviation,
                     "tolerance_mm": r.tolerance, "cardan_tracer_mm": list(r.cardan_tracer),
                     "rotation_deg": math.degrees(r.rotation)})
+    if clr is not None:
+        fig["rau"].update(clearance_mm=clr, joint_play_mm=r.play,
+                          interval_from_design_pose_deg=[math.degrees(r.start_offset),
+                                                         math.degrees(r.span)],
+                          interval_deg=math.degrees(r.usable),
+                          joint_play_deviation_mm=r.play_deviation,
+                          deviation_plus_play_mm=r.budget)
     if p["ring_teeth"] is not None:
         fig["rau"].update(ring_teeth=p["ring_teeth"], module=p["module"])
     return Outcome(data=data, figures=fig, header=_header(spec, fig))
@@ -917,8 +937,16 @@ def _header(spec: Spec, fig: dict) -> list[str]:
                      f"{fig['ball']['window_deg']:.4f} deg centred on it.")
     if "rau" in fig:
         ra = fig["rau"]
-        lines.append(f"Rau: usable span {ra['usable_span_deg']:.3f} deg of crank from the change "
-                     f"point; deviation from the exact Cardan line {ra['cardan_line_deviation_mm']:.4g} mm.")
+        if "clearance_mm" in ra:
+            i0, i1 = ra["interval_from_design_pose_deg"]
+            lines.append(f"Rau: usable {ra['usable_span_deg']:.3f} deg of crank, {i0:.3f}..{i1:.3f} deg "
+                         f"past the change point; line deviation {ra['cardan_line_deviation_mm']:.4g} mm, "
+                         f"joint play ({ra['clearance_mm']:g} mm radial clearance) "
+                         f"{ra['joint_play_deviation_mm']:.4g} mm, deviation + play <= "
+                         f"{ra['deviation_plus_play_mm']:.4g} mm.")
+        else:
+            lines.append(f"Rau: usable span {ra['usable_span_deg']:.3f} deg of crank from the change "
+                         f"point; deviation from the exact Cardan line {ra['cardan_line_deviation_mm']:.4g} mm.")
     if "positions" in fig:
         po = fig["positions"]
         lines.append(f"Positions ({po['third']}): design pose crank {po['design_crank_deg']:.4f} deg; "

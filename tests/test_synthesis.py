@@ -186,6 +186,83 @@ def test_rau_deviation_against_cardan_pair(vertex, e):
     assert small[1] / small[0] == pytest.approx(8.0, rel=0.05)
 
 
+def _play_by_fourbar(r, th, play, h=1e-5):
+    """Independent route for the joint play: per pose, central differences of FourBar paths of
+    the perturbed linkage (crank pivot + crank pin offsets make the crank vector, walker pivot +
+    walker pin offsets move the walker pivot, re-framed so the walker pivot is on +x), the
+    worst case normal to the exact Cardan line: sum_j delta_j |grad_j (n . X)|."""
+    el = CardanPair(ring_radius=r.ring_radius, tracer=r.cardan_tracer).ellipse()
+    n = 1j * np.exp(1j * (el["major_angle"] + r.rotation))
+
+    def X(t, off):
+        v = off["A0"] + off["A"] + r.crank * np.exp(1j * t)
+        P = r.ground + off["B0"] + off["B"]
+        fb = FourBar(ground=abs(P), crank=abs(v), coupler=r.coupler, walker=r.walker,
+                     branch=r.branch, tracer=r.tracer)
+        return np.exp(1j * np.angle(P)) * fb.tracer_path(np.array([np.angle(v) - np.angle(P)]))[0] \
+            + off["T"]
+    out = []
+    zero = {k: 0j for k in play}
+    for t in th:
+        tot = 0.0
+        for k in play:
+            g = []
+            for du in (1.0, 1j):
+                ep, em = dict(zero), dict(zero)
+                ep[k], em[k] = du * h, -du * h
+                g.append(((X(t, ep) - X(t, em)) * np.conj(n)).real / (2 * h))
+            tot += play[k] * math.hypot(*g)
+        out.append(tot)
+    return np.array(out)
+
+
+def _dev(r, th):
+    el = CardanPair(ring_radius=r.ring_radius, tracer=r.cardan_tracer).ellipse()
+    u = np.exp(1j * (el["major_angle"] + r.rotation))
+    return np.abs((r.fourbar().tracer_path(th) * np.conj(u)).imag)
+
+
+@pytest.mark.parametrize("clearance", [0.001, 0.007])
+def test_rau_interval_by_deviation_plus_joint_play(clearance):
+    """The paper's criterion: line deviation + joint play <= tolerance over the interval, and
+    widening it by 1 deg at either end breaks it (recomputed through FourBar, not joint_play)."""
+    from cadgen.kinematics.joint_play import fourbar_play
+    tol = 0.05
+    play = fourbar_play(clearance)
+    r = rau(ring_radius=48.0, e=6.0, vertex="minor", tolerance=tol, play=play)
+    assert r.start_offset > math.radians(1.0)               # away from the change point
+    assert 0 < r.usable and r.span < r.branch_limit         # one branch, change point not inside
+    r.fourbar().check_interval(r.start, r.end)
+    th = np.linspace(r.start, r.end, 161)
+    tot = _dev(r, th) + _play_by_fourbar(r, th, play)
+    assert tot.max() <= tol + 1e-6
+    assert tot.max() == pytest.approx(r.budget, abs=1e-5)
+    one = math.radians(1.0)
+    for lo, hi in ((r.start - one, r.start), (r.end, r.end + one)):
+        w = np.linspace(lo, hi, 41)
+        assert (_dev(r, w) + _play_by_fourbar(r, w, play)).max() > tol
+    # more play, a shorter interval; without play the deviation-only span
+    r0 = rau(ring_radius=48.0, e=6.0, vertex="minor", tolerance=tol)
+    assert r.usable < r0.span
+
+
+def test_rau_clearance_spec_key(capsys, tmp_path):
+    spec = tmp_path / "s.toml"
+    spec.write_text((SPECS / "rau.toml").read_text() + "clearance = 0.007\n")
+    out = tmp_path / "r.toml"
+    j = synth(capsys, spec, out)
+    ra = j["figures"]["rau"]
+    assert ra["clearance_mm"] == 0.007 and ra["joint_play_mm"]["A"] == pytest.approx(0.014)
+    assert ra["deviation_plus_play_mm"] <= 0.05 + 1e-9
+    i0, i1 = ra["interval_from_design_pose_deg"]
+    assert i0 > 1.0 and ra["usable_span_deg"] == pytest.approx(i1 - i0)
+    d = load_design(out)
+    assert d.motion.start_deg == pytest.approx(ra["design_crank_deg"] + i0, abs=1e-6)
+    bad = (SPECS / "rau.toml").read_text().replace("tolerance = 0.05", "span_deg = 30\nclearance = 0.01")
+    with pytest.raises(DesignError, match="clearance"):
+        spec_from_dict(tomllib.loads(bad))
+
+
 # ------------------------------------------------------------------------------ bad specs
 BASE = """schema = 1
 name = "bad"

@@ -558,7 +558,9 @@ class RauResult:
 
     The Cardan frame maps onto the four-bar frame by the rotation ``rotation`` (rad) and carrier
     angle theta_c maps onto crank angle theta_c + rotation. The interval starts at the design
-    pose (the change point: all joints collinear) and runs ``span`` on ``branch``.
+    pose (the change point: all joints collinear) and runs ``span`` on ``branch``. With joint
+    play, the interval is ``[design_crank + start_offset, design_crank + span]``: it starts away
+    from the change point, where the play's effect on the tracer is unbounded.
     """
 
     ring_radius: float
@@ -581,6 +583,13 @@ class RauResult:
     tolerance: float | None
 
     start_offset: float = 0.0
+    #: joint play {A0, B0, A, B, T} (mm) the span was chosen with (None: deviation only)
+    play: dict | None = None
+    #: max over the interval of the linearised worst-case joint-play displacement normal to the
+    #: exact Cardan line (mm; None without play)
+    play_deviation: float | None = None
+    #: max over the interval of line deviation + joint-play displacement (mm; None without play)
+    budget: float | None = None
 
     @property
     def start(self) -> float:
@@ -590,6 +599,11 @@ class RauResult:
     @property
     def end(self) -> float:
         return self.design_crank + self.span
+
+    @property
+    def usable(self) -> float:
+        """Length of the motion interval (rad)."""
+        return self.span - self.start_offset
 
     def fourbar(self):
         from .fourbar import FourBar
@@ -651,9 +665,57 @@ def _rau_paths(R, e, vertex, tracer_angles, t):
                 kc=kc[:, 0], Xf=Xf, Xc=Xc, ok=ok, ldir=ldir)
 
 
+def _rau_budget(R, e, vertex, betas, t, play):
+    """Line deviation and linearised worst-case joint-play displacement normal to the exact
+    Cardan line (mm, both (K, N)) for tracer angles betas (K,) at offsets t (N,) from the design
+    pose; ``play`` {A0, B0, A, B, T} (mm, see :mod:`cadgen.kinematics.joint_play`). nan /
+    inf where the loop does not close."""
+    from . import joint_play as jp
+    P = _rau_paths(R, e, vertex, betas, t)
+    ldir = P["ldir"][:, None]
+    dev = np.where(P["ok"], np.abs((P["Xf"] * np.conj(ldir)).imag), np.inf)
+    th = P["th_star"] + np.asarray(t, float)[None, :]
+    w = P["w"][:, None]
+
+    def fn(off):
+        return jp.fourbar_tracer(th, off, crank=P["r"], coupler=P["e"], walker=P["rho"],
+                                 ground=P["d"], sigma=P["sigma"], tracer=w)
+    J = jp.jacobian(fn, list(play))
+    pl = jp.worst_case(J, play, 1j * ldir)
+    pl = np.where(P["ok"] & np.isfinite(pl), pl, np.inf)
+    return dev, pl, P
+
+
+def _runs(mask):
+    """(start, stop) index of the longest run of True in each row of mask (K, N); stop
+    exclusive, (0, 0) for a row without True."""
+    K, N = mask.shape
+    best = np.zeros((K, 2), dtype=int)
+    for k in range(K):
+        m = np.r_[False, mask[k], False].astype(np.int8)
+        d = np.diff(m)
+        st, en = np.flatnonzero(d == 1), np.flatnonzero(d == -1)
+        if st.size:
+            j = int(np.argmax(en - st))
+            best[k] = st[j], en[j]
+    return best
+
+
+def _bisect(f, good, bad, iters=50):
+    """The crossing of f (<= 0 at good, > 0 at bad) between good and bad."""
+    for _ in range(iters):
+        m = 0.5 * (good + bad)
+        if f(m) <= 0:
+            good = m
+        else:
+            bad = m
+    return good
+
+
 def rau(*, ring_radius: float, e: float, vertex: str = "major", tracer_angle: float | None = None,
         tolerance: float | None = None, span: float | None = None, step: float = math.radians(0.05),
-        n_angles: int = 360, start_offset: float = math.radians(0.1)) -> RauResult:
+        n_angles: int = 360, start_offset: float = math.radians(0.1),
+        play: dict | None = None) -> RauResult:
     """Rau's approximate-Cardan four-bar.
 
     ring_radius R (mm; planet r = R/2), e (mm, the planet point E's distance from the planet
@@ -666,6 +728,14 @@ def rau(*, ring_radius: float, e: float, vertex: str = "major", tracer_angle: fl
     is the branch limit (next toggle) less 1 degree. The motion interval starts
     ``start_offset`` past the design pose: the design pose is the change point, where the
     velocities are undefined. ValueError on impossible input.
+
+    ``play`` {A0, B0, A, B, T} (mm; :func:`cadgen.kinematics.joint_play.fourbar_play` of a
+    radial clearance), with ``tolerance``: the paper's criterion (section 2). The interval is
+    the longest crank interval on the branch (after the design pose, before the branch limit
+    less 1 degree) where, at every pose, the deviation from the exact Cardan line plus the
+    linearised worst-case joint-play displacement normal to that line is <= tolerance; it
+    starts away from the change point (where the play's effect is unbounded). Grid ``step``,
+    ends refined by bisection; the tracer angle with the longest interval is chosen.
     """
     R, e = float(ring_radius), float(e)
     if not (R > 0 and e > 0):
@@ -691,6 +761,12 @@ def rau(*, ring_radius: float, e: float, vertex: str = "major", tracer_angle: fl
     gaps = fb0.unassembled_in(ths, ths + TWO_PI)
     if gaps:
         lim = min(lim, gaps[0][0] - ths)
+    if play is not None and tolerance is None:
+        raise ValueError("joint play needs a tolerance (mm) to choose the interval by")
+    if play is not None and set(play) != {"A0", "B0", "A", "B", "T"}:
+        raise ValueError(f"play must give A0, B0, A, B, T; got {sorted(play)}")
+    if play is not None and not all(v >= 0 and math.isfinite(v) for v in play.values()):
+        raise ValueError("play must be finite and >= 0")
     if span is not None and span > lim:
         raise ValueError(f"span {math.degrees(span):.3f} deg passes the branch limit "
                          f"{math.degrees(lim):.3f} deg from the design pose")
@@ -701,6 +777,8 @@ def rau(*, ring_radius: float, e: float, vertex: str = "major", tracer_angle: fl
     t = np.linspace(0.0, tmax, n)
     betas = np.array([tracer_angle]) if tracer_angle is not None else \
         np.linspace(0, TWO_PI, n_angles, endpoint=False)
+    if play is not None:
+        return _rau_with_play(R, e, vertex, betas, t, tolerance, play, lim)
     P = _rau_paths(R, e, vertex, betas, t)
     ldir = P["ldir"]
     dev = np.abs((P["Xf"] * np.conj(ldir)[:, None]).imag)          # distance to the line
@@ -728,6 +806,41 @@ def rau(*, ring_radius: float, e: float, vertex: str = "major", tracer_angle: fl
                      span=sp, branch_limit=float(lim), line_deviation=float(cm[k, iend]),
                      position_deviation=pos, tolerance=tolerance,
                      start_offset=min(start_offset, 0.5 * sp))
+
+
+def _rau_with_play(R, e, vertex, betas, t, tol, play, lim):
+    dev, pl, P = _rau_budget(R, e, vertex, betas, t, play)
+    tot = dev + pl
+    ok = tot <= tol
+    ok[:, 0] = False                                    # never the change point itself
+    runs = _runs(ok)
+    length = t[np.maximum(runs[:, 1] - 1, 0)] - t[runs[:, 0]]
+    length = np.where(runs[:, 1] > runs[:, 0], length, -1.0)
+    if length.max() < 0:
+        k, i0, i1, ts, te = int(np.argmin(np.nanmin(tot, axis=1))), 0, 0, 0.0, 0.0
+    else:
+        k = int(np.argmax(length))
+        i0, i1 = int(runs[k, 0]), int(runs[k, 1]) - 1
+        beta = betas[k:k + 1]
+
+        def f(x):
+            d_, p_, _ = _rau_budget(R, e, vertex, beta, np.array([x]), play)
+            return float(d_[0, 0] + p_[0, 0]) - tol
+        ts = _bisect(f, t[i0], t[i0 - 1]) if i0 > 0 else float(t[i0])
+        te = _bisect(f, t[i1], t[i1 + 1]) if i1 + 1 < len(t) else float(t[i1])
+    tt = np.unique(np.r_[ts, t[(t > ts) & (t < te)], te])
+    dv, pv, Q = _rau_budget(R, e, vertex, betas[k:k + 1], tt, play)
+    pos = float(np.max(np.abs(Q["Xf"][0] - Q["Xc"][0])))
+    w = P["w"][k]
+    return RauResult(ring_radius=R, e=e, vertex=vertex, crank=P["r"], coupler=e,
+                     walker=P["rho"], ground=P["d"], branch=P["sigma"],
+                     tracer=(float(w.real), float(w.imag)), tracer_angle=float(betas[k]),
+                     rotation=P["rot"], design_crank=P["th_star"],
+                     cardan_tracer=(float(P["kc"][k].real), float(P["kc"][k].imag)),
+                     span=float(te), branch_limit=float(lim), line_deviation=float(dv.max()),
+                     position_deviation=pos, tolerance=tol, start_offset=float(ts),
+                     play={k_: float(v) for k_, v in play.items()},
+                     play_deviation=float(pv.max()), budget=float((dv + pv).max()))
 
 
 # =============================================================================== points
