@@ -69,7 +69,7 @@ def record(version: str, fetched: dict) -> dict:
     js = fetched["files"][MEMBER]
     lic = fetched["files"][LICENSE]
     return {"package": PACKAGE, "version": version, "source": MEMBER,
-            "tarball": fetched["tarball"], "tarball_integrity": fetched["integrity"],
+            "tarball_integrity": fetched["integrity"],
             "file": "three.module.min.js", "bytes": len(js), "sha512": sri(js),
             "sha256": hashlib.sha256(js).hexdigest(),
             "license_file": "three.LICENSE", "license_sha256": hashlib.sha256(lic).hexdigest()}
