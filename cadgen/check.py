@@ -58,9 +58,9 @@ REVOLVED = (PinSpec, SpacerSpec)
 class Assembly:
     """A design's parts as meshes, ready to move.
 
-    ``lay`` is the layout the meshes were built from (normally ``layout(design)``; tests pass a
-    deliberately broken copy). ``own_rotation`` (rad): an extra rotation of a part about its own
-    frame's z axis (a part assembled out of phase). Transforms: :func:`assembly_transforms`.
+    ``lay`` is ``layout(design)``, the layout the meshes were built from (defects such as a
+    part out of phase or on the wrong layer are design keys, so they are in the layout).
+    Transforms: :func:`assembly_transforms`.
     """
 
     design: object
@@ -68,7 +68,6 @@ class Assembly:
     meshes: dict
     bodies: dict
     mesh_tolerance: float
-    own_rotation: dict = field(default_factory=dict)
     timings: dict = field(default_factory=dict)
 
     @property
@@ -96,12 +95,11 @@ def part_meshes(design, lay, out: str | Path = "out", *, cache: bool = True) -> 
     return meshes
 
 
-def assemble(design, out: str | Path = "out", *, lay=None, own_rotation=None,
-             cache: bool = True) -> Assembly:
+def assemble(design, out: str | Path = "out", *, cache: bool = True) -> Assembly:
     """Meshes and collision bodies of every part (built parts come from the cache)."""
     from .motion_check import Body
     t0 = time.perf_counter()
-    lay = layout(design) if lay is None else lay
+    lay = layout(design)
     meshes = part_meshes(design, lay, out, cache=cache)
     t1 = time.perf_counter()
     by_mesh: dict[int, object] = {}
@@ -114,7 +112,7 @@ def assemble(design, out: str | Path = "out", *, lay=None, own_rotation=None,
             bodies[name] = _alias(proto, name)
     t2 = time.perf_counter()
     return Assembly(design=design, lay=lay, meshes=meshes, bodies=bodies,
-                    mesh_tolerance=_mesh_tolerance(design), own_rotation=dict(own_rotation or {}),
+                    mesh_tolerance=_mesh_tolerance(design),
                     timings={"meshes_s": t1 - t0, "bodies_s": t2 - t1})
 
 
@@ -139,22 +137,8 @@ def _angle(T: np.ndarray) -> np.ndarray:
 
 
 def assembly_transforms(asm: Assembly, theta) -> dict[str, np.ndarray]:
-    """World transform (n, 4, 4) of every part at crank angles ``theta`` (rad): the layout's
-    kinematic transforms, shifted in z where ``asm.lay`` moved a part from ``layout(design)``
-    and turned by ``asm.own_rotation``."""
-    base = layout(asm.design)
-    T = part_transforms(asm.design, theta)
-    out = {}
-    for name, p in asm.lay.parts.items():
-        M = T[name].copy()
-        if name in base.parts:
-            M[:, 2, 3] += p.z - base.parts[name].z
-        else:  # pragma: no cover - a part the real layout does not have
-            raise ValueError(f"part {name!r} is not in the design's layout")
-        if asm.own_rotation.get(name):
-            M = M @ _rz(asm.own_rotation[name])
-        out[name] = M
-    return out
+    """World transform (n, 4, 4) of every part at crank angles ``theta`` (rad), from the layout."""
+    return part_transforms(asm.design, theta)
 
 
 #: a sane bound on sampled poses (every pose is a mesh query per pair): 100 per degree

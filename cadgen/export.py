@@ -79,7 +79,6 @@ def _tmp_name(path: Path) -> Path:
     return path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
 
 
-_atomic_write = atomic_write   # the name used inside this module
 
 
 # ----------------------------------------------------------------------------- items (BOM lines)
@@ -303,7 +302,7 @@ def write_3mf(path: Path, objects: list[dict]) -> None:
                    '3dmodel.model" Id="rel0" Type="http://schemas.microsoft.com/3dmanufacturing/'
                    '2013/01/3dmodel"/></Relationships>')
         z.writestr("3D/3dmodel.model", out.getvalue())
-    _atomic_write(path, buf.getvalue())
+    atomic_write(path, buf.getvalue())
 
 
 # ----------------------------------------------------------------------------- 2-D drawings
@@ -337,7 +336,7 @@ def write_dxf(path: Path, loops) -> None:
                             dxfattribs={"layer": "CUT"})
     buf = io.StringIO()
     doc.write(buf)
-    _atomic_write(path, buf.getvalue())
+    atomic_write(path, buf.getvalue())
 
 
 def write_svg(path: Path, loops) -> None:
@@ -376,7 +375,7 @@ def write_svg(path: Path, loops) -> None:
            f'width="{w:.3f}mm" height="{h:.3f}mm" viewBox="{x0:.6f} {-y1:.6f} {w:.6f} {h:.6f}">\n'
            f'<g transform="scale(1,-1)" fill="none" stroke="black" stroke-width="0.1">\n'
            + "\n".join(paths) + "\n</g>\n</svg>\n")
-    _atomic_write(path, svg)
+    atomic_write(path, svg)
 
 
 def _write_gear_drawing(part, path_dxf: Path | None, path_svg: Path | None) -> None:
@@ -445,7 +444,7 @@ class PartCache:
         if not props["valid"] or props["solids"] != 1 or props["volume"] <= 0:
             raise RuntimeError(f"part {item.name}: invalid solid")
         if self.enabled:
-            _atomic_write(pf, json.dumps(props))
+            atomic_write(pf, json.dumps(props))
         return props
 
 
@@ -598,10 +597,10 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
                 m = to_trimesh(v, f)
                 if not m.is_volume:
                     raise RuntimeError(f"part {it.name}: STL is not a closed volume")
-                _atomic_write(path, m.export(file_type="stl"))
+                atomic_write(path, m.export(file_type="stl"))
                 buf = io.BytesIO()
                 np.savez(buf, v=m.vertices, f=m.faces)
-                _atomic_write(path.with_suffix(".npz"), buf.getvalue())
+                atomic_write(path.with_suffix(".npz"), buf.getvalue())
             elif fname in ("part.dxf", "part.svg"):
                 loops = drawing_of(it.spec)
                 if loops is None:

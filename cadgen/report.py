@@ -1189,7 +1189,7 @@ def write_report(design, out: str | Path = "out", *, run_build: bool = True, run
     ``out/<name>/report.html`` and ``animation.svg`` atomically. Returns (result, check report
     or None)."""
     import time
-    from .fileio import atomic_write as _atomic_write
+    from .fileio import atomic_write
     t0 = time.perf_counter()
     out = Path(out)
     folder = out / design.name
@@ -1244,11 +1244,11 @@ def write_report(design, out: str | Path = "out", *, run_build: bool = True, run
     ctx["mesh"] = mesh_data(design, ctx["lay"], folder, (build or {}).get("bom"), ctx["T"])
     doc = render_html(ctx, design)
     folder.mkdir(parents=True, exist_ok=True)
-    _atomic_write(folder / "report.html", doc)
+    atomic_write(folder / "report.html", doc)
     anim = None
     if animation:
         anim = folder / "animation.svg"
-        _atomic_write(anim, animation_svg(design))
+        atomic_write(anim, animation_svg(design))
     timings["report_s"] = time.perf_counter() - t
     timings["total_s"] = time.perf_counter() - t0
     d = ctx["data"]

@@ -499,7 +499,6 @@ def run_batch(task: dict) -> list[dict]:
 
 
 # ----------------------------------------------------------------------------- storage
-_atomic_write = atomic_write
 
 
 def _json_safe(x):
@@ -520,7 +519,7 @@ def write_records(parts_dir: Path, recs: list[dict]) -> None:
         return
     name = f"{time.strftime('%Y%m%dT%H%M%S')}-{uuid.uuid4().hex[:12]}.jsonl"
     text = "".join(json.dumps(_json_safe(r), sort_keys=True, allow_nan=False) + "\n" for r in recs)
-    _atomic_write(parts_dir / name, text)
+    atomic_write(parts_dir / name, text)
 
 
 def read_records(parts_dir: Path) -> dict[str, dict]:
@@ -588,10 +587,10 @@ def write_table(sweep_dir: Path, rows: list[dict], varies: list[Vary]) -> dict[s
         w.writerow(["" if r.get(c) is None else (repr(r[c]) if isinstance(r[c], float) else r[c])
                     for c in cols])
     csv_path, pq_path = sweep_dir / "sweep.csv", sweep_dir / "sweep.parquet"
-    _atomic_write(csv_path, buf.getvalue())
+    atomic_write(csv_path, buf.getvalue())
     sink = io.BytesIO()
     pq.write_table(_arrow_table(rows, varies), sink)
-    _atomic_write(pq_path, sink.getvalue())
+    atomic_write(pq_path, sink.getvalue())
     return {"csv": csv_path, "parquet": pq_path}
 
 
@@ -921,7 +920,7 @@ def run_sweep(design_path: str | Path, vary: Iterable[str | Vary], *, sample: st
             rows = table_rows(plan, keys, records, varies)
             files = write_table(sweep_dir, rows, varies)
             summary = summary_text(name, rows, varies, steps, top)
-            _atomic_write(sweep_dir / "summary.md", summary)
+            atomic_write(sweep_dir / "summary.md", summary)
             files["summary"] = sweep_dir / "summary.md"
     counts = {s: sum(1 for r in rows if r["status"] == s) for s in ("ok", "fail", "error", "pending")}
     return SweepResult(name=name, sweep_dir=sweep_dir, rows=rows, files=files, counts=counts,

@@ -962,8 +962,3 @@ def dump_design(data: dict, header: list[str]) -> str:
     import tomli_w
     body = tomli_w.dumps(data)
     return "".join(f"# {h}\n" for h in header) + body
-
-
-def write_atomic(path: str | Path, text: str) -> None:
-    from .fileio import atomic_write
-    atomic_write(path, text)

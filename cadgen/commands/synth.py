@@ -40,9 +40,10 @@ def run(args) -> int:
 
 
 def _report(args, out, name) -> int:
-    from ..synth_spec import dump_design, write_atomic
+    from ..fileio import atomic_write
+    from ..synth_spec import dump_design
     if args.output:
-        write_atomic(args.output, dump_design(out.data, out.header))
+        atomic_write(args.output, dump_design(out.data, out.header))
     if args.json:
         print(json.dumps({"design": out.data, "figures": out.figures,
                           "output": args.output}, indent=1, allow_nan=False, default=str))
