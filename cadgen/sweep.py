@@ -517,17 +517,19 @@ def write_records(parts_dir: Path, recs: list[dict]) -> None:
     """One part file per batch, written atomically (a killed sweep loses at most its batch)."""
     if not recs:
         return
-    name = f"{time.strftime('%Y%m%dT%H%M%S')}-{uuid.uuid4().hex[:12]}.jsonl"
+    # nanosecond stamp first: part files read in name order, and later files win (two sweeps
+    # within one second used to tie on a second-resolution stamp and order at random)
+    name = f"{time.time_ns():020d}-{uuid.uuid4().hex[:12]}.jsonl"
     text = "".join(json.dumps(_json_safe(r), sort_keys=True, allow_nan=False) + "\n" for r in recs)
     atomic_write(parts_dir / name, text)
 
 
 def read_records(parts_dir: Path) -> dict[str, dict]:
-    """key -> record from every part file (later files win; unreadable lines are skipped)."""
+    """key -> record from every part file (later-written files win; unreadable lines are skipped)."""
     done: dict[str, dict] = {}
     if not parts_dir.is_dir():
         return done
-    for p in sorted(parts_dir.glob("*.jsonl")):
+    for p in sorted(parts_dir.glob("*.jsonl"), key=lambda q: (q.stat().st_mtime_ns, q.name)):
         try:
             lines = p.read_text().splitlines()
         except OSError:   # pragma: no cover

@@ -336,3 +336,12 @@ def test_build_and_check_sweep(tmp_path):
     assert not _covers({"steps": ["analyze"]}, ("analyze", "build"))
     again = run_sweep(HOEKEN, vary, steps="analyze", out=tmp_path, progress=False)
     assert again.ran == 0 and again.reused == 4
+
+
+def test_later_part_file_wins_within_one_second(tmp_path):
+    from cadgen.sweep import RECORD_VERSION, read_records, write_records
+    parts = tmp_path / "parts"
+    for i in range(20):    # many writes inside one second: the last record of a key must win
+        write_records(parts, [{"v": RECORD_VERSION, "key": "k", "i": i,
+                               "steps": ["build"] if i < 19 else ["analyze", "build"]}])
+    assert read_records(parts)["k"]["i"] == 19
