@@ -53,12 +53,12 @@ def main() -> None:
     print(f"{'  cold, all formats':34s} {min(cold):9.2f} {15.0:11.1f}")
     print(f"{'  rebuild, unchanged (cached)':34s} {min(warm):9.2f} {3.0:11.1f}")
 
-    from cadgen.design import load_design
-    from cadgen.layout import layout
+    from cadgen.design.schema import load_design
+    from cadgen.hardware.layout import layout
     d = load_design(design)
     if d.kind == "cardan":
         import py_gearworks as pgw
-        from cadgen.parts.factory import make_part
+        from cadgen.hardware.parts.factory import make_part
         lay = layout(d)
         ring, planet = lay.parts["ring"].spec, lay.parts["planet"].spec
         kr, kp = ring.kwargs(), planet.kwargs()

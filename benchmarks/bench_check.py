@@ -27,9 +27,9 @@ def main() -> None:
     ap.add_argument("--out", default=str(ROOT / "out"))
     ap.add_argument("--plain-distances", action="store_true")
     args = ap.parse_args()
-    from cadgen.check import assemble, assembly_transforms, check_design, poses_of, _pairs
-    from cadgen.design import load_design
-    from cadgen.motion_check import check_motion_plain
+    from cadgen.validation.design_check import assemble, assembly_transforms, check_design, poses_of, _pairs
+    from cadgen.design.schema import load_design
+    from cadgen.validation.engine import check_motion_plain
     exe = str(Path(sys.executable).parent / "cadgen")
     print(f"{'design':8s} {'cli wall s':>10s} {'check s':>8s} {'plain s':>8s} {'ratio':>6s}  verdicts")
     for stem in ("cardan", "hoeken"):

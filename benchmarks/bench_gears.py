@@ -1,4 +1,4 @@
-"""Build time of the Cardan gear pair: cadgen.parts.gears vs py_gearworks 0.0.24 directly.
+"""Build time of the Cardan gear pair: cadgen.hardware.parts.gears vs py_gearworks 0.0.24 directly.
 
 Same gears (ring 48 / planet 24 teeth, module 2 mm, 20 degrees, face 6 mm, 0.1 mm
 backlash). cadgen's ring also carries its bolt flange; py_gearworks builds a plain ring of
@@ -30,8 +30,8 @@ def main() -> None:
 
     import py_gearworks as pgw
 
-    from cadgen.involute import GearPairSpec
-    from cadgen.parts.gears import gear_specs_from_pair, make_planet_gear, make_ring_gear  # noqa: I001
+    from cadgen.standards.involute import GearPairSpec
+    from cadgen.hardware.parts.gears import gear_specs_from_pair, make_planet_gear, make_ring_gear  # noqa: I001
 
     m, z_ring, fw, j = 2.0, 48, 6.0, 0.1
     pair = GearPairSpec(module=m, z_ring=z_ring, backlash=j)
@@ -69,7 +69,7 @@ def main() -> None:
         print(f"{'pair (' + tag + ')':24s} {ta:11.3f} {tb:17.3f} {tb / ta:17.2f}")
     from build123d import extrude
 
-    from cadgen.parts.gears import ring_profile_face
+    from cadgen.hardware.parts.gears import ring_profile_face
     a = best(lambda: extrude(ring_profile_face(ring_spec), amount=fw), args.repeat)
     print(f"{'ring, no flange':24s} {a:11.3f} {tr:17.3f} {tr / a:17.2f}   (like for like)")
     print("checked = cadgen also runs BRepCheck + volume on each solid; py_gearworks runs none.")

@@ -21,7 +21,7 @@ import time
 import numpy as np
 import trimesh
 
-from cadgen.motion_check import (
+from cadgen.validation.engine import (
     Body,
     Pair,
     check_motion,

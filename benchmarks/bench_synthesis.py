@@ -23,7 +23,7 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 warnings.simplefilter("ignore", RuntimeWarning)
 
-from cadgen.kinematics.synthesis import LineProblem, _penalised, measure_line, optimize_line  # noqa: E402
+from cadgen.synthesis.line import LineProblem, _penalised, measure_line, optimize_line  # noqa: E402
 
 NORTON = {180: 0.0963, 140: 0.0231, 100: 0.00476, 60: 0.00027}
 

@@ -5,24 +5,24 @@ are built or checked.
 """
 from __future__ import annotations
 
-__version__ = "0.1.0"
+from .version import __version__
 
 
 def load_design(path, overrides=None):
-    """Read and validate a design TOML file (see :func:`cadgen.design.load_design`)."""
-    from .design import load_design as _load
+    """Read and validate a design TOML file (see :func:`cadgen.design.schema.load_design`)."""
+    from .design.schema import load_design as _load
     return _load(path, overrides)
 
 
 def analyze(design, at=(), samples=None, within=None):
-    """Kinematic analysis of a design (see :func:`cadgen.analysis.analyze`)."""
-    from .analysis import analyze as _analyze
+    """Kinematic analysis of a design (see :func:`cadgen.analysis.design_analysis.analyze`)."""
+    from .analysis.design_analysis import analyze as _analyze
     return _analyze(design, at=at, samples=samples, within=within)
 
 
 def to_cadquery(design):
-    """The design's parts as a ``cadquery.Assembly`` on the same OCP (see :mod:`cadgen.cq_bridge`)."""
-    from .cq_bridge import to_cadquery as _to_cq
+    """The design's parts as a ``cadquery.Assembly`` on the same OCP (see :mod:`cadgen.export.cq_bridge`)."""
+    from .export.cq_bridge import to_cadquery as _to_cq
     return _to_cq(design)
 
 

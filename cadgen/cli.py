@@ -20,7 +20,7 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="cadgen", description="Parametric CAD for straight-line linkages")
-    from . import __version__
+    from .version import __version__
     parser.add_argument("--version", action="version", version=f"cadgen {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name in COMMANDS:
@@ -39,7 +39,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from .design import parse_set_args
+    from .design.schema import parse_set_args
     from .errors import CadgenError, CheckFailed
     parser = build_parser()
     args = parser.parse_args(argv)

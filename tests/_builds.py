@@ -3,7 +3,7 @@ import functools
 import tempfile
 from pathlib import Path
 
-from cadgen.design import load_design
+from cadgen.design.schema import load_design
 
 from conftest import DESIGNS
 
@@ -14,7 +14,7 @@ BY_NAME = {p.stem: p for p in DESIGNS}
 @functools.lru_cache(maxsize=None)
 def built(stem: str):
     """(design, BuildResult, out folder) of designs/<stem>.toml, all formats."""
-    from cadgen.export import build
+    from cadgen.export.pipeline import build
     d = load_design(BY_NAME[stem])
     out = _ROOT / "out"
     res = build(d, out)
@@ -24,7 +24,7 @@ def built(stem: str):
 @functools.lru_cache(maxsize=None)
 def shapes(stem: str):
     """{item name: (Item, build123d Part)} from the build's cache."""
-    from cadgen.export import PartCache
+    from cadgen.export.pipeline import PartCache
     d, res, out = built(stem)
     pc = PartCache(out / ".cache")
     return {it.name: (it, pc.shape(it)) for it in res.items}

@@ -11,7 +11,7 @@ import pytest
 pytest.importorskip("build123d")
 
 from cadgen.cli import main
-from cadgen.design import load_design
+from cadgen.design.schema import load_design
 
 from _builds import BY_NAME, built, shapes
 from conftest import ROOT
@@ -134,13 +134,13 @@ def test_bom():
 def test_rebuild_is_cached(tmp_path):
     # speed is measured in benchmarks/bench_build.py; here: an unchanged rebuild builds nothing
     d, res, out = built("cardan")
-    again = __import__("cadgen.export", fromlist=["build"]).build(d, out)
+    again = __import__("cadgen.export.pipeline", fromlist=["build"]).build(d, out)
     assert again.cached
     assert again.files == res.files   # same bytes: STEP timestamps are fixed
 
 
 def test_rebuild_keeps_sweep_results_and_drops_stale_check(tmp_path):
-    from cadgen.export import build
+    from cadgen.export.pipeline import build
     d, res, out = built("hoeken")
     (out / d.name / "sweep").mkdir(exist_ok=True)
     (out / d.name / "sweep" / "marker.txt").write_text("variant results")
@@ -152,7 +152,7 @@ def test_rebuild_keeps_sweep_results_and_drops_stale_check(tmp_path):
 
 
 def test_failed_build_leaves_previous_output(tmp_path):
-    from cadgen.export import build
+    from cadgen.export.pipeline import build
     d, res, out = built("hoeken")
     before = json.loads((out / d.name / "manifest.json").read_text())
     with pytest.raises(RuntimeError, match="fail_after"):
@@ -181,12 +181,12 @@ def test_override_builds_elsewhere_and_cli(tmp_path, capsys):
 
 def test_cadquery_assembly_roundtrip(tmp_path):
     import cadquery as cq
-    from cadgen.cq_bridge import to_cadquery
+    from cadgen.export.cq_bridge import to_cadquery
     d, res, out = built("hoeken")
     asm = to_cadquery(d, cache_dir=out / ".cache")
     assert isinstance(asm, cq.Assembly)
     names = {c.name for c in asm.children}
-    assert names == set(__import__("cadgen.layout", fromlist=["layout"]).layout(d).parts)
+    assert names == set(__import__("cadgen.hardware.layout", fromlist=["layout"]).layout(d).parts)
     path = tmp_path / "asm.step"
     asm.export(str(path))
     back = cq.importers.importStep(str(path))

@@ -16,11 +16,11 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from cadgen.check import (assemble, assembly_transforms, check_design, poses_of, run_motion,
+from cadgen.validation.design_check import (assemble, assembly_transforms, check_design, poses_of, run_motion,
                           tracer_budget)
 from cadgen.cli import main
-from cadgen.design import load_design
-from cadgen.layout import PinSpec, layout
+from cadgen.design.schema import load_design
+from cadgen.hardware.layout import PinSpec, layout
 
 from conftest import DESIGNS, ROOT
 
@@ -137,7 +137,7 @@ def test_bad_design_keys_shape_the_layout(bad_reports):
     assert tp.z == pytest.approx(cp.z - hw["tracer_pin_length"]) == pytest.approx(-3.0)
     assert tp.z + tp.height == pytest.approx(cp.z + cp.height + hw["pin_protrusion"])
     d, L, _ = bad_reports["half_tooth"]
-    from cadgen.layout import part_transforms
+    from cadgen.hardware.layout import part_transforms
     th = np.radians([0.0, 37.0, 200.0])
     ang = lambda M: np.arctan2(M[:, 1, 0], M[:, 0, 0])
     bad = part_transforms(d, th)
@@ -246,7 +246,7 @@ def test_long_ground_pin_hits_the_coupler(bad_reports):
 
 
 def test_tracer_pin_hits_the_base(bad_reports):
-    from cadgen.layout import outline_polygon
+    from cadgen.hardware.layout import outline_polygon
     d, lay, rep = bad_reports["tracer_hits_base"]
     v = rep.verdict("interference", "base|tracer_pin_T")
     T = d.mechanism().motion(np.radians(rep.poses_deg)).tracer.position
@@ -269,7 +269,7 @@ def test_tracer_pin_hits_the_base(bad_reports):
 def test_gear_defects_against_the_plain_intersection(bad_reports, out):
     """Half a tooth out of phase and zero backlash: the teeth overlap at every pose; checked
     against manifold3d intersections of the unfolded placements at a few poses."""
-    from cadgen.motion_check import check_motion_plain, Pair
+    from cadgen.validation.engine import check_motion_plain, Pair
     for name in ("half_tooth", "low_backlash"):
         d, lay, rep = bad_reports[name]
         asm = assemble(d, out)                    # the meshes cadgen check used (part cache)
@@ -292,7 +292,7 @@ def test_gear_defects_against_the_plain_intersection(bad_reports, out):
 
 
 def test_tight_hole_against_the_fit(bad_reports):
-    from cadgen.fits import fit
+    from cadgen.standards.fits import fit
     d, lay, rep = bad_reports["tight_hole"]
     f = fit(d.table("hardware")["fit"], d.table("hardware")["pin_diameter"])
     assert f.hole.mean < f.shaft.mean                      # the hole is smaller than its pin
@@ -307,7 +307,7 @@ def test_tight_hole_against_the_fit(bad_reports):
 def test_deduplicated_equals_plain(stem, out):
     """Co-rotated revolved parts and the folded gear mesh give the plain method's verdicts, and
     its distances to the mesh uncertainty, on every pair that is not pruned by layer."""
-    from cadgen.motion_check import check_motion_plain
+    from cadgen.validation.engine import check_motion_plain
     d = load_design(ROOT / "designs" / f"{stem}.toml")
     asm = assemble(d, out)
     th = poses_of(d, 16)

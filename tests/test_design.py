@@ -8,7 +8,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from cadgen.cli import main
-from cadgen.design import load_design
+from cadgen.design.schema import load_design
 from cadgen.errors import DesignError
 
 HOEKEN = Path(__file__).resolve().parents[1] / "designs" / "hoeken.toml"
@@ -134,7 +134,7 @@ toml_values = st.recursive(toml_scalars, lambda c: st.lists(c, max_size=4), max_
                                 st.one_of(toml_values, st.sampled_from(["fourbar", "cardan", "open"])),
                                 max_size=8)), max_size=6))
 def test_junk_never_crashes_the_loader(data):
-    from cadgen.design import from_dict
+    from cadgen.design.schema import from_dict
     try:
         from_dict(data)
     except DesignError as exc:
@@ -162,7 +162,7 @@ def test_no_traceback_from_the_console_script(tmp_path):
 
 
 def _extra_table_junk():
-    from cadgen.design import EXTRA_TABLES
+    from cadgen.design.schema import EXTRA_TABLES
     return st.fixed_dictionaries({}, optional={
         t: st.dictionaries(st.sampled_from(sorted(keys) + ["zz"]),
                            st.one_of(toml_values, st.floats(-1e3, 1e3), st.integers(-5, 100),
@@ -175,7 +175,7 @@ def _extra_table_junk():
 @given(extra=_extra_table_junk(), which=st.sampled_from([HOEKEN, CARDAN]))
 def test_junk_in_hardware_gears_checks_never_crashes(extra, which):
     import tomllib
-    from cadgen.design import from_dict
+    from cadgen.design.schema import from_dict
     data = tomllib.loads(which.read_text())
     for t, vals in extra.items():
         data.setdefault(t, {}).update(vals)

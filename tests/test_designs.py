@@ -84,7 +84,7 @@ def test_longest_interval_within_against_direct_zone():
 
 
 def test_degenerate_poses_are_named_with_null_fields():
-    from cadgen.design import from_dict
+    from cadgen.design.schema import from_dict
     base = {"schema": 1, "name": "x", "motion": {"start_deg": 10.0, "end_deg": 80.0}}
     # a parallelogram: the coupler translates, the pole is at infinity
     par = from_dict({**base, "linkage": {"kind": "fourbar", "ground": 40.0, "crank": 20.0, "coupler": 40.0,

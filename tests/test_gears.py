@@ -1,4 +1,4 @@
-"""Built gear solids checked against cadgen.involute (ring 48 / planet 24, module 2)."""
+"""Built gear solids checked against cadgen.standards.involute (ring 48 / planet 24, module 2)."""
 from __future__ import annotations
 
 import math
@@ -9,8 +9,8 @@ from scipy.optimize import brentq
 
 from build123d import Compound, Location, Plane, Vector, section
 
-from cadgen import involute as iv
-from cadgen.parts.gears import (PlanetGearSpec, RingGearSpec, gear_specs_from_pair,
+from cadgen.standards import involute as iv
+from cadgen.hardware.parts.gears import (PlanetGearSpec, RingGearSpec, gear_specs_from_pair,
                                 make_planet_gear, make_ring_gear)
 
 M, ZR, FW, J = 2.0, 48, 4.0, 0.1

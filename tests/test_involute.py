@@ -1,4 +1,4 @@
-"""cadgen.involute against truths computed another way (no CAD)."""
+"""cadgen.standards.involute against truths computed another way (no CAD)."""
 from __future__ import annotations
 
 import math
@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from matplotlib.path import Path
 
-from cadgen import involute as iv
+from cadgen.standards import involute as iv
 
 A20 = math.radians(20)
 

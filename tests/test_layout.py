@@ -5,11 +5,11 @@ import sys
 import numpy as np
 import pytest
 
-from cadgen import fits
-from cadgen.design import load_design
-from cadgen.design_tables import fitted
+from cadgen.standards import fits
+from cadgen.design.schema import load_design
+from cadgen.design.tables import fitted
 from cadgen.errors import DesignError
-from cadgen.layout import (Arc, Line, PinSpec, PlateSpec, hull_outline, layout, link_outline,
+from cadgen.hardware.layout import (Arc, Line, PinSpec, PlateSpec, hull_outline, layout, link_outline,
                            outline_polygon, part_transforms)
 
 from conftest import DESIGNS, ROOT
@@ -35,7 +35,7 @@ def _world(M, x, y, z=0.0):
 
 def test_layout_is_cad_free():
     import subprocess
-    code = ("import sys; import cadgen.layout, cadgen.design, cadgen.design_tables; "
+    code = ("import sys; import cadgen.hardware.layout, cadgen.design.schema, cadgen.design.tables; "
             "bad=[m for m in ('build123d','OCP','cadquery','trimesh') if m in sys.modules]; "
             "print(bad); sys.exit(1 if bad else 0)")
     assert subprocess.run([sys.executable, "-c", code], cwd=ROOT).returncode == 0
@@ -110,7 +110,7 @@ def test_transforms_follow_kinematics(lay):
         np.testing.assert_allclose(_world(T["tracer_plate"], h.x, h.y)[:, :2], tr, atol=1e-9)
         np.testing.assert_allclose(_world(T["tracer_pin_T"], 0, 0)[:, :2], tr, atol=1e-9)
         # the planet frame turns with the planet (meshing phase from the involute module)
-        from cadgen.involute import planet_pose
+        from cadgen.standards.involute import planet_pose
         _, rot = planet_pose(th, module=d.linkage.module, z_ring=d.linkage.ring_teeth)
         np.testing.assert_allclose(np.arctan2(T["planet"][:, 1, 0], T["planet"][:, 0, 0]),
                                    np.angle(np.exp(1j * rot)), atol=1e-9)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from cadgen.motion_check import (
+from cadgen.validation.engine import (
     Body,
     Pair,
     check_motion,

@@ -11,7 +11,7 @@ from cadgen.cli import main
 from cadgen.errors import DesignError
 from cadgen.kinematics import CardanPair
 from cadgen.kinematics.invariants import instant_geometry
-from cadgen.nomogram import euler_savary_r0, hoeken_cells, read_csv, synth_from_nomogram
+from cadgen.synthesis.nomogram import euler_savary_r0, hoeken_cells, read_csv, synth_from_nomogram
 
 
 def _ratio_percent(design_path):
@@ -59,7 +59,7 @@ def test_hoeken_chart_point_to_design(hoeken_dir, tmp_path, capsys):
 
 
 def test_rau_chart_point_to_design(tmp_path, capsys, monkeypatch):
-    import cadgen.nomogram as nm
+    import cadgen.synthesis.nomogram as nm
     # a small grid holding the brief's point keeps the test fast
     monkeypatch.setattr(nm, "RAU_E_RATIOS", (0.25,))
     monkeypatch.setattr(nm, "RAU_SPANS_DEG", (20.0, 40.0))

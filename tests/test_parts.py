@@ -6,8 +6,8 @@ import pytest
 
 pytest.importorskip("build123d")
 
-from cadgen.design_tables import fitted
-from cadgen.layout import GearSpec, PinSpec, PlateSpec, SpacerSpec, outline_polygon
+from cadgen.design.tables import fitted
+from cadgen.hardware.layout import GearSpec, PinSpec, PlateSpec, SpacerSpec, outline_polygon
 
 from _builds import BY_NAME, shapes
 
@@ -87,7 +87,7 @@ def test_link_bores_and_tracer_hole(stem):
         c1 = [c for c in _bore_centres(car, bore)]
         assert len(c1) == 1 and abs(math.hypot(*c1[0]) - lk.ring_radius / 2) < 1e-6
         assert any(math.hypot(*c) < 1e-9 for c in _bore_centres(car, sbore))
-        from cadgen.layout import layout
+        from cadgen.hardware.layout import layout
         tl = layout(design).extra["tracer_local"]
         plate = S["tracer_plate"][1]
         assert any(math.dist(c, tl) < 1e-6 for c in _bore_centres(plate, bore))
@@ -96,7 +96,7 @@ def test_link_bores_and_tracer_hole(stem):
 
 def test_cardan_gears_as_designed():
     from _builds import built
-    from cadgen.involute import ToothGeometry
+    from cadgen.standards.involute import ToothGeometry
     design = built("cardan")[0]
     S = shapes("cardan")
     ring_it, ring = S["ring"]
@@ -116,8 +116,8 @@ def test_cardan_gears_as_designed():
 def test_planet_meshes_at_start_pose():
     """At the start pose the placed planet sits in the placed ring without touching it."""
     from _builds import built
-    from cadgen.export import _matrix_to_location
-    from cadgen.layout import start_transforms
+    from cadgen.export.pipeline import _matrix_to_location
+    from cadgen.hardware.layout import start_transforms
     design = built("cardan")[0]
     S = shapes("cardan")
     T = start_transforms(design)

@@ -82,9 +82,15 @@ def record(dest: Path) -> None:
     print(f"wrote {dest / 'golden.json'}", file=sys.stderr)
 
 
+#: keys that carry wall-clock timings or the code hash (which a move changes on purpose)
+NOISE = ("spec_hash", "code_hash", "timings", "stats", "search_seconds", "wall_s")
+
+
 def _diff(a, b, path: str, found: list[str]) -> None:
     if isinstance(a, dict) and isinstance(b, dict):
         for k in sorted(set(a) | set(b)):
+            if k in NOISE:
+                continue
             if k not in a or k not in b:
                 found.append(f"{path}/{k}: only in {'B' if k not in a else 'A'}")
             else:

@@ -19,7 +19,7 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
-    from ..design import load_design
+    from ..design.schema import load_design
     from ..errors import DesignError
     design = load_design(args.design, args.overrides)
     formats = [f.strip().lower() for f in args.format.split(",") if f.strip()]
@@ -27,7 +27,7 @@ def run(args) -> int:
     if bad or not formats:
         raise DesignError("--format", f"unknown format {bad[0] if bad else ''!r} (use a comma-separated "
                                       f"list of {', '.join(FORMATS)})")
-    from ..export import build
+    from ..export.pipeline import build
     res = build(design, args.out, formats, cache=not args.no_cache)
     if args.json:
         d = res.to_dict()

@@ -25,15 +25,15 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     from pathlib import Path
 
-    from ..design import load_design
+    from ..design.schema import load_design
     from ..errors import CheckFailed, DesignError
     if args.poses is not None and not 1 <= args.poses <= 36_000:
         raise DesignError("--poses", f"must be in 1..36000, got {args.poses}")
     designs = [load_design(p, args.overrides) for p in args.design]  # all inputs first: exit 2
-    from ..layout import layout
+    from ..hardware.layout import layout
     for d in designs:        # layout errors (hardware.pin_protrusion, spacer_diameter) too
         layout(d)
-    from ..check import check_design, write_json, write_junit, write_svg
+    from ..validation.design_check import check_design, write_json, write_junit, write_svg
     reports = []
     for d in designs:
         r = check_design(d, args.out, poses=args.poses, cache=not args.no_cache)

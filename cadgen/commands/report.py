@@ -28,14 +28,14 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     import sys
 
-    from ..design import load_design
+    from ..design.schema import load_design
     from ..errors import CheckFailed, DesignError
     if args.poses is not None and not 1 <= args.poses <= 36_000:
         raise DesignError("--poses", f"must be in 1..36000, got {args.poses}")
     if args.at is not None and not (-1e6 < args.at < 1e6):
         raise DesignError("--at", f"must be a crank angle in degrees, got {args.at}")
     design = load_design(args.design, args.overrides)
-    from ..report import write_report
+    from ..report.render import write_report
     res, crep = write_report(design, args.out, run_build=not args.no_build,
                              run_check=not args.no_check, cache=not args.no_cache, at_deg=args.at,
                              poses=args.poses, animation=not args.no_animation,

@@ -15,6 +15,7 @@ import numpy as np
 from ..planar import CNAN, circle_circle, cross, to_xy
 from ..tolerances import TOL
 from .body import BodyMotion, PointMotion
+from .loop import solve_loop
 
 BRANCHES = {"open": 1, "crossed": -1}
 TWO_PI = 2.0 * math.pi
@@ -29,13 +30,6 @@ def branch_sign(branch) -> int:
     if branch in (1, -1):
         return int(branch)
     raise ValueError(f"branch must be 'open' or 'crossed', got {branch!r}")
-
-
-def _solve2(z3, z4, y):
-    """Solve s3 z3 - s4 z4 = y for real s3, s4 (complex z3, z4, y); D = cross(z3, z4)."""
-    den = cross(z3, z4)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return cross(y, z4) / den, cross(y, z3) / den
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -152,53 +146,31 @@ class FourBar:
     def positions(self, theta):
         """A, B (complex arrays) and the assembly mask for crank angles theta (rad)."""
         a, b, c, d = self.lengths
-        th = np.asarray(theta, dtype=float)
-        A = a * np.exp(1j * th)
-        B, ok = circle_circle(A, b, complex(d, 0.0), c, self.sigma)
-        return A, B, ok
+        sol = solve_loop(a, b, c, d, theta, self.sigma, order=0)
+        return sol.A, sol.B, sol.ok
 
     def motion(self, theta, tracer=None) -> FourBarMotion:
         """Positions, velocities, accelerations and jerks over crank angles theta (rad).
 
-        Analytic (differentiated loop equations), constant crank speed 1 rad/s; no loop per pose.
-        tracer: optional (u, v) overriding the design tracer.
+        Analytic (differentiated loop equations, :func:`.loop.solve_loop`), constant crank
+        speed 1 rad/s; no loop per pose. tracer: optional (u, v) overriding the design tracer.
         """
         a, b, c, d = self.lengths
         th = np.atleast_1d(np.asarray(theta, dtype=float))
-        A, B, ok = self.positions(th)
-        z2 = A
-        z3 = B - A
-        z4 = B - d
-        with np.errstate(invalid="ignore", divide="ignore"):
-            t3 = np.angle(z3)
-            t4 = np.angle(z4)
-            sin_mu = cross(z3, z4) / (b * c)
-            regular = ok & (np.abs(sin_mu) > TOL.toggle)
-            w2 = 1.0
-            # velocity: w3 z3 - w4 z4 = -w2 z2
-            w3, w4 = _solve2(z3, z4, -w2 * z2)
-            # acceleration: i(al3 z3 - al4 z4) = w2^2 z2 + w3^2 z3 - w4^2 z4  (al2 = 0)
-            k = w2 * w2 * z2 + w3 * w3 * z3 - w4 * w4 * z4
-            al3, al4 = _solve2(z3, z4, -1j * k)
-            # jerk: i(al3' z3 - al4' z4) = i w2^3 z2 + (i w3^3 + 3 w3 al3) z3 - (i w4^3 + 3 w4 al4) z4
-            k = 1j * w2**3 * z2 + (1j * w3**3 + 3 * w3 * al3) * z3 - (1j * w4**3 + 3 * w4 * al4) * z4
-            ald3, ald4 = _solve2(z3, z4, -1j * k)
-            cos_mu = (b * b + c * c - np.abs(A - d) ** 2) / (2 * b * c)
+        sol = solve_loop(a, b, c, d, th, self.sigma, order=3)
+        ok = sol.ok
+        with np.errstate(invalid="ignore"):
+            cos_mu = (b * b + c * c - np.abs(sol.A - d) ** 2) / (2 * b * c)
         mu = np.arccos(np.clip(cos_mu, -1.0, 1.0))
-        mask = regular
-        nanr = lambda x: np.where(mask, x, np.nan)  # noqa: E731
-        w3, w4, al3, al4, ald3, ald4 = map(nanr, (w3, w4, al3, al4, ald3, ald4))
-        body = BodyMotion(
-            input_angle=th, ref=A, v_ref=1j * w2 * z2, a_ref=-(w2 * w2) * z2,
-            j_ref=-1j * w2**3 * z2, angle=np.where(ok, t3, np.nan), omega=w3, alpha=al3,
-            alpha_dot=ald3, ok=regular,
-        )
+        body = sol.coupler()
         uv = self.tracer if tracer is None else tracer
         tr = body.point(complex(uv[0], uv[1]))
         return FourBarMotion(
-            theta=th, ok=ok, regular=regular, A=A, B=B,
-            theta3=np.where(ok, t3, np.nan), theta4=np.where(ok, t4, np.nan),
-            omega3=w3, omega4=w4, alpha3=al3, alpha4=al4, alpha3_dot=ald3, alpha4_dot=ald4,
+            theta=th, ok=ok, regular=sol.regular, A=sol.A, B=sol.B,
+            theta3=np.where(ok, np.angle(sol.z3), np.nan),
+            theta4=np.where(ok, np.angle(sol.z4), np.nan),
+            omega3=sol.omega3, omega4=sol.omega4, alpha3=sol.alpha3, alpha4=sol.alpha4,
+            alpha3_dot=sol.alpha3_dot, alpha4_dot=sol.alpha4_dot,
             transmission_angle=np.where(ok, mu, np.nan), coupler=body, tracer=tr,
         )
 

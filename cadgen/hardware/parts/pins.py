@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from build123d import Axis, Cylinder, Part, Pos, chamfer
 
-from cadgen.specs import PinSpec, SpacerSpec
+from ..specs import PinSpec, SpacerSpec
 
 __all__ = ["make_pin", "make_spacer"]
 

@@ -1,6 +1,6 @@
 """Flat parts cut from plate stock: crank, coupler, walker, carrier, tracer plate (and the base).
 
-Each is an outline of tangent lines and true arcs (from :mod:`cadgen.layout`) minus round
+Each is an outline of tangent lines and true arcs (from :mod:`cadgen.hardware.layout`) minus round
 through holes, extruded to the stock thickness on ``0 <= z <= thickness`` in the part frame.
 """
 from __future__ import annotations
@@ -9,7 +9,7 @@ import math
 
 from build123d import Edge, Face, Part, Pos, Vector, Wire, extrude
 
-from cadgen.specs import Arc, Line, PlateSpec
+from ..specs import Arc, Line, PlateSpec
 
 __all__ = ["make_plate", "make_link", "plate_face", "outline_wire"]
 

@@ -3,7 +3,7 @@
 Every error names its key (:class:`cadgen.errors.DesignError`, exit 2); an infeasible or
 contradictory spec says why in one sentence. A search that finds nothing feasible raises
 :class:`cadgen.errors.CheckFailed` (exit 1). Nothing is returned for writing unless the design,
-re-loaded by :func:`cadgen.design.from_dict` and re-analysed by :func:`cadgen.analysis.analyze`,
+re-loaded by :func:`cadgen.design.schema.from_dict` and re-analysed by :func:`cadgen.analysis.design_analysis.analyze`,
 meets every constraint of the spec; the figures returned are those of that re-analysis.
 Millimetres and degrees in the file; radians inside. Keys: docs/synthesis.md.
 """
@@ -14,8 +14,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .design import SLUG, apply_overrides, read_toml, integer, nonneg, number, one_of, positive, string
-from .errors import CheckFailed, DesignError
+from ..design.schema import SLUG, apply_overrides, read_toml, integer, nonneg, number, one_of, positive, string
+from ..errors import CheckFailed, DesignError
 
 METHODS = ("optimize", "rau", "ball", "positions")
 LINKS = ("crank", "coupler", "walker", "ground")
@@ -482,8 +482,8 @@ def _verify(spec: Spec, data: dict, *, check_line: bool = True) -> dict:
     Returns the re-measured figures."""
     import numpy as np
 
-    from .analysis import analyze
-    from .design import from_dict
+    from ..analysis.design_analysis import analyze
+    from ..design.schema import from_dict
     try:
         design = from_dict(data)
     except DesignError as exc:
@@ -581,7 +581,7 @@ def _progress_factory(enabled: bool):
 
 
 def line_problem(spec: Spec):
-    from .kinematics.synthesis import LineProblem
+    from .line import LineProblem
     ln, c = spec.line, spec.constraints
     w = math.radians(ln["window_deg"])
     start = ln["start_deg"]
@@ -603,7 +603,7 @@ def _finish_line(spec: Spec, prob, a, b, c_, d, tracer, t0, scale):
     """Scale to mm, hold fixed links, round to the length step, re-fit the tracer; design data."""
     import numpy as np
 
-    from .kinematics.synthesis import batch_pose, best_tracer_lp
+    from .line import batch_pose, best_tracer_lp
     cons = spec.constraints
     units = {"crank": a, "coupler": b, "walker": c_, "ground": d}
     if cons["fixed"]:                     # hold the first fixed link exactly by the scale
@@ -662,7 +662,7 @@ def synthesize(spec: Spec, *, progress: bool = False) -> Outcome:
 
 
 def _run_line(spec: Spec, cb) -> Outcome:
-    from .kinematics.synthesis import optimize_line
+    from .line import optimize_line
     prob = line_problem(spec)
     res = optimize_line(prob, seed=spec.seed, maxiter=spec.maxiter, popsize=spec.popsize,
                         progress=cb)
@@ -682,7 +682,7 @@ def _run_line(spec: Spec, cb) -> Outcome:
 def _run_points(spec: Spec, cb) -> Outcome:
     import numpy as np
 
-    from .kinematics.synthesis import PointsProblem, optimize_points
+    from .line import PointsProblem, optimize_points
     pts = np.array(spec.points["xy"])
     c = spec.constraints
     ext = float(np.max(np.abs(pts))) + float(np.ptp(pts.real) + np.ptp(pts.imag))
@@ -709,7 +709,7 @@ def _run_points(spec: Spec, cb) -> Outcome:
                         start_deg=math.degrees(th.min()), end_deg=math.degrees(th.max()),
                         description=desc)
     fig = _verify(spec, data, check_line=False)
-    from .design import from_dict
+    from ..design.schema import from_dict
     fb = from_dict(data).mechanism()
     X = fb.tracer_path(th)
     fig["max_point_error_mm"] = float(np.max(np.abs(X - pts)))
@@ -720,8 +720,8 @@ def _run_points(spec: Spec, cb) -> Outcome:
 
 
 def _run_rau(spec: Spec) -> Outcome:
-    from .kinematics.joint_play import fourbar_play
-    from .kinematics.synthesis import rau
+    from ..kinematics.joint_play import fourbar_play
+    from .line import rau
     p = spec.rau
     clr = p.get("clearance")
     try:
@@ -767,7 +767,7 @@ def _run_rau(spec: Spec) -> Outcome:
 def _run_ball(spec: Spec, cb=None) -> Outcome:
     """Tracer at Ball's point of the pose; proportions and pose searched (kinematics.synthesis
     .ball_search); the design's motion interval is the window centred on the pose."""
-    from .kinematics.synthesis import LineProblem, ball_search
+    from .line import LineProblem, ball_search
     bl, c = spec.ball, spec.constraints
     crank_mm = c["fixed"].get("crank")
     win = bl["window_deg"]
@@ -843,7 +843,7 @@ def _run_positions(spec: Spec) -> Outcome:
     infinitely close positions, their curvature) at the design pose; position 3 is reached."""
     import numpy as np
 
-    from .kinematics.synthesis import positions
+    from .line import positions
     ps = spec.positions
     pa, pb = ps["point_a"], ps["point_b"]
     try:
@@ -871,7 +871,7 @@ def _run_positions(spec: Spec) -> Outcome:
                         description=desc)
     fig = _verify(spec, data, check_line=False)
     # independent check on the FourBar solver (the design as written, rounded lengths)
-    from .design import from_dict
+    from ..design.schema import from_dict
     fb = from_dict(data).mechanism()
     m = fb.motion(np.array([r.design_crank]))
     if not m.regular[0]:

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, Callable
 
-from .errors import DesignError
+from ..errors import DesignError
 
 SCHEMA = 1
 SLUG = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_-]{0,63}$")
@@ -124,7 +124,7 @@ class FourBarSpec:
     tracer: tuple[float, float]
 
     def mechanism(self):
-        from .kinematics import FourBar
+        from ..kinematics import FourBar
         return FourBar(ground=self.ground, crank=self.crank, coupler=self.coupler,
                        walker=self.walker, branch=self.branch, tracer=self.tracer)
 
@@ -149,7 +149,7 @@ class CardanSpec:
         return self.ring_radius / 2.0
 
     def mechanism(self):
-        from .kinematics import CardanPair
+        from ..kinematics import CardanPair
         return CardanPair(ring_radius=self.ring_radius, tracer=self.tracer)
 
 
@@ -370,7 +370,7 @@ def design_fields(obj) -> dict:
 
 
 def _register_tables() -> None:
-    from . import design_tables
+    from . import tables as design_tables
     EXTRA_TABLES.update(design_tables.TABLES)
     VALIDATORS.extend(design_tables.VALIDATORS)
 

@@ -1,12 +1,12 @@
 """Assembled-motion validation of a design: built meshes moved by the kinematics (``cadgen check``).
 
-The wiring from a design to the generic engine :mod:`cadgen.motion_check`:
+The wiring from a design to the generic engine :mod:`cadgen.validation.engine`:
 
-design -> :func:`cadgen.layout.layout` (part specs, z layers, pairs) -> meshes of the built parts
-(the part cache of :mod:`cadgen.export`: a part already built by ``cadgen build`` is loaded from
+design -> :func:`cadgen.hardware.layout.layout` (part specs, z layers, pairs) -> meshes of the built parts
+(the part cache of :mod:`cadgen.export.pipeline`: a part already built by ``cadgen build`` is loaded from
 ``out/.cache/parts/<spec hash>/part-<mesh key>.npz``; a missing one is built and stored there in
-the same files, so ``cadgen build`` reuses it) -> :class:`~cadgen.motion_check.Body` ->
-transforms from :func:`cadgen.layout.part_transforms` over the poses -> pairs with the
+the same files, so ``cadgen build`` reuses it) -> :class:`~cadgen.validation.engine.Body` ->
+transforms from :func:`cadgen.hardware.layout.part_transforms` over the poses -> pairs with the
 thresholds of ``[checks]`` -> :class:`CheckReport`.
 
 Checks (see docs/check.md): interference and clearance of every pair at every pose; the radial
@@ -45,7 +45,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .layout import GearSpec, PinSpec, PlateSpec, SpacerSpec, layout, part_transforms
+from ..hardware.layout import GearSpec, PinSpec, PlateSpec, SpacerSpec, layout, part_transforms
 
 __all__ = ["Assembly", "assemble", "assembly_transforms", "check_design", "CheckReport",
            "poses_of", "tracer_budget", "write_junit", "write_svg"]
@@ -83,9 +83,9 @@ def _mesh_tolerance(design) -> float:
 
 def part_meshes(design, lay, out: str | Path = "out", *, cache: bool = True) -> dict:
     """name -> trimesh of every part of ``lay`` at the design's mesh tolerance (the part cache
-    of :func:`cadgen.export.part_meshes`); instances of one spec share one mesh."""
+    of :func:`cadgen.export.pipeline.part_meshes`); instances of one spec share one mesh."""
     import trimesh
-    from .export import part_meshes as cached_meshes
+    from ..export.pipeline import part_meshes as cached_meshes
     meshes, by_arrays = {}, {}
     for name, (v, f) in cached_meshes(design, lay, out, cache=cache, by="part").items():
         key = (id(v), id(f))
@@ -97,7 +97,7 @@ def part_meshes(design, lay, out: str | Path = "out", *, cache: bool = True) -> 
 
 def assemble(design, out: str | Path = "out", *, cache: bool = True) -> Assembly:
     """Meshes and collision bodies of every part (built parts come from the cache)."""
-    from .motion_check import Body
+    from .engine import Body
     t0 = time.perf_counter()
     lay = layout(design)
     meshes = part_meshes(design, lay, out, cache=cache)
@@ -152,7 +152,7 @@ def poses_of(design, n: int | None = None) -> np.ndarray:
     key = "checks.samples" if n is None else "--poses"
     n = int(design.table("checks")["samples"] if n is None else n)
     if not 1 <= n <= MAX_POSES:
-        from .errors import DesignError
+        from ..errors import DesignError
         raise DesignError(key, f"must be in 1..{MAX_POSES}, got {n}")
     lo, hi = lay.sweep
     if abs((hi - lo) - 2 * math.pi) < 1e-12:
@@ -226,7 +226,7 @@ class CheckReport:
 
 # ----------------------------------------------------------------------------- the checks
 def _pairs(asm: Assembly):
-    from .motion_check import Pair
+    from .engine import Pair
     chk = asm.design.table("checks")
     out = []
     for p in asm.lay.pairs:
@@ -249,7 +249,7 @@ def _fold_gear(asm: Assembly, theta: np.ndarray) -> np.ndarray | None:
 def run_motion(asm: Assembly, theta: np.ndarray, *, dedup: bool = True):
     """The engine over all pairs: co-rotated revolved bodies and a folded gear pair when
     ``dedup``; otherwise the layout's transforms as they are."""
-    from .motion_check import check_motion
+    from .engine import check_motion
     T = assembly_transforms(asm, theta)
     pairs = _pairs(asm)
     poses = np.degrees(theta)
@@ -285,7 +285,7 @@ def run_motion(asm: Assembly, theta: np.ndarray, *, dedup: bool = True):
     rep = check_motion(list(bodies.values()), trans, new_pairs, poses_deg=poses,
                        mesh_tolerance=asm.mesh_tolerance)
     # report under the part names
-    from .motion_check import MotionReport
+    from .engine import MotionReport
     fixed = []
     for pr_orig, pr_rep in zip(pairs, rep.pairs):
         fixed.append(replace(pr_rep, pair=pr_orig))
@@ -312,7 +312,7 @@ def _pin_bores(asm: Assembly) -> dict:
             elif isinstance(os_, (PlateSpec, GearSpec)):
                 holes = list(os_.holes)
                 if isinstance(os_, GearSpec) and "bore_diameter" in os_.kwargs():
-                    from .layout import Hole
+                    from ..hardware.layout import Hole
                     holes.append(Hole(0.0, 0.0, os_.kwargs()["bore_diameter"], "bore"))
                 tag = p.via.split()[-1] if p.via else ""
                 cand = [h for h in holes if tag and tag in h.role] or holes
@@ -332,11 +332,11 @@ def _coaxial_hole(asm, pin, other, holes) -> float:
 def backlash_sweep(asm: Assembly, theta: np.ndarray) -> dict | None:
     """Circumferential backlash (mm, on the planet's pitch circle) of the Cardan gear mesh at
     every pose: the planet turned about its own axis each way until it touches the ring
-    (:func:`cadgen.motion_check.rotational_backlash`), at the distinct poses folded into one
+    (:func:`cadgen.validation.engine.rotational_backlash`), at the distinct poses folded into one
     ring tooth pitch."""
     if asm.design.kind != "cardan" or "planet" not in asm.bodies or "ring" not in asm.bodies:
         return None
-    from .motion_check import rotational_backlash
+    from .engine import rotational_backlash
     lk = asm.design.linkage
     zp = lk.ring_teeth // 2
     rp = lk.module * zp / 2
@@ -366,7 +366,7 @@ def backlash_sweep(asm: Assembly, theta: np.ndarray) -> dict | None:
 # ----------------------------------------------------------------------------- tracer budget
 def _fourbar_tracer(fb, theta, e):
     """Exact tracer with joint offsets e (see :func:`cadgen.kinematics.joint_play.fourbar_tracer`)."""
-    from .kinematics.joint_play import fourbar_tracer_fn
+    from ..kinematics.joint_play import fourbar_tracer_fn
     return fourbar_tracer_fn(fb, theta)(e)
 
 
@@ -382,10 +382,10 @@ def tracer_budget(design, theta: np.ndarray | None = None, *, samples: int = 200
     ``samples`` random clearance vectors per pose through the exact (nonlinear) loop; the
     sampled maximum must not exceed the linear bound by more than second order.
     """
-    from .design_tables import fitted
-    from .kinematics import joint_play as jp
-    from .kinematics.straightness import minimum_zone
-    from .planar import to_xy
+    from ..design.tables import fitted
+    from ..kinematics import joint_play as jp
+    from ..kinematics.straightness import minimum_zone
+    from ..planar import to_xy
     hw = design.table("hardware")
     bore_d, pin_d = fitted(hw, hw["pin_diameter"])
     sbore_d, shaft_d = fitted(hw, hw["shaft_diameter"])
@@ -432,7 +432,7 @@ def tracer_budget(design, theta: np.ndarray | None = None, *, samples: int = 200
 def check_design(design, out: str | Path = "out", *, poses: int | None = None, asm: Assembly | None = None,
                  cache: bool = True) -> CheckReport:
     """Every check of ``design`` over ``poses`` sampled crank angles (default checks.samples)."""
-    from .motion_check import watertight
+    from .engine import watertight
     t0 = time.perf_counter()
     asm = assemble(design, out, cache=cache) if asm is None else asm
     chk = design.table("checks")
@@ -488,7 +488,7 @@ def check_design(design, out: str | Path = "out", *, poses: int | None = None, a
         lo, hi = chk["min_backlash"], chk["max_backlash"]
         ub = bl["uncertainty_mm"]
         fail = (tot - ub < lo) | (tot + ub > hi) | ~np.isfinite(tot)
-        from .motion_check import _bands
+        from .engine import _bands
         V.append(Verdict("backlash", "ring|planet", not fail.any(), float(tot[i]), [lo, hi], "mm",
                          float(pdeg[i]), list(_bands(fail, pdeg)),
                          "" if not fail.any() else
@@ -517,7 +517,7 @@ def check_design(design, out: str | Path = "out", *, poses: int | None = None, a
         tol = 1e-6 * max(1.0, float(np.nanmax(np.abs(kin))))
         i = int(np.argmax(err))
         fail = err > tol
-        from .motion_check import _bands
+        from .engine import _bands
         V.append(Verdict("tracer_path", tp[0], not fail.any(), float(err[i]), tol, "mm",
                          float(pdeg[i]), list(_bands(fail, pdeg)),
                          "" if not fail.any() else f"the tracer pin is {err[i]:.3g} mm off the "
@@ -527,7 +527,7 @@ def check_design(design, out: str | Path = "out", *, poses: int | None = None, a
         mu = np.degrees(mo.transmission_angle)
         lo, hi = chk["transmission_angle"]
         bad = ~np.isfinite(mu) | (mu < lo) | (mu > hi)
-        from .motion_check import _bands
+        from .engine import _bands
         i = int(np.nanargmin(np.minimum(mu - lo, hi - mu))) if np.isfinite(mu).any() else 0
         V.append(Verdict("transmission_angle", "linkage", not bad.any(), float(mu[i]), [lo, hi],
                          "deg", float(pdeg[i]), list(_bands(bad, pdeg)),
@@ -562,7 +562,7 @@ def check_design(design, out: str | Path = "out", *, poses: int | None = None, a
 
 # ----------------------------------------------------------------------------- outputs
 def write_json(report: CheckReport, path: Path) -> None:
-    from .fileio import atomic_write
+    from ..fileio import atomic_write
     atomic_write(Path(path), json.dumps(report.to_dict(), indent=1, allow_nan=False))
 
 
@@ -600,7 +600,7 @@ def write_svg(report: CheckReport, path: Path) -> None:
     fig.tight_layout()
     buf = io.StringIO()
     fig.savefig(buf, format="svg", metadata={"Date": None})
-    from .fileio import atomic_write
+    from ..fileio import atomic_write
     atomic_write(Path(path), buf.getvalue())
 
 
@@ -625,5 +625,5 @@ def write_junit(reports: list, path: Path) -> None:
                              f"{escape(body)}</failure></testcase>")
         lines.append("</testsuite>")
     lines.append("</testsuites>")
-    from .fileio import atomic_write
+    from ..fileio import atomic_write
     atomic_write(Path(path), "\n".join(lines) + "\n")

@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..planar import circle_circle
+from ..kinematics.loop import cos_transmission, solve_loop
 
 TWO_PI = 2.0 * math.pi
 LINKS = ("crank", "coupler", "walker", "ground")
@@ -41,15 +41,11 @@ LINKS = ("crank", "coupler", "walker", "ground")
 # =============================================================================== batch kinematics
 def batch_pose(a, b, c, d, theta, sigma):
     """A, e = unit(B - A), ok for parameter columns (P, 1) and angles theta (P, N) or (N,)."""
-    A = a * np.exp(1j * theta)
-    B, ok = circle_circle(A, b, d + 0j, c, sigma)
-    e = (B - A) / b
-    return A, e, ok
+    sol = solve_loop(a, b, c, d, theta, sigma, order=0)
+    return sol.A, sol.z3 / b, sol.ok
 
 
-def batch_cos_mu(a, b, c, d, theta):
-    """cos of the transmission angle (cosine law), broadcast."""
-    return (b * b + c * c - a * a - d * d + 2 * a * d * np.cos(theta)) / (2 * b * c)
+batch_cos_mu = cos_transmission
 
 
 def zone_width_batch(X, iters: int = 60, span: float = 0.35):
@@ -336,7 +332,7 @@ def _polish_line(prob: LineProblem, y0, w0, maxiter=200):
     theta = prob.thetas(p["t0"])
     A, e, ok = batch_pose(p["a"], p["b"], p["c"], p["d"], theta, prob.branch)
     X = A + w0 * e
-    from .straightness import minimum_zone
+    from ..kinematics.straightness import minimum_zone
     xy = np.stack([X[0].real, X[0].imag], axis=1)
     z = minimum_zone(xy)
     phi = z.angle
@@ -434,7 +430,7 @@ class LineResult:
     history: list = field(default_factory=list)
 
     def fourbar_mm(self):
-        from .fourbar import FourBar
+        from ..kinematics.fourbar import FourBar
         s = self.scale
         return FourBar(ground=self.d * s, crank=self.a * s, coupler=self.b * s, walker=self.c * s,
                        branch=self.branch, tracer=(self.tracer.real * s, self.tracer.imag * s))
@@ -442,8 +438,8 @@ class LineResult:
 
 def measure_line(a, b, c, d, branch, tracer, start, window, samples=2001):
     """Exact minimum-zone (width, stroke) of the tracer path over the window (crank units)."""
-    from .fourbar import FourBar
-    from .straightness import minimum_zone
+    from ..kinematics.fourbar import FourBar
+    from ..kinematics.straightness import minimum_zone
     fb = FourBar(ground=d, crank=a, coupler=b, walker=c, branch=branch,
                  tracer=(tracer.real, tracer.imag))
     th = np.linspace(start, start + window, samples)
@@ -606,12 +602,12 @@ class RauResult:
         return self.span - self.start_offset
 
     def fourbar(self):
-        from .fourbar import FourBar
+        from ..kinematics.fourbar import FourBar
         return FourBar(ground=self.ground, crank=self.crank, coupler=self.coupler,
                        walker=self.walker, branch=self.branch, tracer=self.tracer)
 
     def cardan(self):
-        from .cardan import CardanPair
+        from ..kinematics.cardan import CardanPair
         return CardanPair(ring_radius=self.ring_radius, tracer=self.cardan_tracer)
 
     def cardan_line(self):
@@ -670,7 +666,7 @@ def _rau_budget(R, e, vertex, betas, t, play):
     Cardan line (mm, both (K, N)) for tracer angles betas (K,) at offsets t (N,) from the design
     pose; ``play`` {A0, B0, A, B, T} (mm, see :mod:`cadgen.kinematics.joint_play`). nan /
     inf where the loop does not close."""
-    from . import joint_play as jp
+    from ..kinematics import joint_play as jp
     P = _rau_paths(R, e, vertex, betas, t)
     ldir = P["ldir"][:, None]
     dev = np.where(P["ok"], np.abs((P["Xf"] * np.conj(ldir)).imag), np.inf)
@@ -747,7 +743,7 @@ def rau(*, ring_radius: float, e: float, vertex: str = "major", tracer_angle: fl
     if vertex not in ("major", "minor"):
         raise ValueError(f"vertex must be 'major' or 'minor', got {vertex!r}")
     geo = _rau_paths(R, e, vertex, [0.0], np.zeros(1))
-    from .fourbar import FourBar
+    from ..kinematics.fourbar import FourBar
     fb0 = FourBar(ground=geo["d"], crank=geo["r"], coupler=e, walker=geo["rho"],
                   branch=geo["sigma"])
     ths = geo["th_star"]
@@ -983,7 +979,7 @@ def optimize_points(prob: PointsProblem, *, seed=0, maxiter=300, popsize=20, pro
 
 
 def _fb(y, branch):
-    from .fourbar import FourBar
+    from ..kinematics.fourbar import FourBar
     return FourBar(crank=float(y[0]), coupler=float(y[1]), walker=float(y[2]), ground=float(y[3]),
                    branch=branch, tracer=(float(y[4]), float(y[5])))
 
@@ -1008,37 +1004,18 @@ def _compact_angles(th):
 def batch_body(a, b, c, d, theta, sigma):
     """Coupler-plane motion (BodyMotion, reference point A) of P four-bars at one pose each.
 
-    a, b, c, d, theta: arrays (P,) (crank units or mm, rad). The same differentiated loop
-    equations as :meth:`FourBar.motion`, broadcast over the link lengths, so the whole DE
+    a, b, c, d, theta: arrays (P,) (crank units or mm, rad), through the same loop solution as
+    :meth:`FourBar.motion` (:func:`cadgen.kinematics.loop.solve_loop`), so the whole DE
     population goes through :func:`~cadgen.kinematics.invariants.instant_geometry` at once.
     """
-    from ..planar import cross
-    from ..tolerances import TOL
-    from .body import BodyMotion
     a, b, c, d, th = (np.asarray(x, dtype=float) for x in np.broadcast_arrays(a, b, c, d, theta))
-    A = a * np.exp(1j * th)
-    B, ok = circle_circle(A, b, d + 0j, c, sigma)
-    z2, z3, z4 = A, B - A, B - d
-    with np.errstate(invalid="ignore", divide="ignore"):
-        den = cross(z3, z4)
-
-        def solve(y):
-            return cross(y, z4) / den, cross(y, z3) / den
-        w3, w4 = solve(-z2)
-        al3, al4 = solve(-1j * (z2 + w3 * w3 * z3 - w4 * w4 * z4))
-        k = 1j * z2 + (1j * w3**3 + 3 * w3 * al3) * z3 - (1j * w4**3 + 3 * w4 * al4) * z4
-        ald3, _ = solve(-1j * k)
-        regular = ok & (np.abs(den / (b * c)) > TOL.toggle)
-    nanr = lambda x: np.where(regular, x, np.nan)  # noqa: E731
-    return BodyMotion(input_angle=th, ref=A, v_ref=1j * z2, a_ref=-z2, j_ref=-1j * z2,
-                      angle=np.where(ok, np.angle(z3), np.nan), omega=nanr(w3), alpha=nanr(al3),
-                      alpha_dot=nanr(ald3), ok=regular)
+    return solve_loop(a, b, c, d, th, sigma, order=3).coupler()
 
 
 def ball_tracer(a, b, c, d, pose, sigma):
     """Ball's point of the coupler at crank angle ``pose`` as coupler-frame tracers w = u + i v
     (complex, (P,)); nan where the pose is degenerate. Uses ``instant_geometry(body).U``."""
-    from .invariants import instant_geometry
+    from ..kinematics.invariants import instant_geometry
     import warnings
     body = batch_body(a, b, c, d, pose, sigma)
     with warnings.catch_warnings():
@@ -1217,7 +1194,7 @@ class PositionsResult:
         return self.A0 + np.asarray(z, dtype=complex) * self.frame
 
     def fourbar(self):
-        from .fourbar import FourBar
+        from ..kinematics.fourbar import FourBar
         return FourBar(ground=self.ground, crank=self.crank, coupler=self.coupler,
                        walker=self.walker, branch=self.branch, tracer=self.tracer)
 
@@ -1230,7 +1207,7 @@ class PositionsResult:
 
 def _pole_plane(P: complex, t: complex, d_w: float):
     """An InstantGeometry holding only the pole, pole tangent and d_w (what Euler-Savary needs)."""
-    from .invariants import InstantGeometry
+    from ..kinematics.invariants import InstantGeometry
     one = lambda z: np.array([z])  # noqa: E731
     nan = np.array([np.nan])
     cn = np.array([np.nan + 0j])

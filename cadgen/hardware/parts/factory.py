@@ -1,9 +1,9 @@
-"""Dispatch a plain part spec from :mod:`cadgen.layout` to its builder: ``make_part(spec)``."""
+"""Dispatch a plain part spec from :mod:`cadgen.hardware.layout` to its builder: ``make_part(spec)``."""
 from __future__ import annotations
 
 from build123d import Part, Pos, Wire, Face, extrude
 
-from cadgen.specs import GearSpec, PinSpec, PlateSpec, SpacerSpec
+from ..specs import GearSpec, PinSpec, PlateSpec, SpacerSpec
 
 __all__ = ["make_part", "make_planet", "make_ring"]
 

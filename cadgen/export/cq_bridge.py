@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .layout import layout, start_transforms
+from ..hardware.layout import layout, start_transforms
 
 __all__ = ["to_cadquery"]
 
@@ -27,12 +27,12 @@ def to_cadquery(design, *, cache_dir: str | Path | None = None, theta: float | N
     (rad) of the pose, default the design's start.
     """
     import cadquery as cq
-    from .export import PartCache, _code_hash, _items
+    from .pipeline import PartCache, _code_hash, _items
     lay = layout(design)
     if theta is None:
         T = start_transforms(design)
     else:
-        from .layout import part_transforms
+        from ..hardware.layout import part_transforms
         T = {k: v[0] for k, v in part_transforms(design, [theta]).items()}
     items = _items(lay, _code_hash())
     pc = PartCache(Path(cache_dir) if cache_dir else Path("."), enabled=cache_dir is not None)

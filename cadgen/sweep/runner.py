@@ -1,7 +1,7 @@
 """Design sweeps: many variants of one design, each run through analyze / build / check.
 
 A variant is the design file with ``--set`` overrides and then the swept values applied
-(:func:`cadgen.design.apply_overrides`); it is identified by :func:`variant_key`, the hash of
+(:func:`cadgen.design.schema.apply_overrides`); it is identified by :func:`variant_key`, the hash of
 the base design's digest and the variant's override set, so a sweep that is run again (or
 extended, or run with another sampling that hits the same points) redoes nothing already done.
 
@@ -19,7 +19,7 @@ Layout of ``OUT/<name>/sweep/``::
 Speed: the analyze step of four-bar variants is evaluated in batches: every variant's tracer
 path and velocity in one set of numpy array operations (the same operations, element by element,
 as :meth:`cadgen.kinematics.fourbar.FourBar.motion`, so the numbers equal
-:func:`cadgen.analysis.analyze` bit for bit), then one minimum zone per variant. Batches run on a
+:func:`cadgen.analysis.design_analysis.analyze` bit for bit), then one minimum zone per variant. Batches run on a
 local process pool (all cores) or on a Dask distributed cluster.
 
 Units: mm and degrees in the table (column names say so), radians inside.
@@ -42,8 +42,8 @@ from typing import Any, Callable, Iterable
 
 import numpy as np
 
-from .fileio import atomic_write
-from .errors import CadgenError, DesignError
+from ..fileio import atomic_write
+from ..errors import CadgenError, DesignError
 
 __all__ = ["Vary", "parse_vary", "resolve_vary", "make_plan", "variant_key", "base_digest",
            "run_batch", "analyze_batch", "run_sweep", "SweepResult", "COLUMNS", "STEPS",
@@ -131,8 +131,8 @@ def _g(x: float) -> str:
 
 def _check_kind(check) -> str:
     """'float', 'int', 'pair' or 'other' for a schema check function."""
-    from . import design as D
-    from . import design_tables as T
+    from ..design import schema as D
+    from ..design import tables as T
     if check in (D.positive, D.nonneg, D.number):
         return "float"
     if check in (D.integer, T.count, T.pos_int):
@@ -148,7 +148,7 @@ def _check_kind(check) -> str:
 def schema_of(raw: dict, dotted: str):
     """(check, default) of a design key for the design data ``raw`` (the kind of linkage
     decides which linkage keys exist); None if the key is unknown."""
-    from . import design as D
+    from ..design import schema as D
     parts = dotted.split(".")
     if len(parts) != 2 or not all(parts):
         return None
@@ -199,7 +199,7 @@ def resolve_vary(varies: list[Vary], raw: dict) -> list[Vary]:
 
 
 def _current(raw: dict, dotted: str, default):
-    from .design import REQUIRED
+    from ..design.schema import REQUIRED
     section, key = dotted.split(".")
     tab = raw.get(section)
     if isinstance(tab, dict) and key in tab:
@@ -243,7 +243,7 @@ def make_plan(varies: list[Vary], sample: str = "grid", samples: int | None = No
 
 def variant_overrides(values: dict, varies: list[Vary], raw: dict) -> dict:
     """{design key: value} for apply_overrides (a pair element rewrites the whole pair)."""
-    from .design import REQUIRED
+    from ..design.schema import REQUIRED
     ov: dict[str, Any] = {}
     by_key = {v.key: v for v in varies}
     for k, x in values.items():
@@ -280,12 +280,9 @@ def _empty() -> dict:
 
 def _fourbar_motion_batch(designs: list) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """theta (V, n), tracer position and velocity (V, n) complex for V four-bar designs with the
-    same path sample count n, by the operations of FourBar.positions / FourBar.motion and
+    same path sample count n, by the loop solution FourBar.motion uses (kinematics.loop) and
     BodyMotion.point applied to (V, n) arrays (so each row equals the single-design result)."""
-    from .kinematics.body import BodyMotion
-    from .kinematics.fourbar import _solve2
-    from .planar import circle_circle, cross
-    from .tolerances import TOL
+    from ..kinematics.loop import solve_loop
     col = lambda xs, dt=float: np.array(xs, dtype=dt)[:, None]   # noqa: E731
     mechs = [d.mechanism() for d in designs]
     a = col([m.crank for m in mechs])
@@ -295,22 +292,7 @@ def _fourbar_motion_batch(designs: list) -> tuple[np.ndarray, np.ndarray, np.nda
     sigma = col([m.sigma for m in mechs], np.int64)
     n = designs[0].motion.samples
     th = np.stack([np.linspace(x.motion.start, x.motion.end, n) for x in designs])
-    # FourBar.positions
-    A = a * np.exp(1j * th)
-    B, ok = circle_circle(A, b, d.astype(complex), c, sigma)
-    # FourBar.motion, up to the coupler velocity
-    z2, z3, z4 = A, B - A, B - d
-    with np.errstate(invalid="ignore", divide="ignore"):
-        t3 = np.angle(z3)
-        sin_mu = cross(z3, z4) / (b * c)
-        regular = ok & (np.abs(sin_mu) > TOL.toggle)
-        w2 = 1.0
-        w3, _ = _solve2(z3, z4, -w2 * z2)
-    w3 = np.where(regular, w3, np.nan)
-    nan = np.full_like(th, np.nan)
-    body = BodyMotion(input_angle=th, ref=A, v_ref=1j * w2 * z2, a_ref=nan, j_ref=nan,
-                      angle=np.where(ok, t3, np.nan), omega=w3, alpha=nan, alpha_dot=nan,
-                      ok=regular)
+    body = solve_loop(a, b, c, d, th, sigma, order=1).coupler()
     uv = np.array([complex(m.tracer[0], m.tracer[1]) for m in mechs])[:, None]
     with np.errstate(invalid="ignore"):
         tr = body.point(uv)
@@ -318,9 +300,9 @@ def _fourbar_motion_batch(designs: list) -> tuple[np.ndarray, np.ndarray, np.nda
 
 
 def _straightness_row(th: np.ndarray, pos: np.ndarray, vel: np.ndarray) -> dict:
-    """zone width, stroke, velocity variation of one variant, as cadgen.analysis.analyze."""
-    from .kinematics.straightness import straightness, velocity_variation
-    from .planar import to_xy
+    """zone width, stroke, velocity variation of one variant, as cadgen.analysis.design_analysis.analyze."""
+    from ..kinematics.straightness import straightness, velocity_variation
+    from ..planar import to_xy
     speed = np.abs(vel)
     finite = np.isfinite(speed)
     st = straightness(th, to_xy(pos), None)
@@ -331,8 +313,8 @@ def _straightness_row(th: np.ndarray, pos: np.ndarray, vel: np.ndarray) -> dict:
 
 
 def _analysis_row(design) -> dict:
-    """The table's analyze columns from cadgen.analysis.analyze (the reference path)."""
-    from .analysis import analyze
+    """The table's analyze columns from cadgen.analysis.design_analysis.analyze (the reference path)."""
+    from ..analysis.design_analysis import analyze
     d = analyze(design).to_dict()
     s = d["straightness"]
     row = {"zone_width_mm": s["zone_width"], "stroke_mm": s["stroke"],
@@ -345,7 +327,7 @@ def _analysis_row(design) -> dict:
 
 def analyze_batch(designs: list) -> list[dict | Exception]:
     """Analyze columns of many designs; four-bars in vectorised groups (same sample count),
-    others through :func:`cadgen.analysis.analyze`. An item is an Exception where it failed."""
+    others through :func:`cadgen.analysis.design_analysis.analyze`. An item is an Exception where it failed."""
     out: list[dict | Exception | None] = [None] * len(designs)
     groups: dict[int, list[int]] = {}
     for i, d in enumerate(designs):
@@ -403,14 +385,14 @@ def _retry(fn, tries: int = 2):
 
 
 def _build_step(design, vdir: Path, out: Path, formats) -> dict:
-    from .export import bom_rows, build
+    from ..export.pipeline import bom_rows, build
     _link_cache(vdir, out)
     res = _retry(lambda: build(design, vdir, formats, cache=True))
     return {"mass_g": float(bom_rows(design, res.items)["total_mass_g"])}
 
 
 def _check_step(design, vdir: Path, out: Path, poses) -> tuple[dict, str | None]:
-    from .check import check_design, write_json
+    from ..validation.design_check import check_design, write_json
     _link_cache(vdir, out)
     r = _retry(lambda: check_design(design, vdir, poses=poses, cache=True))
     folder = vdir / design.name
@@ -443,7 +425,7 @@ def run_batch(task: dict) -> list[dict]:
     out (the OUT folder), sweep_dir, formats, poses. Returns one record per variant; every
     error is caught and recorded, so a batch never fails for a bad variant.
     """
-    from .design import apply_overrides, from_dict
+    from ..design.schema import apply_overrides, from_dict
     raw, steps = task["raw"], task["steps"]
     out = Path(task["out"])
     sweep_dir = Path(task["sweep_dir"])
@@ -688,7 +670,7 @@ def _batches(todo: list, size: int) -> list[list]:
 #: what the fork server imports before it forks workers for build/check variants: importing
 #: the CAD stack starts no OpenCascade threads, so forking after it is safe, and each worker then
 #: starts in milliseconds instead of seconds (no bytecode is cached on this machine)
-HEAVY_PRELOAD = ["cadgen.sweep", "cadgen.export", "cadgen.check", "build123d", "trimesh",
+HEAVY_PRELOAD = ["cadgen.sweep.runner", "cadgen.export.pipeline", "cadgen.validation.design_check", "build123d", "trimesh",
                  "manifold3d", "fcl"]
 
 
@@ -723,7 +705,7 @@ def _local_executor(jobs: int, heavy: bool = False):
     from concurrent.futures import ProcessPoolExecutor
     if "forkserver" in mp.get_all_start_methods():
         ctx = mp.get_context("forkserver")
-        ctx.set_forkserver_preload(HEAVY_PRELOAD if heavy else ["cadgen.sweep"])
+        ctx.set_forkserver_preload(HEAVY_PRELOAD if heavy else ["cadgen.sweep.runner"])
     else:   # pragma: no cover - Windows, macOS without fork server
         ctx = mp.get_context("spawn")
     return ProcessPoolExecutor(max_workers=jobs, mp_context=ctx)
@@ -802,7 +784,7 @@ def load_raw(path: str | Path, overrides: dict | None) -> dict:
     repair what the base lacks, and every variant is validated on its own)."""
     import tomllib
 
-    from .design import apply_overrides
+    from ..design.schema import apply_overrides
     p = Path(path)
     try:
         text = p.read_bytes().decode("utf-8")
@@ -835,13 +817,13 @@ def run_sweep(design_path: str | Path, vary: Iterable[str | Vary], *, sample: st
     variants (the rest stay pending: run again to continue); connect_timeout: seconds to reach
     the scheduler. Input errors raise DesignError.
     """
-    from .design import SLUG
+    from ..design.schema import SLUG
     t_start = time.perf_counter()
     steps = _steps(steps)
     raw = load_raw(design_path, overrides)
     name = raw.get("name")
     if not isinstance(name, str) or not SLUG.match(name):
-        from .design import from_dict
+        from ..design.schema import from_dict
         from_dict(raw)   # raises the design's own error for the name
         raise DesignError("name", f"must be a plain slug, got {name!r}")   # pragma: no cover
     varies = resolve_vary([v if isinstance(v, Vary) else parse_vary(v) for v in vary], raw)

@@ -12,11 +12,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .design import MAX_SAMPLES, Design
-from .errors import DesignError
-from .kinematics.invariants import extrema, fourbar_poles, instant_geometry, num, pt
-from .planar import to_xy, unit
-from .tolerances import TOL
+from ..design.schema import MAX_SAMPLES, Design
+from ..errors import DesignError
+from ..kinematics.invariants import extrema, fourbar_poles, instant_geometry, num, pt
+from ..planar import to_xy, unit
+from ..tolerances import TOL
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -165,7 +165,7 @@ def longest_within(design: Design, tolerance: float, samples: int = 3600) -> dic
     minimum-zone straightness of ``tolerance`` mm."""
     if not (isinstance(tolerance, (int, float)) and math.isfinite(tolerance) and tolerance > 0):
         raise DesignError("--within", f"must be > 0 (mm), got {tolerance}")
-    from .kinematics.straightness import longest_interval_within
+    from ..kinematics.straightness import longest_interval_within
     lo, hi, periodic = search_domain(design)
     th = np.linspace(lo, hi, samples, endpoint=not periodic)
     mech = design.mechanism()
@@ -194,7 +194,7 @@ def analyze(design: Design, at=(), samples: int | None = None, within: float | N
     mech, m = _motion(design, th)
     body = m.coupler if design.kind == "fourbar" else m.planet
     xy = to_xy(m.tracer.position)
-    from .kinematics.straightness import straightness
+    from ..kinematics.straightness import straightness
     # an interval may end on a toggle or change point, where velocities are undefined: the
     # velocity variation is taken over the poses where they exist
     speed = np.abs(m.tracer.velocity)
@@ -202,7 +202,7 @@ def analyze(design: Design, at=(), samples: int | None = None, within: float | N
     st = straightness(th, xy, None)
     sdict = st.to_dict()
     if finite.sum() >= 2 and np.nanmean(speed) > 0:
-        from .kinematics.straightness import velocity_variation
+        from ..kinematics.straightness import velocity_variation
         sdict["velocity_variation"] = velocity_variation(speed[finite])
     else:
         sdict["velocity_variation"] = None

@@ -59,7 +59,7 @@ try:  # soft optional dependencies: fail with a message saying what to install
     import trimesh
 except ImportError as exc:  # pragma: no cover - exercised only in a broken environment
     raise ImportError(
-        "cadgen.motion_check needs trimesh, manifold3d and python-fcl: "
+        "cadgen.validation.engine needs trimesh, manifold3d and python-fcl: "
         "pip install trimesh manifold3d python-fcl (they are in cadgen's pyproject.toml)"
     ) from exc
 

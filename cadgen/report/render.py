@@ -1,7 +1,7 @@
 """The HTML report of a design (``cadgen report``) and its SVG animation.
 
 ``out/<name>/report.html`` is one self-contained file: no network at view time (three.js is
-inlined from the copy vendored in ``cadgen/report_assets/``; a Content-Security-Policy with
+inlined from the copy vendored in ``cadgen/report/assets/``; a Content-Security-Policy with
 ``default-src 'none'`` and per-script hashes keeps it that way and stops any script that is
 not ours). Everything is computed here in Python and embedded as JSON; the page only draws:
 
@@ -9,7 +9,7 @@ not ours). Everything is computed here in Python and embedded as JSON; the page 
   velocity pole P, relative pole Q and collineation axis PQ (four-bar), pole tangent and normal,
   inflection circle and pole W, tangential circle, acceleration pole J, Ball's point U, the
   tracer's curvature centre C;
-* per-part (n, 4, 4) transforms from :func:`cadgen.layout.part_transforms` (3D view and the
+* per-part (n, 4, 4) transforms from :func:`cadgen.hardware.layout.part_transforms` (3D view and the
   2-D link outlines), and each part's mesh from the built STL files (vertices merged,
   decimated by vertex clustering when a part is very large) as base64 float32 / uint32;
 * static SVG charts (tracer path in its minimum zone, transmission angle, tracer speed,
@@ -37,7 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
-ASSETS = Path(__file__).resolve().parent / "report_assets"
+ASSETS = Path(__file__).resolve().parent / "assets"
 MAX_TRIANGLES_PER_PART = 60_000
 MAX_POSES = 361
 
@@ -114,7 +114,7 @@ def three_classic_script() -> str:
 def slider_poses(design) -> np.ndarray:
     """Crank angles (rad) of the slider: the interval the layout (and the check) sweep: a full
     turn in 1 degree steps when the crank turns fully, else the design interval (ends included)."""
-    from .layout import layout
+    from ..hardware.layout import layout
     lo, hi = layout(design).sweep
     if abs((hi - lo) - 2 * math.pi) < 1e-12:
         return lo + np.arange(360) * (2 * math.pi / 360)
@@ -130,7 +130,7 @@ def _nearest(poses_deg: np.ndarray, at_deg: float) -> int:
 # ----------------------------------------------------------------------------- geometry data
 def geometry_data(design, theta: np.ndarray) -> dict:
     """Everything the mechanism drawing needs at every pose (JSON-ready lists, one per pose)."""
-    from .kinematics.invariants import fourbar_poles, instant_geometry
+    from ..kinematics.invariants import fourbar_poles, instant_geometry
     mech = design.mechanism()
     m = mech.motion(theta)
     fourbar = design.kind == "fourbar"
@@ -178,7 +178,7 @@ def _rigid(M: np.ndarray) -> tuple:
 
 def outlines_2d(design, lay) -> list:
     """Top-view shapes of the parts in their own frames (mm): outline polygon, holes, circles."""
-    from .specs import GearSpec, PinSpec, PlateSpec, SpacerSpec, outline_polygon
+    from ..hardware.specs import GearSpec, PinSpec, PlateSpec, SpacerSpec, outline_polygon
     out = []
     for name, p in lay.parts.items():
         s = p.spec
@@ -417,8 +417,8 @@ class ReportResult:
 
 
 def _straightness(design):
-    from .kinematics.straightness import minimum_zone
-    from .planar import to_xy
+    from ..kinematics.straightness import minimum_zone
+    from ..planar import to_xy
     mo = design.motion
     th = np.linspace(mo.start, mo.end, mo.samples)
     xy = to_xy(design.mechanism().tracer_path(th))
@@ -431,8 +431,8 @@ def collect(design, out_dir: Path, *, at_deg: float | None = None, check: dict |
             check_status: str = "not run", build: dict | None = None) -> dict:
     """All page data. ``check``: {"report": check.json dict, "series": {...}, "poses_deg": [...]}
     or None; ``build``: {"manifest": ..., "bom": ..., "status": ...} or None."""
-    from .analysis import analyze
-    from .layout import layout, part_transforms
+    from ..analysis.design_analysis import analyze
+    from ..hardware.layout import layout, part_transforms
     lay = layout(design)
     theta = slider_poses(design)
     deg = np.degrees(theta)
@@ -1040,7 +1040,7 @@ def _csp_hash(code: str) -> str:
 def render_html(ctx: dict, design) -> str:
     d = ctx["data"]
     info = three_info()
-    from . import __version__
+    from ..version import __version__
     mesh = ctx.get("mesh")
     three_js = three_classic_script() if mesh else ""
     scripts = [APP_JS] + ([three_js, VIEW3D_JS] if mesh else [])
@@ -1105,7 +1105,7 @@ def animation_svg(design, *, frames: int = 120, duration: float = 6.0) -> str:
     """The mechanism's top view as an SVG animated with SMIL: each part's outline moved by
     nested translate / rotate ``animateTransform`` taken from :func:`part_transforms` (a full
     turn when the crank turns fully, else forth and back over the interval)."""
-    from .layout import layout, part_transforms
+    from ..hardware.layout import layout, part_transforms
     lay = layout(design)
     lo, hi = lay.sweep
     full = abs((hi - lo) - 2 * math.pi) < 1e-12
@@ -1189,14 +1189,14 @@ def write_report(design, out: str | Path = "out", *, run_build: bool = True, run
     ``out/<name>/report.html`` and ``animation.svg`` atomically. Returns (result, check report
     or None)."""
     import time
-    from .fileio import atomic_write
+    from ..fileio import atomic_write
     t0 = time.perf_counter()
     out = Path(out)
     folder = out / design.name
     timings = {}
     build = None
     if run_build:
-        from .export import build as do_build
+        from ..export.pipeline import build as do_build
         t = time.perf_counter()
         res = do_build(design, out, cache=cache)
         timings["build_s"] = time.perf_counter() - t
@@ -1214,7 +1214,7 @@ def write_report(design, out: str | Path = "out", *, run_build: bool = True, run
     crep = None
     status = "not run"
     if run_check:
-        from .check import check_design, write_json, write_svg
+        from ..validation.design_check import check_design, write_json, write_svg
         t = time.perf_counter()
         crep = check_design(design, out, poses=poses, cache=cache)
         folder.mkdir(parents=True, exist_ok=True)

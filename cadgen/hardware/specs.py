@@ -1,6 +1,6 @@
 """Plain part specs and their 2-D outline geometry (no CAD, no kinematics).
 
-The part builders in :mod:`cadgen.parts` read only these frozen dataclasses; :mod:`cadgen.layout`
+The part builders in :mod:`cadgen.hardware.parts` read only these frozen dataclasses; :mod:`cadgen.hardware.layout`
 derives them from a design. Outlines are lists of :class:`Line` and :class:`Arc` (true arcs, for
 DXF/SVG and for the solids).
 """
@@ -120,7 +120,7 @@ class SpacerSpec:
 
 @dataclass(frozen=True, kw_only=True)
 class GearSpec:
-    """Keyword arguments of cadgen.parts.gears.RingGearSpec / PlanetGearSpec plus extra holes."""
+    """Keyword arguments of cadgen.hardware.parts.gears.RingGearSpec / PlanetGearSpec plus extra holes."""
 
     kind: str                                   # "ring" | "planet"
     params: tuple[tuple[str, object], ...]      # sorted (key, value) pairs

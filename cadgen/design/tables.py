@@ -1,7 +1,7 @@
 """Optional design tables beyond [linkage] and [motion]: [hardware], [gears], [checks].
 
-Each table maps key -> (check, default); registered into cadgen.design.EXTRA_TABLES at import.
-Cross-table rules go into cadgen.design.VALIDATORS. Keep this module pure (no CAD imports).
+Each table maps key -> (check, default); registered into cadgen.design.schema.EXTRA_TABLES at import.
+Cross-table rules go into cadgen.design.schema.VALIDATORS. Keep this module pure (no CAD imports).
 Every key is documented in docs/hardware.md. Lengths in mm, angles in degrees, density in
 g/cm^3.
 """
@@ -10,18 +10,18 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from .errors import DesignError
-from . import fits as _fits
+from ..errors import DesignError
+from ..standards import fits as _fits
 
 
 def _design_checks():
-    # imported lazily: cadgen.design imports this module while it is being initialised
-    from . import design as d
+    # imported lazily: cadgen.design.schema imports this module while it is being initialised
+    from . import schema as d
     return d
 
 
 class _Lazy:
-    """A check that resolves a helper from cadgen.design at call time."""
+    """A check that resolves a helper from cadgen.design.schema at call time."""
 
     def __init__(self, name: str, *args):
         self.name, self.args = name, args
@@ -75,7 +75,7 @@ def _int_range(lo: int, hi: int | None = None):
 
 count = _int_range(0)
 pos_int = _int_range(1)
-poses_count = _int_range(1, 36_000)      # = cadgen.check.MAX_POSES
+poses_count = _int_range(1, 36_000)      # = cadgen.validation.design_check.MAX_POSES
 
 
 #: the links a four-bar stacks (hardware.layer_order names them)
@@ -293,7 +293,7 @@ def check_hardware(design) -> None:
 def check_gears(design) -> None:
     if design.kind != "cardan":
         return
-    from .involute import (GearPairSpec, is_undercut, min_profile_shift_no_undercut)
+    from ..standards.involute import (GearPairSpec, is_undercut, min_profile_shift_no_undercut)
     g = design.table("gears")
     hw = design.table("hardware")
     lk = design.linkage

@@ -35,23 +35,53 @@ from xml.sax.saxutils import escape
 
 import numpy as np
 
-from . import __version__
-from .fileio import atomic_write
-from .layout import Arc, GearSpec, Line, PinSpec, PlateSpec, SpacerSpec, layout, start_transforms
+from ..version import __version__
+from ..fileio import atomic_write
+from ..hardware.layout import Arc, GearSpec, Line, PinSpec, PlateSpec, SpacerSpec, layout, start_transforms
 
 FORMATS = ("step", "stl", "3mf", "dxf", "svg")
 CACHE_VERSION = "1"
 STEP_TIMESTAMP = "2000-01-01T00:00:00"
-_PKG = Path(__file__).resolve().parent
+#: the code that makes a cached part's files: the part builders, their specs and the gear
+#: calculator they call, and the export stage (meshing, STEP/STL writers). Found by import, so a
+#: moved or renamed module is still hashed (or fails loudly), never silently skipped.
+PART_CODE = ("cadgen.hardware.parts", "cadgen.hardware.specs", "cadgen.standards.involute",
+             "cadgen.export")
 
 
-# ----------------------------------------------------------------------------- hashing
+def _module_sources(names) -> list[tuple[str, bytes]]:
+    """(module name, source bytes) of the named modules and of every module below a named
+    package, in name order."""
+    import importlib
+    import pkgutil
+    found: dict[str, bytes] = {}
+    for name in names:
+        mod = importlib.import_module(name)
+        mods = [mod]
+        if hasattr(mod, "__path__"):
+            mods += [importlib.import_module(m.name)
+                     for m in pkgutil.walk_packages(mod.__path__, name + ".")]
+        for m in mods:
+            src = m.__spec__.loader.get_source(m.__name__)
+            if src is None:
+                raise RuntimeError(f"no source for {m.__name__}: the part cache cannot be keyed")
+            found[m.__name__] = src.encode()
+    return sorted(found.items())
+
+
+_CODE_HASH: str | None = None
+
+
 def _code_hash() -> str:
-    h = hashlib.sha256(CACHE_VERSION.encode())
-    for p in sorted((_PKG / "parts").glob("*.py")) + [_PKG / "export.py"]:
-        h.update(p.name.encode())
-        h.update(p.read_bytes())
-    return h.hexdigest()[:16]
+    """16 hex digits over CACHE_VERSION and the source of :data:`PART_CODE` (memoised)."""
+    global _CODE_HASH
+    if _CODE_HASH is None:
+        h = hashlib.sha256(CACHE_VERSION.encode())
+        for name, src in _module_sources(PART_CODE):
+            h.update(name.encode() + b"\0")
+            h.update(src)
+        _CODE_HASH = h.hexdigest()[:16]
+    return _CODE_HASH
 
 
 def spec_hash(spec, code: str | None = None) -> str:
@@ -421,7 +451,7 @@ class PartCache:
             shp = import_brep(str(brep))
             part = Part(shp.wrapped) if not isinstance(shp, Part) else shp
         else:
-            from .parts.factory import make_part
+            from ..hardware.parts.factory import make_part
             part = make_part(item.spec)
             if self.enabled:
                 from build123d import export_brep
@@ -546,7 +576,7 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
     formats = tuple(dict.fromkeys(f.lower() for f in formats))
     bad = [f for f in formats if f not in FORMATS]
     if bad:
-        from .errors import DesignError
+        from ..errors import DesignError
         raise DesignError("--format", f"unknown format {bad[0]!r} (use {', '.join(FORMATS)})")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

@@ -1,8 +1,8 @@
 """Cardan gear pair solids: a fixed internal ring gear and the planet gear rolling in it.
 
-Frames (see :mod:`cadgen.involute`): each gear's axis is the z axis, its teeth occupy
+Frames (see :mod:`cadgen.standards.involute`): each gear's axis is the z axis, its teeth occupy
 ``0 <= z <= face_width``. The ring has a tooth SPACE centred on +x, the planet a TOOTH
-centred on +x; :func:`cadgen.involute.planet_phase_for_mesh` gives the planet rotation that
+centred on +x; :func:`cadgen.standards.involute.planet_phase_for_mesh` gives the planet rotation that
 meshes them (0 for these frames).
 
 Flanks are true involutes: each flank is one B-spline edge interpolating exact involute
@@ -21,7 +21,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from build123d import Edge, Face, Part, Pos, Vector, Wire, extrude
 
-from cadgen.involute import GearPairSpec, ToothGeometry, roll_angle_at, split_backlash
+from ...standards.involute import GearPairSpec, ToothGeometry, roll_angle_at, split_backlash
 
 __all__ = ["PlanetGearSpec", "RingGearSpec", "gear_specs_from_pair", "make_planet_gear",
            "make_ring_gear", "planet_profile_edges", "planet_profile_face", "planet_profile_wire",
@@ -154,7 +154,7 @@ def gear_specs_from_pair(pair: GearPairSpec, *, face_width: float, bore_diameter
                          rim_thickness: float | None = None, flange_thickness: float | None = None,
                          flange_width: float | None = None, bolt_count: int = 6,
                          bolt_hole_diameter: float | None = None) -> tuple[RingGearSpec, PlanetGearSpec]:
-    """Ring and planet specs of a :class:`cadgen.involute.GearPairSpec` (mm).
+    """Ring and planet specs of a :class:`cadgen.standards.involute.GearPairSpec` (mm).
 
     Defaults: rim 2.5 m, flange a third of the face width thick (a mid-face section stays
     clear of its top face) and ``3 * bolt hole`` wide, bolt

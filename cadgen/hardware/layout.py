@@ -12,7 +12,7 @@ the Cardan ring centre O = (0, 0).
 Link frames: crank origin A0, +x towards A; coupler origin A, +x towards B (so the tracer is at
 its design (u, v)); walker origin B0, +x towards B; carrier origin O, +x towards the planet
 centre; planet and tracer plate: the planet's own frame (a tooth on +x, see
-:mod:`cadgen.involute`); pins, spacers: origin on the pin axis.
+:mod:`cadgen.standards.involute`); pins, spacers: origin on the pin axis.
 
 Stacking (z layers, bottom up; gap ``hardware.layer_gap`` between all stacked parts):
 four-bar: base, then crank / walker / coupler in the first order (of all six) in which every
@@ -34,8 +34,8 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from .design_tables import fitted
-from .errors import DesignError
+from ..design.tables import fitted
+from ..errors import DesignError
 from .specs import (  # noqa: F401  (re-exported: the layout's vocabulary)
     Line,
     Arc,
@@ -128,7 +128,7 @@ def _mat(x, y, z, ang) -> np.ndarray:
 
 
 def _gear_pair(design):
-    from .involute import GearPairSpec
+    from ..standards.involute import GearPairSpec
     g = design.table("gears")
     lk = design.linkage
     return GearPairSpec(module=lk.module, z_ring=lk.ring_teeth,
@@ -548,9 +548,9 @@ def _fit_info(hw) -> dict:
 
 def planet_phase(design) -> float:
     """Rotation (rad) of the planet's frame at carrier angle 0: the phase that meshes with the
-    ring (:func:`cadgen.involute.planet_phase_for_mesh`) plus ``gears.planet_phase_teeth``
+    ring (:func:`cadgen.standards.involute.planet_phase_for_mesh`) plus ``gears.planet_phase_teeth``
     planet tooth pitches (0 for a sound design; 0.5 puts the planet's teeth on the ring's)."""
-    from .involute import planet_phase_for_mesh
+    from ..standards.involute import planet_phase_for_mesh
     z = design.linkage.ring_teeth
     extra = design.table("gears").get("planet_phase_teeth", 0.0)
     return planet_phase_for_mesh(z, z // 2, 0.0) + extra * 2 * math.pi / (z // 2)
@@ -561,7 +561,7 @@ def _cardan(design) -> Layout:
     gt = design.table("gears")
     lk = design.linkage
     pair = _gear_pair(design)
-    from .involute import split_backlash
+    from ..standards.involute import split_backlash
     th_p, wi_r = split_backlash(pair.backlash, pair.planet_share)
     r = lk.ring_radius / 2
     bore_d, pin_d = fitted(hw, hw["pin_diameter"])

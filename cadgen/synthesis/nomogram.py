@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import DesignError
+from ..errors import DesignError
 
 CHARTS = ("rau", "hoeken", "euler-savary")
 SAMPLES = 1441          # = the synth specs' default output_samples (motion.samples of a design)
@@ -48,7 +48,7 @@ ES_R = tuple(np.round(np.linspace(-2.0, 2.0, 161), 6))
 # =============================================================================== cells
 def _zone_ratio(X) -> tuple[float, float, float]:
     """(width / stroke, width, stroke) of a sampled path (complex), minimum zone."""
-    from .kinematics.straightness import minimum_zone
+    from ..kinematics.straightness import minimum_zone
     if not np.all(np.isfinite(X)):
         return math.nan, math.nan, math.nan
     z = minimum_zone(np.c_[X.real, X.imag])
@@ -59,7 +59,7 @@ def rau_cell(e_over_r: float, span_deg: float, vertex: str, samples: int = SAMPL
     """One Rau cell (ring radius R = 2, r = 1: lengths in planet radii). nan where the span
     passes the branch limit. Keys: straightness_per_stroke_percent, zone_over_r, stroke_over_r,
     branch_limit_deg, tracer_angle_deg."""
-    from .kinematics.synthesis import rau
+    from .line import rau
     out = {"vertex": vertex, "e_over_r": e_over_r, "span_deg": span_deg}
     try:
         r = rau(ring_radius=2.0, e=float(e_over_r), vertex=vertex, span=math.radians(span_deg))
@@ -77,7 +77,7 @@ def rau_cell(e_over_r: float, span_deg: float, vertex: str, samples: int = SAMPL
 
 def hoeken_cells(ground, coupler, window_deg: float, samples: int = SAMPLES) -> list[dict]:
     """Hoeken-family cells for every (ground, coupler) pair (crank 1), one batch of poses."""
-    from .kinematics.synthesis import _interior_0pi, batch_cos_mu, batch_pose
+    from .line import _interior_0pi, batch_cos_mu, batch_pose
     g = np.asarray(ground, dtype=float)[:, None]
     b = np.asarray(coupler, dtype=float)[:, None]
     t0, t1 = math.radians(180.0 - window_deg / 2), math.radians(180.0 + window_deg / 2)
@@ -293,7 +293,7 @@ HOEKEN_KEYS = {"ground_over_crank", "coupler_over_crank", "window_deg", "crank",
 
 
 def parse_pairs(pairs: list[str]) -> dict:
-    from .design import parse_value
+    from ..design.schema import parse_value
     out = {}
     for p in pairs:
         k, sep, v = p.partition("=")
@@ -312,8 +312,8 @@ def synth_from_nomogram(chart: str, pairs: list[str], *, output_samples: int = S
             optional name.
     The figures carry ``nomogram.chart_value_percent``: the chart's cell value for this point.
     """
-    from .design import integer, number, one_of, positive, string
-    from .synth_spec import _design_data, _header, _verify, spec_from_dict, synthesize
+    from ..design.schema import integer, number, one_of, positive, string
+    from .spec import _design_data, _header, _verify, spec_from_dict, synthesize
     kv = parse_pairs(pairs)
     k = f"--from-nomogram {chart}"
     if chart not in ("rau", "hoeken"):
@@ -391,7 +391,7 @@ def synth_from_nomogram(chart: str, pairs: list[str], *, output_samples: int = S
                                                     "coupler_over_crank": b, "window_deg": w},
                        "chart_value_percent": ratio, "mu_min_deg": cell["mu_min_deg"],
                        "mu_max_deg": cell["mu_max_deg"]}
-    from .synth_spec import Outcome
+    from .spec import Outcome
     hdr = _header(spec, fig)
     hdr[0] = "Made by `cadgen synth --from-nomogram hoeken` (no search)."
     return Outcome(data=data, figures=fig, header=hdr)
