@@ -24,7 +24,7 @@ from cadgen.hardware.layout import PinSpec, layout
 
 from conftest import DESIGNS, ROOT
 
-BAD = ROOT / "tests" / "designs_bad"
+BAD = ROOT / "tests" / "validation" / "designs_bad"
 DEFECTS = tomllib.loads((BAD / "defects.toml").read_text())
 POSES = 180
 

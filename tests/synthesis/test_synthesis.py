@@ -14,7 +14,7 @@ from cadgen.kinematics import CardanPair, FourBar
 from cadgen.synthesis.line import LineProblem, best_tracer_lp, batch_pose, optimize_line, rau
 from cadgen.synthesis.spec import load_spec, spec_from_dict
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SPECS = ROOT / "designs" / "specs"
 NORTON = {180: 0.0963, 140: 0.0231, 100: 0.00476, 60: 0.00027}   # % straightness / stroke
 

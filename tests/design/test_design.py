@@ -11,8 +11,8 @@ from cadgen.cli import main
 from cadgen.design.schema import load_design
 from cadgen.errors import DesignError
 
-HOEKEN = Path(__file__).resolve().parents[1] / "designs" / "hoeken.toml"
-CARDAN = Path(__file__).resolve().parents[1] / "designs" / "cardan.toml"
+HOEKEN = Path(__file__).resolve().parents[2] / "designs" / "hoeken.toml"
+CARDAN = Path(__file__).resolve().parents[2] / "designs" / "cardan.toml"
 
 
 def run_cli(capsys, *argv):
