@@ -17,6 +17,16 @@ class DesignError(CadgenError, ValueError):
         super().__init__(f"{key}: {message}" if key else message)
 
 
+class ParameterError(ValueError):
+    """A calculator's parameter is out of its domain; ``param`` names it (e.g. "profile_shift")
+    so the caller can map it to its own key without parsing the message."""
+
+    def __init__(self, param: str, message: str):
+        self.param = param
+        self.message = message
+        super().__init__(message)
+
+
 class CheckFailed(Exception):
     """A verdict, not an input error (exit 1): a check or search that did not succeed."""
 

@@ -12,7 +12,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..design.schema import MAX_SAMPLES, Design
+from ..design.schema import Design
+from ..limits import MAX_SAMPLES
 from ..errors import DesignError
 from ..kinematics.invariants import extrema, fourbar_poles, instant_geometry, num, pt
 from ..planar import to_xy, unit

@@ -27,8 +27,9 @@ def run(args) -> int:
 
     from ..design.schema import load_design
     from ..errors import CheckFailed, DesignError
-    if args.poses is not None and not 1 <= args.poses <= 36_000:
-        raise DesignError("--poses", f"must be in 1..36000, got {args.poses}")
+    from ..limits import MAX_POSES
+    if args.poses is not None and not 1 <= args.poses <= MAX_POSES:
+        raise DesignError("--poses", f"must be in 1..{MAX_POSES}, got {args.poses}")
     designs = [load_design(p, args.overrides) for p in args.design]  # all inputs first: exit 2
     from ..hardware.layout import layout
     for d in designs:        # layout errors (hardware.pin_protrusion, spacer_diameter) too

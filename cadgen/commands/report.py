@@ -30,8 +30,9 @@ def run(args) -> int:
 
     from ..design.schema import load_design
     from ..errors import CheckFailed, DesignError
-    if args.poses is not None and not 1 <= args.poses <= 36_000:
-        raise DesignError("--poses", f"must be in 1..36000, got {args.poses}")
+    from ..limits import MAX_POSES
+    if args.poses is not None and not 1 <= args.poses <= MAX_POSES:
+        raise DesignError("--poses", f"must be in 1..{MAX_POSES}, got {args.poses}")
     if args.at is not None and not (-1e6 < args.at < 1e6):
         raise DesignError("--at", f"must be a crank angle in degrees, got {args.at}")
     design = load_design(args.design, args.overrides)

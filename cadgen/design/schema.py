@@ -15,10 +15,10 @@ from pathlib import Path
 from typing import Any, Callable
 
 from ..errors import DesignError
+from ..limits import MAX_SAMPLES
 
 SCHEMA = 1
 SLUG = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_-]{0,63}$")
-MAX_SAMPLES = 1_000_000
 
 
 # ----------------------------------------------------------------------------- value checks

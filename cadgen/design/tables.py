@@ -11,6 +11,7 @@ import math
 from typing import Any
 
 from ..errors import DesignError
+from ..limits import MAX_POSES
 from ..standards import fits as _fits
 
 
@@ -75,7 +76,7 @@ def _int_range(lo: int, hi: int | None = None):
 
 count = _int_range(0)
 pos_int = _int_range(1)
-poses_count = _int_range(1, 36_000)      # = cadgen.validation.design_check.MAX_POSES
+poses_count = _int_range(1, MAX_POSES)
 
 
 #: the links a four-bar stacks (hardware.layer_order names them)

@@ -37,9 +37,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ..limits import MAX_REPORT_POSES
+
 ASSETS = Path(__file__).resolve().parent / "assets"
 MAX_TRIANGLES_PER_PART = 60_000
-MAX_POSES = 361
 
 
 # ----------------------------------------------------------------------------- escaping
@@ -118,7 +119,7 @@ def slider_poses(design) -> np.ndarray:
     lo, hi = layout(design).sweep
     if abs((hi - lo) - 2 * math.pi) < 1e-12:
         return lo + np.arange(360) * (2 * math.pi / 360)
-    n = int(min(MAX_POSES, max(61, round(math.degrees(hi - lo) / 0.25) + 1)))
+    n = int(min(MAX_REPORT_POSES, max(61, round(math.degrees(hi - lo) / 0.25) + 1)))
     return np.linspace(lo, hi, n)
 
 

@@ -43,6 +43,7 @@ from typing import Any, Callable, Iterable
 import numpy as np
 
 from ..fileio import atomic_write
+from ..limits import MAX_VARIANTS
 from ..errors import CadgenError, DesignError
 
 __all__ = ["Vary", "parse_vary", "resolve_vary", "make_plan", "variant_key", "base_digest",
@@ -58,7 +59,6 @@ COLUMNS = {
     "check_passed": "bool", "checks_failed": "int",
     "passed": "bool", "status": "str", "error": "str",
 }
-MAX_VARIANTS = 10_000_000
 _VARY = re.compile(r"^\s*(?P<key>[^=\s]+)\s*=\s*(?P<range>.+?)\s*$")
 _ELEM = re.compile(r"^(?P<base>[A-Za-z0-9_.]+)\[(?P<i>\d+)\]$")
 RECORD_VERSION = 1

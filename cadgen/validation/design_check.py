@@ -46,6 +46,7 @@ from pathlib import Path
 import numpy as np
 
 from ..hardware.layout import GearSpec, PinSpec, PlateSpec, SpacerSpec, layout, part_transforms
+from ..limits import MAX_POSES
 
 __all__ = ["Assembly", "assemble", "assembly_transforms", "check_design", "CheckReport",
            "poses_of", "tracer_budget", "write_junit", "write_svg"]
@@ -142,7 +143,6 @@ def assembly_transforms(asm: Assembly, theta) -> dict[str, np.ndarray]:
 
 
 #: a sane bound on sampled poses (every pose is a mesh query per pair): 100 per degree
-MAX_POSES = 36_000
 
 
 def poses_of(design, n: int | None = None) -> np.ndarray:

@@ -1,0 +1,15 @@
+"""Bounds on counts the user may ask for (ground floor: imports nothing).
+
+One place for every limit that input validation enforces, so the design loader, the CLI and
+the stages agree and the error messages quote the same numbers.
+"""
+from __future__ import annotations
+
+#: path samples over the motion interval (motion.samples, analyze --samples): 2..MAX_SAMPLES
+MAX_SAMPLES = 1_000_000
+#: poses of the motion check (checks.samples, check/report --poses): 1..MAX_POSES
+MAX_POSES = 36_000
+#: poses on the report's crank slider (a page, not a proof: the check keeps its own count)
+MAX_REPORT_POSES = 361
+#: variants of one sweep plan (grid size or --samples of a Latin hypercube)
+MAX_VARIANTS = 10_000_000
