@@ -30,7 +30,7 @@ def main() -> None:
 
     import py_gearworks as pgw
 
-    from cadgen.standards.involute import GearPairSpec
+    from cadgen.standards.gear_pair import GearPairSpec
     from cadgen.hardware.parts.gears import gear_specs_from_pair, make_planet_gear, make_ring_gear  # noqa: I001
 
     m, z_ring, fw, j = 2.0, 48, 6.0, 0.1

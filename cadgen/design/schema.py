@@ -2,6 +2,11 @@
 
 Lengths in mm and angles in degrees in the file; the dataclasses keep the file's units (mm,
 deg) and offer radians through properties. See README "Design files" for every key.
+
+Knows: the top-level keys, [linkage] and [motion], and how a design is assembled from them and
+the optional tables of :mod:`cadgen.design.tables`. Imports :mod:`cadgen.design.values`,
+:mod:`cadgen.design.tables`, :mod:`cadgen.design.overrides`, the kinematics (a spec's
+mechanism) and the ground floor; nothing in cadgen.design imports this module.
 """
 from __future__ import annotations
 
@@ -10,81 +15,23 @@ import json
 import math
 import re
 import tomllib
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from ..errors import DesignError
+from ..kinematics import CardanPair, FourBar
 from ..limits import MAX_SAMPLES
+from .overrides import apply_overrides
+from .tables import TABLE_KEYS, Checks, Gears, Hardware, check_tables
+from .values import REQUIRED, fmt, integer, number, one_of, pair, positive, read_table, string
 
 SCHEMA = 1
 SLUG = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_-]{0,63}$")
 
 
-# ----------------------------------------------------------------------------- value checks
-def _num(key: str, v: Any) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise DesignError(key, f"must be a number, got {v!r}")
-    if not math.isfinite(v):
-        raise DesignError(key, f"must be finite, got {v!r}")
-    return float(v)
-
-
-def positive(key: str, v: Any) -> float:
-    x = _num(key, v)
-    if x <= 0:
-        raise DesignError(key, f"must be > 0, got {_fmt(v)}")
-    return x
-
-
-def nonneg(key: str, v: Any) -> float:
-    x = _num(key, v)
-    if x < 0:
-        raise DesignError(key, f"must be >= 0, got {_fmt(v)}")
-    return x
-
-
-def number(key: str, v: Any) -> float:
-    return _num(key, v)
-
-
-def integer(key: str, v: Any) -> int:
-    if isinstance(v, bool) or not isinstance(v, int):
-        raise DesignError(key, f"must be an integer, got {v!r}")
-    return v
-
-
-def string(key: str, v: Any) -> str:
-    if not isinstance(v, str):
-        raise DesignError(key, f"must be a string, got {v!r}")
-    return v
-
-
-def one_of(*choices: str) -> Callable[[str, Any], str]:
-    def check(key: str, v: Any) -> str:
-        if v not in choices:
-            raise DesignError(key, f"must be one of {', '.join(repr(c) for c in choices)}, got {v!r}")
-        return v
-    return check
-
-
-def pair(key: str, v: Any) -> tuple[float, float]:
-    if not isinstance(v, list) or len(v) != 2:
-        n = len(v) if isinstance(v, list) else None
-        got = f"{n} values" if n is not None else repr(v)
-        raise DesignError(key, f"must be a list of 2 numbers [x, y], got {got}")
-    return (_num(f"{key}[0]", v[0]), _num(f"{key}[1]", v[1]))
-
-
-def _fmt(v: Any) -> str:
-    if isinstance(v, float) and v.is_integer():
-        return str(int(v))
-    return repr(v) if isinstance(v, str) else str(v)
-
-
 # ----------------------------------------------------------------------------- the schema
 # section -> key -> (check, default); a default of REQUIRED means the key must be given.
-REQUIRED = object()
 
 LINKAGE_COMMON = {"kind": (one_of("fourbar", "cardan"), REQUIRED)}
 FOURBAR_KEYS = {
@@ -107,9 +54,8 @@ MOTION_KEYS = {
 }
 TOP_KEYS = {"schema", "name", "description", "linkage", "motion"}
 
-#: further tables, registered by the modules that own them (hardware, gears, checks):
-#: name -> {key: (check, default)}; each is optional in the file.
-EXTRA_TABLES: dict[str, dict[str, tuple[Callable, Any]]] = {}
+#: the optional tables (:mod:`cadgen.design.tables`): name -> {key: (check, default)}
+EXTRA_TABLES = TABLE_KEYS
 
 
 # ----------------------------------------------------------------------------- dataclasses
@@ -124,7 +70,6 @@ class FourBarSpec:
     tracer: tuple[float, float]
 
     def mechanism(self):
-        from ..kinematics import FourBar
         return FourBar(ground=self.ground, crank=self.crank, coupler=self.coupler,
                        walker=self.walker, branch=self.branch, tracer=self.tracer)
 
@@ -149,7 +94,6 @@ class CardanSpec:
         return self.ring_radius / 2.0
 
     def mechanism(self):
-        from ..kinematics import CardanPair
         return CardanPair(ring_radius=self.ring_radius, tracer=self.tracer)
 
 
@@ -179,7 +123,9 @@ class Design:
     description: str
     linkage: FourBarSpec | CardanSpec
     motion: Motion
-    tables: dict = field(default_factory=dict)   # validated extra tables (hardware, gears, ...)
+    hardware: Hardware = field(default_factory=Hardware)
+    gears: Gears = field(default_factory=Gears)
+    checks: Checks = field(default_factory=Checks)
     source: str | None = None
     data: dict = field(default_factory=dict, repr=False)   # the merged raw TOML data
 
@@ -196,54 +142,8 @@ class Design:
     def mechanism(self):
         return self.linkage.mechanism()
 
-    def table(self, name: str) -> dict:
-        return self.tables.get(name, {})
-
 
 # ----------------------------------------------------------------------------- loading
-def parse_value(text: str) -> Any:
-    """A --set value: a TOML value (21, 2.5, "open", [1, 2], true), else the plain string."""
-    try:
-        return tomllib.loads(f"v = {text}")["v"]
-    except tomllib.TOMLDecodeError:
-        return text
-
-
-def apply_overrides(data: dict, overrides: dict[str, Any] | None) -> dict:
-    """Apply {"linkage.crank": 21, ...} to the raw data (a deep copy is returned)."""
-    data = json.loads(json.dumps(data))
-    for dotted, value in (overrides or {}).items():
-        parts = dotted.split(".")
-        if not all(parts):
-            raise DesignError(dotted, "is not a valid key (use table.key, e.g. linkage.crank)")
-        node = data
-        for p in parts[:-1]:
-            nxt = node.setdefault(p, {})
-            if not isinstance(nxt, dict):
-                raise DesignError(dotted, f"{p} is not a table")
-            node = nxt
-        node[parts[-1]] = parse_value(value) if isinstance(value, str) else value
-    return data
-
-
-def _table(data: dict, name: str, keys: dict, *, allowed_extra: set[str] = frozenset()) -> dict:
-    raw = data.get(name, {})
-    if not isinstance(raw, dict):
-        raise DesignError(name, f"must be a table, got {raw!r}")
-    for k in raw:
-        if k not in keys and k not in allowed_extra:
-            raise DesignError(f"{name}.{k}", "unknown key")
-    out = {}
-    for k, (check, default) in keys.items():
-        if k in raw:
-            out[k] = check(f"{name}.{k}", raw[k])
-        elif default is REQUIRED:
-            raise DesignError(f"{name}.{k}", "is required")
-        else:
-            out[k] = default
-    return out
-
-
 def from_dict(data: dict, *, source: str | None = None) -> Design:
     """Validate raw design data (as parsed from TOML) into a :class:`Design`."""
     if not isinstance(data, dict):
@@ -273,7 +173,7 @@ def from_dict(data: dict, *, source: str | None = None) -> Design:
         raise DesignError("linkage.kind", "is required ('fourbar' or 'cardan')")
     kind = one_of("fourbar", "cardan")("linkage.kind", raw_l["kind"])
     keys = dict(LINKAGE_COMMON, **(FOURBAR_KEYS if kind == "fourbar" else CARDAN_KEYS))
-    lk = _table(data, "linkage", keys)
+    lk = read_table(data, "linkage", keys)
     if kind == "cardan":
         z = lk["ring_teeth"]
         if z < 8:
@@ -286,31 +186,25 @@ def from_dict(data: dict, *, source: str | None = None) -> Design:
 
     if "motion" not in data:
         raise DesignError("motion", "is required (start_deg, end_deg)")
-    mo = _table(data, "motion", MOTION_KEYS)
+    mo = read_table(data, "motion", MOTION_KEYS)
     if mo["end_deg"] <= mo["start_deg"]:
-        raise DesignError("motion.end_deg", f"must be > motion.start_deg ({_fmt(mo['start_deg'])}), "
-                                            f"got {_fmt(mo['end_deg'])}")
+        raise DesignError("motion.end_deg", f"must be > motion.start_deg ({fmt(mo['start_deg'])}), "
+                                            f"got {fmt(mo['end_deg'])}")
     if mo["end_deg"] - mo["start_deg"] > 360.0 + 1e-9:
         raise DesignError("motion.end_deg", f"the interval spans more than 360 deg "
-                                            f"({_fmt(mo['start_deg'])}..{_fmt(mo['end_deg'])})")
+                                            f"({fmt(mo['start_deg'])}..{fmt(mo['end_deg'])})")
     if not (2 <= mo["samples"] <= MAX_SAMPLES):
         raise DesignError("motion.samples", f"must be in 2..{MAX_SAMPLES}, got {mo['samples']}")
     motion = Motion(**mo)
 
-    tables = {}
-    for tname, tkeys in EXTRA_TABLES.items():
-        tables[tname] = _table(data, tname, tkeys)
-
+    hw, gears, checks = (Hardware(**read_table(data, "hardware", TABLE_KEYS["hardware"])),
+                         Gears(**read_table(data, "gears", TABLE_KEYS["gears"])),
+                         Checks(**read_table(data, "checks", TABLE_KEYS["checks"])))
     design = Design(schema=schema, name=name, description=description, linkage=linkage,
-                    motion=motion, tables=tables, source=source, data=data)
+                    motion=motion, hardware=hw, gears=gears, checks=checks, source=source, data=data)
     _check_motion(design)
-    for hook in VALIDATORS:
-        hook(design)
+    check_tables(kind, linkage, hw, gears, checks)
     return design
-
-
-#: cross-table validators registered by other modules: f(design) raises DesignError
-VALIDATORS: list[Callable[[Design], None]] = []
 
 
 def _check_motion(design: Design) -> None:
@@ -323,8 +217,8 @@ def _check_motion(design: Design) -> None:
     try:
         fb.check_interval(design.motion.start, design.motion.end)
     except ValueError as exc:
-        raise DesignError("motion", f"{exc} (interval {_fmt(design.motion.start_deg)}.."
-                                    f"{_fmt(design.motion.end_deg)} deg)") from None
+        raise DesignError("motion", f"{exc} (interval {fmt(design.motion.start_deg)}.."
+                                    f"{fmt(design.motion.end_deg)} deg)") from None
 
 
 def read_toml(path: str | Path, key: str = "design") -> dict:
@@ -352,27 +246,3 @@ def load_design(path: str | Path, overrides: dict[str, Any] | None = None) -> De
     """Read and validate a design file; ``overrides`` maps dotted keys to values (or TOML text)."""
     data = apply_overrides(read_toml(path, "design"), overrides)
     return from_dict(data, source=str(Path(path)))
-
-
-def parse_set_args(items: list[str] | None) -> dict[str, Any]:
-    """['linkage.crank=21', ...] -> {'linkage.crank': 21, ...}."""
-    out = {}
-    for item in items or []:
-        if "=" not in item:
-            raise DesignError("--set", f"must be KEY=VALUE (e.g. linkage.crank=21), got {item!r}")
-        k, v = item.split("=", 1)
-        out[k.strip()] = parse_value(v.strip())
-    return out
-
-
-def design_fields(obj) -> dict:
-    return {f.name: getattr(obj, f.name) for f in fields(obj)}
-
-
-def _register_tables() -> None:
-    from . import tables as design_tables
-    EXTRA_TABLES.update(design_tables.TABLES)
-    VALIDATORS.extend(design_tables.VALIDATORS)
-
-
-_register_tables()

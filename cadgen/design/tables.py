@@ -1,82 +1,41 @@
-"""Optional design tables beyond [linkage] and [motion]: [hardware], [gears], [checks].
+"""The optional design tables beyond [linkage] and [motion]: [hardware], [gears], [checks].
 
-Each table maps key -> (check, default); registered into cadgen.design.schema.EXTRA_TABLES at import.
-Cross-table rules go into cadgen.design.schema.VALIDATORS. Keep this module pure (no CAD imports).
-Every key is documented in docs/hardware.md. Lengths in mm, angles in degrees, density in
-g/cm^3.
+Each table is a frozen, keyword-only dataclass (:class:`Hardware`, :class:`Gears`,
+:class:`Checks`) whose fields declare, once, their type, default and value check (the field's
+metadata, see :func:`key`); :data:`TABLE_KEYS` is derived from them (name -> {key: (check,
+default)}, what the loader and ``cadgen sweep --vary`` read). :func:`check_tables` holds the
+cross-table rules. Every key is documented in docs/hardware.md. Lengths in mm, angles in
+degrees, density in g/cm^3.
+
+Knows: the tables' keys and their rules. Imports :mod:`cadgen.design.values`, the standards
+(ISO fits, involute gear pair) and the ground floor; never :mod:`cadgen.design.schema` (which
+imports this module) and no CAD.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
-from typing import Any
+from dataclasses import dataclass, fields
+from typing import Any, Callable
 
-from ..errors import DesignError
-from ..limits import MAX_POSES
-from ..standards import fits as _fits
-
-
-def _design_checks():
-    # imported lazily: cadgen.design.schema imports this module while it is being initialised
-    from . import schema as d
-    return d
+from ..errors import DesignError, ParameterError
+from ..standards import fits
+from ..standards.gear_pair import GearPairSpec
+from ..standards.involute import is_undercut, min_profile_shift_no_undercut
+from .values import boolean, count, nonneg, number, pair, poses_count, positive, string
 
 
-class _Lazy:
-    """A check that resolves a helper from cadgen.design.schema at call time."""
-
-    def __init__(self, name: str, *args):
-        self.name, self.args = name, args
-
-    def __call__(self, key: str, v: Any):
-        f = getattr(_design_checks(), self.name)
-        if self.args:
-            f = f(*self.args)
-        return f(key, v)
-
-    def __repr__(self):  # pragma: no cover
-        return f"<check {self.name}{self.args or ''}>"
-
-
-positive = _Lazy("positive")
-nonneg = _Lazy("nonneg")
-number = _Lazy("number")
-integer = _Lazy("integer")
-string = _Lazy("string")
-xy_pair = _Lazy("pair")
-
-
-def boolean(key: str, v: Any) -> bool:
-    if not isinstance(v, bool):
-        raise DesignError(key, f"must be true or false, got {v!r}")
-    return v
-
-
+# ----------------------------------------------------------------------------- table-only checks
 def fit_text(key: str, v: Any) -> str:
     """'clearance' or an ISO 286 fit like 'H7/g6'."""
     s = string(key, v)
     if s == "clearance":
         return s
     try:
-        _fits.parse_fit(s)
+        fits.parse_fit(s)
     except ValueError as exc:
         raise DesignError(key, f"{exc} (or 'clearance' to use hardware.hole_clearance)") from None
     return s
-
-
-def _int_range(lo: int, hi: int | None = None):
-    """An integer check: lo <= n (<= hi)."""
-    def check(key: str, v: Any) -> int:
-        n = integer(key, v)
-        if n < lo or (hi is not None and n > hi):
-            raise DesignError(key, f"must be >= {lo}, got {n}" if hi is None
-                              else f"must be in {lo}..{hi}, got {n}")
-        return n
-    return check
-
-
-count = _int_range(0)
-pos_int = _int_range(1)
-poses_count = _int_range(1, MAX_POSES)
 
 
 #: the links a four-bar stacks (hardware.layer_order names them)
@@ -115,88 +74,123 @@ def up_down(key: str, v: Any) -> str:
     return v
 
 
-HARDWARE = {
-    "material": (string, "aluminium 6082"),
-    "density": (positive, 2.70),             # g/cm^3
-    "pin_material": (string, "steel"),       # pins and shafts
-    "pin_density": (positive, 7.85),         # g/cm^3
-    "link_thickness": (positive, 4.0),       # stock thickness of links, carrier, tracer plate
-    "link_width": (positive, 8.0),           # web width of two-joint links (<= boss_diameter)
-    "boss_diameter": (positive, 12.0),       # boss around every pin bore of a link
-    "hub_diameter": (positive, 16.0),        # input hub (crank at A0, carrier at O)
-    "pin_diameter": (positive, 4.0),         # nominal joint pin diameter
-    "shaft_diameter": (positive, 6.0),       # nominal input shaft diameter
-    "fit": (fit_text, "H7/g6"),              # ISO 286 running fit, or "clearance"
-    "hole_clearance": (nonneg, 0.2),         # diametral clearance when fit = "clearance"
-    "min_wall": (positive, 1.5),             # least material around a bore
-    "layer_gap": (positive, 1.0),            # axial gap between stacked parts
-    "fillet_radius": (nonneg, 3.0),          # fillets between link web and bosses
-    "spacer_diameter": (positive, 8.0),      # outer diameter of spacers and washers
-    "pin_protrusion": (nonneg, 0.5),         # pin end beyond the outermost joined part
-    "tracer_pin": (up_down, "up"),           # the stylus points up (away from the base) or down
-    "tracer_pin_length": (positive, 15.0),   # stylus length beyond the tracer's part
-    "shaft_extension": (positive, 15.0),     # input shaft length below the base
-    "base_thickness": (positive, 6.0),
-    "base_margin": (positive, 12.0),         # base outline distance beyond pivots / ring flange
-    "mount_hole_diameter": (positive, 5.5),  # base mounting holes (M5 clearance)
-    "plate_screw_diameter": (positive, 2.7), # screws fixing the tracer plate to the planet (M2.5)
-    "layer_order": (layer_order, "auto"),    # four-bar links bottom-up ("auto": the layout's search)
-    "pin_extension": (pin_extension, {}),    # {joint: mm} extra pin length at its top end
-}
+# ----------------------------------------------------------------------------- the tables
+def key(check: Callable[[str, Any], Any], default: Any):
+    """A table field: its value check and default, declared once."""
+    if isinstance(default, dict):
+        return dataclasses.field(default_factory=dict, metadata={"check": check, "default": default})
+    return dataclasses.field(default=default, metadata={"check": check, "default": default})
 
-GEARS = {
-    "pressure_angle_deg": (positive, 20.0),
-    "face_width": (positive, 8.0),
-    "backlash": (nonneg, 0.1),               # circumferential, at the pitch circle (mm)
-    "planet_share": (nonneg, 0.5),           # share of the backlash taken by the planet
-    "profile_shift": (number, 0.0),          # x (same on ring and planet)
-    "addendum_coef": (positive, 1.0),
-    "dedendum_coef": (positive, 1.25),
-    "planet_root_fillet_coef": (nonneg, 0.2),
-    "rim_thickness": (positive, 5.0),        # ring material beyond its root circle
-    "flange_thickness": (positive, 4.0),     # ring mounting flange
-    "flange_width": (positive, 12.0),        # flange radial width beyond the rim
-    "bolt_count": (count, 6),
-    "bolt_hole_diameter": (positive, 4.5),
-    "allow_undercut": (boolean, False),
-    "planet_phase_teeth": (number, 0.0),     # extra planet phase in planet tooth pitches (0.5: half)
-}
 
-CHECKS = {
-    "samples": (poses_count, 360),           # poses the motion checker samples
-    "min_clearance": (nonneg, 0.2),          # least gap between parts that are not joined
-    "min_backlash": (nonneg, 0.01),          # least gear backlash over the motion
-    "max_backlash": (positive, 0.5),         # largest gear backlash over the motion (mm)
-    "max_interference_volume": (nonneg, 0.0),  # allowed overlap of any two parts (mm^3)
-    "transmission_angle": (xy_pair, [0.0, 180.0]),  # [min, max] over the motion (deg)
-    "tracer_tolerance": (nonneg, 0.0),       # straightness + joint play budget (mm); 0: not checked
-    "mesh_linear": (positive, 0.01),         # STL/3MF chordal tolerance (mm)
-    "mesh_angular_deg": (positive, 5.0),     # STL/3MF angular tolerance (deg)
-}
+class _Table:
+    """What the three tables share: their key table and their plain-dict form."""
 
-TABLES: dict = {"hardware": HARDWARE, "gears": GEARS, "checks": CHECKS}
+    @classmethod
+    def keys(cls) -> dict[str, tuple[Callable, Any]]:
+        """{key: (check, default)} in declaration order."""
+        return {f.name: (f.metadata["check"], f.metadata["default"]) for f in fields(cls)}
+
+    def to_dict(self) -> dict:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+@dataclass(frozen=True, kw_only=True)
+class Hardware(_Table):
+    material: str = key(string, "aluminium 6082")
+    density: float = key(positive, 2.70)                 # g/cm^3
+    pin_material: str = key(string, "steel")             # pins and shafts
+    pin_density: float = key(positive, 7.85)             # g/cm^3
+    link_thickness: float = key(positive, 4.0)           # stock of links, carrier, tracer plate
+    link_width: float = key(positive, 8.0)               # web width of two-joint links (<= boss)
+    boss_diameter: float = key(positive, 12.0)           # boss around every pin bore of a link
+    hub_diameter: float = key(positive, 16.0)            # input hub (crank at A0, carrier at O)
+    pin_diameter: float = key(positive, 4.0)             # nominal joint pin diameter
+    shaft_diameter: float = key(positive, 6.0)           # nominal input shaft diameter
+    fit: str = key(fit_text, "H7/g6")                    # ISO 286 running fit, or "clearance"
+    hole_clearance: float = key(nonneg, 0.2)             # diametral clearance when fit = "clearance"
+    min_wall: float = key(positive, 1.5)                 # least material around a bore
+    layer_gap: float = key(positive, 1.0)                # axial gap between stacked parts
+    fillet_radius: float = key(nonneg, 3.0)              # fillets between link web and bosses
+    spacer_diameter: float = key(positive, 8.0)          # outer diameter of spacers and washers
+    pin_protrusion: float = key(nonneg, 0.5)             # pin end beyond the outermost joined part
+    tracer_pin: str = key(up_down, "up")                 # the stylus points up or down
+    tracer_pin_length: float = key(positive, 15.0)       # stylus length beyond the tracer's part
+    shaft_extension: float = key(positive, 15.0)         # input shaft length below the base
+    base_thickness: float = key(positive, 6.0)
+    base_margin: float = key(positive, 12.0)             # base beyond pivots / ring flange
+    mount_hole_diameter: float = key(positive, 5.5)      # base mounting holes (M5 clearance)
+    plate_screw_diameter: float = key(positive, 2.7)     # screws fixing the tracer plate (M2.5)
+    layer_order: Any = key(layer_order, "auto")          # four-bar links bottom-up, or "auto"
+    pin_extension: dict = key(pin_extension, {})         # {joint: mm} extra pin length at its top
+
+
+@dataclass(frozen=True, kw_only=True)
+class Gears(_Table):
+    pressure_angle_deg: float = key(positive, 20.0)
+    face_width: float = key(positive, 8.0)
+    backlash: float = key(nonneg, 0.1)                   # circumferential, at the pitch circle (mm)
+    planet_share: float = key(nonneg, 0.5)               # share of the backlash taken by the planet
+    profile_shift: float = key(number, 0.0)              # x (same on ring and planet)
+    addendum_coef: float = key(positive, 1.0)
+    dedendum_coef: float = key(positive, 1.25)
+    planet_root_fillet_coef: float = key(nonneg, 0.2)
+    rim_thickness: float = key(positive, 5.0)            # ring material beyond its root circle
+    flange_thickness: float = key(positive, 4.0)         # ring mounting flange
+    flange_width: float = key(positive, 12.0)            # flange radial width beyond the rim
+    bolt_count: int = key(count, 6)
+    bolt_hole_diameter: float = key(positive, 4.5)
+    allow_undercut: bool = key(boolean, False)
+    planet_phase_teeth: float = key(number, 0.0)         # extra planet phase in tooth pitches
+
+
+@dataclass(frozen=True, kw_only=True)
+class Checks(_Table):
+    samples: int = key(poses_count, 360)                 # poses the motion checker samples
+    min_clearance: float = key(nonneg, 0.2)              # least gap between parts not joined
+    min_backlash: float = key(nonneg, 0.01)              # least gear backlash over the motion
+    max_backlash: float = key(positive, 0.5)             # largest gear backlash over the motion
+    max_interference_volume: float = key(nonneg, 0.0)    # allowed overlap of two parts (mm^3)
+    transmission_angle: tuple[float, float] = key(pair, (0.0, 180.0))  # [min, max] (deg)
+    tracer_tolerance: float = key(nonneg, 0.0)           # straightness + joint play budget (mm)
+    mesh_linear: float = key(positive, 0.01)             # STL/3MF chordal tolerance (mm)
+    mesh_angular_deg: float = key(positive, 5.0)         # STL/3MF angular tolerance (deg)
+
+
+#: table name -> its dataclass, in file order
+TABLE_TYPES: dict[str, type[_Table]] = {"hardware": Hardware, "gears": Gears, "checks": Checks}
+#: table name -> {key: (check, default)}
+TABLE_KEYS: dict[str, dict[str, tuple[Callable, Any]]] = {n: t.keys() for n, t in TABLE_TYPES.items()}
 
 
 # ----------------------------------------------------------------------------- derived sizes
-def fitted(hw: dict, nominal: float) -> tuple[float, float]:
+def fitted(hw: Hardware, nominal: float) -> tuple[float, float]:
     """(bore, pin) diameters (mm) for a joint of nominal size under hardware.fit.
 
     ISO fit: each at the middle of its tolerance zone. "clearance": the pin at nominal, the bore
     at nominal + hole_clearance.
     """
-    f = hw["fit"]
-    if f == "clearance":
-        return nominal + hw["hole_clearance"], nominal
-    ft = _fits.fit(f, nominal)
+    if hw.fit == "clearance":
+        return nominal + hw.hole_clearance, nominal
+    ft = fits.fit(hw.fit, nominal)
     return ft.hole.mean, ft.shaft.mean
 
 
-def bore(hw: dict) -> float:
-    return fitted(hw, hw["pin_diameter"])[0]
+def bore(hw: Hardware) -> float:
+    return fitted(hw, hw.pin_diameter)[0]
 
 
-def shaft_bore(hw: dict) -> float:
-    return fitted(hw, hw["shaft_diameter"])[0]
+def shaft_bore(hw: Hardware) -> float:
+    return fitted(hw, hw.shaft_diameter)[0]
+
+
+def gear_pair(linkage, g: Gears) -> GearPairSpec:
+    """The Cardan gear pair of a Cardan linkage spec and its [gears] table."""
+    return GearPairSpec(module=linkage.module, z_ring=linkage.ring_teeth,
+                        pressure_angle_deg=g.pressure_angle_deg, backlash=g.backlash,
+                        planet_share=g.planet_share, profile_shift=g.profile_shift,
+                        addendum_coef=g.addendum_coef, dedendum_coef=g.dedendum_coef,
+                        planet_root_fillet_coef=g.planet_root_fillet_coef,
+                        allow_undercut=g.allow_undercut)
 
 
 # ----------------------------------------------------------------------------- validators
@@ -204,47 +198,46 @@ def _f(x: float) -> str:
     return f"{x:.4g}"
 
 
-def check_hardware(design) -> None:
-    hw = design.table("hardware")
-    for key in ("pin_diameter", "shaft_diameter"):
+def check_hardware(kind: str, lk, hw: Hardware) -> None:
+    for name in ("pin_diameter", "shaft_diameter"):
         try:
-            if hw["fit"] != "clearance":
-                _fits.fit(hw["fit"], hw[key])
+            if hw.fit != "clearance":
+                fits.fit(hw.fit, getattr(hw, name))
         except ValueError as exc:
-            raise DesignError(f"hardware.{key}", f"{exc} (for hardware.fit {hw['fit']!r})") from None
-    hole, pin = fitted(hw, hw["pin_diameter"])
-    shole, _ = fitted(hw, hw["shaft_diameter"])
-    wall = hw["min_wall"]
-    if hole + 2 * wall > hw["boss_diameter"]:
+            raise DesignError(f"hardware.{name}", f"{exc} (for hardware.fit {hw.fit!r})") from None
+    hole, pin = fitted(hw, hw.pin_diameter)
+    shole, _ = fitted(hw, hw.shaft_diameter)
+    wall = hw.min_wall
+    if hole + 2 * wall > hw.boss_diameter:
         raise DesignError("hardware.boss_diameter",
-                          f"{_f(hw['boss_diameter'])} mm leaves less than hardware.min_wall "
+                          f"{_f(hw.boss_diameter)} mm leaves less than hardware.min_wall "
                           f"{_f(wall)} mm around the {_f(hole)} mm pin bore")
-    if shole + 2 * wall > hw["hub_diameter"]:
+    if shole + 2 * wall > hw.hub_diameter:
         raise DesignError("hardware.hub_diameter",
-                          f"{_f(hw['hub_diameter'])} mm leaves less than hardware.min_wall "
+                          f"{_f(hw.hub_diameter)} mm leaves less than hardware.min_wall "
                           f"{_f(wall)} mm around the {_f(shole)} mm shaft bore")
-    if hw["link_width"] <= hole:
+    if hw.link_width <= hole:
         raise DesignError("hardware.link_width",
-                          f"{_f(hw['link_width'])} mm is not wider than the {_f(hole)} mm pin bore")
-    if hw["link_width"] > hw["boss_diameter"]:
+                          f"{_f(hw.link_width)} mm is not wider than the {_f(hole)} mm pin bore")
+    if hw.link_width > hw.boss_diameter:
         raise DesignError("hardware.link_width",
-                          f"{_f(hw['link_width'])} mm exceeds hardware.boss_diameter "
-                          f"{_f(hw['boss_diameter'])} mm")
-    if hw["spacer_diameter"] < hole + 2 * 0.5:
+                          f"{_f(hw.link_width)} mm exceeds hardware.boss_diameter "
+                          f"{_f(hw.boss_diameter)} mm")
+    if hw.spacer_diameter < hole + 2 * 0.5:
         raise DesignError("hardware.spacer_diameter",
-                          f"{_f(hw['spacer_diameter'])} mm leaves less than 0.5 mm wall around the "
+                          f"{_f(hw.spacer_diameter)} mm leaves less than 0.5 mm wall around the "
                           f"{_f(hole)} mm pin bore")
-    if hw["pin_protrusion"] >= hw["layer_gap"] and hw["pin_protrusion"] > 0:
+    if hw.pin_protrusion >= hw.layer_gap and hw.pin_protrusion > 0:
         raise DesignError("hardware.pin_protrusion",
-                          f"{_f(hw['pin_protrusion'])} mm must be less than hardware.layer_gap "
-                          f"{_f(hw['layer_gap'])} mm (a pin end would touch the next layer)")
-    if hw["mount_hole_diameter"] >= hw["base_margin"] * 2 - 2 * wall:
+                          f"{_f(hw.pin_protrusion)} mm must be less than hardware.layer_gap "
+                          f"{_f(hw.layer_gap)} mm (a pin end would touch the next layer)")
+    if hw.mount_hole_diameter >= hw.base_margin * 2 - 2 * wall:
         raise DesignError("hardware.mount_hole_diameter",
-                          f"{_f(hw['mount_hole_diameter'])} mm does not fit in hardware.base_margin "
-                          f"{_f(hw['base_margin'])} mm")
-    order = hw["layer_order"]
+                          f"{_f(hw.mount_hole_diameter)} mm does not fit in hardware.base_margin "
+                          f"{_f(hw.base_margin)} mm")
+    order = hw.layer_order
     if order != "auto":
-        if design.kind != "fourbar":
+        if kind != "fourbar":
             raise DesignError("hardware.layer_order",
                               'applies to four-bars only (the Cardan stack base, carrier, gears, '
                               'tracer plate is fixed); remove it or set "auto"')
@@ -258,23 +251,22 @@ def check_hardware(design) -> None:
                 raise DesignError("hardware.layer_order",
                                   f"must name each of {', '.join(FOURBAR_LINKS)} exactly once "
                                   f"({n!r} appears {names.count(n)} times)")
-    allowed = EXTENDABLE_PINS[design.kind]
-    for j in hw["pin_extension"]:
+    allowed = EXTENDABLE_PINS[kind]
+    for j in hw.pin_extension:
         if j not in allowed:
             hint = (" (the tracer pin's length is hardware.tracer_pin_length)" if j == "T" else "")
             raise DesignError(f"hardware.pin_extension.{j}",
-                              f"is not a pin of this {design.kind} (use {', '.join(allowed)}){hint}")
-    if design.kind == "cardan" and hw["tracer_pin"] != "up":
+                              f"is not a pin of this {kind} (use {', '.join(allowed)}){hint}")
+    if kind == "cardan" and hw.tracer_pin != "up":
         raise DesignError("hardware.tracer_pin",
                           '"down" does not apply to a Cardan pair: the tracer lies inside the '
                           "planet's tooth band, so a downward stylus would run into the gears")
-    if design.kind == "fourbar":
-        lk = design.linkage
+    if kind == "fourbar":
         need = hole + wall
-        for key in ("crank", "coupler", "walker"):
-            L = getattr(lk, key)
+        for name in ("crank", "coupler", "walker"):
+            L = getattr(lk, name)
             if L < need:
-                raise DesignError(f"linkage.{key}",
+                raise DesignError(f"linkage.{name}",
                                   f"{_f(L)} mm is too short for two {_f(hole)} mm pin bores with "
                                   f"hardware.min_wall {_f(wall)} mm between them (needs >= "
                                   f"{_f(need)} mm; lower hardware.pin_diameter)")
@@ -291,83 +283,88 @@ def check_hardware(design) -> None:
                                   "or exactly 0 to share the pin)")
 
 
-def check_gears(design) -> None:
-    if design.kind != "cardan":
+#: a gear-pair calculator's parameter -> the design key it comes from (others: linkage.ring_teeth)
+GEAR_PARAM_KEYS = {
+    "module": "linkage.module",
+    "pressure_angle_deg": "gears.pressure_angle_deg",
+    "backlash": "gears.backlash",
+    "planet_share": "gears.planet_share",
+    "profile_shift": "gears.profile_shift",
+    "addendum_coef": "gears.addendum_coef",
+    "dedendum_coef": "gears.dedendum_coef",
+    "root_fillet_coef": "gears.planet_root_fillet_coef",
+}
+
+
+def check_gears(kind: str, lk, hw: Hardware, g: Gears) -> None:
+    if kind != "cardan":
         return
-    from ..standards.involute import (GearPairSpec, is_undercut, min_profile_shift_no_undercut)
-    g = design.table("gears")
-    hw = design.table("hardware")
-    lk = design.linkage
-    if not 0 < g["pressure_angle_deg"] < 45:
-        raise DesignError("gears.pressure_angle_deg", f"must be in (0, 45), got {_f(g['pressure_angle_deg'])}")
-    if g["planet_share"] > 1:
-        raise DesignError("gears.planet_share", f"must be in [0, 1], got {_f(g['planet_share'])}")
-    alpha = math.radians(g["pressure_angle_deg"])
+    if not 0 < g.pressure_angle_deg < 45:
+        raise DesignError("gears.pressure_angle_deg", f"must be in (0, 45), got {_f(g.pressure_angle_deg)}")
+    if g.planet_share > 1:
+        raise DesignError("gears.planet_share", f"must be in [0, 1], got {_f(g.planet_share)}")
+    alpha = math.radians(g.pressure_angle_deg)
     zp = lk.ring_teeth // 2
-    if not g["allow_undercut"] and is_undercut(zp, alpha, g["profile_shift"], g["addendum_coef"]):
-        xmin = min_profile_shift_no_undercut(zp, alpha, g["addendum_coef"])
+    if not g.allow_undercut and is_undercut(zp, alpha, g.profile_shift, g.addendum_coef):
+        xmin = min_profile_shift_no_undercut(zp, alpha, g.addendum_coef)
         raise DesignError("gears.profile_shift",
-                          f"the {zp}-tooth planet is undercut at profile shift {_f(g['profile_shift'])}: "
+                          f"the {zp}-tooth planet is undercut at profile shift {_f(g.profile_shift)}: "
                           f"needs gears.profile_shift >= {xmin:.3f} (or gears.allow_undercut = true)")
     try:
-        pair = GearPairSpec(module=lk.module, z_ring=lk.ring_teeth,
-                            pressure_angle_deg=g["pressure_angle_deg"], backlash=g["backlash"],
-                            planet_share=g["planet_share"], profile_shift=g["profile_shift"],
-                            addendum_coef=g["addendum_coef"], dedendum_coef=g["dedendum_coef"],
-                            planet_root_fillet_coef=g["planet_root_fillet_coef"],
-                            allow_undercut=g["allow_undercut"])
-    except ValueError as exc:
-        msg = str(exc)
-        key = "gears.profile_shift" if ("shift" in msg or "pointed" in msg) else (
-            "gears.addendum_coef" if "addendum" in msg or "tip" in msg else "linkage.ring_teeth")
-        raise DesignError(key, msg) from None
-    if g["flange_thickness"] > g["face_width"]:
+        gp = gear_pair(lk, g)
+    except ParameterError as exc:
+        raise DesignError(GEAR_PARAM_KEYS.get(exc.param, "linkage.ring_teeth"), exc.message) from None
+    except ValueError as exc:   # a math domain error deep in a formula
+        raise DesignError("linkage.ring_teeth", str(exc)) from None
+    if g.flange_thickness > g.face_width:
         raise DesignError("gears.flange_thickness",
-                          f"{_f(g['flange_thickness'])} mm exceeds gears.face_width {_f(g['face_width'])} mm")
-    if g["bolt_count"] and g["bolt_hole_diameter"] + 2 * hw["min_wall"] > g["flange_width"]:
+                          f"{_f(g.flange_thickness)} mm exceeds gears.face_width {_f(g.face_width)} mm")
+    if g.bolt_count and g.bolt_hole_diameter + 2 * hw.min_wall > g.flange_width:
         raise DesignError("gears.bolt_hole_diameter",
-                          f"{_f(g['bolt_hole_diameter'])} mm leaves less than hardware.min_wall in the "
-                          f"{_f(g['flange_width'])} mm gears.flange_width")
-    if g["bolt_count"] > 1:
-        r_bc = pair.ring.root_radius + g["rim_thickness"] + g["flange_width"] / 2
-        if 2 * r_bc * math.sin(math.pi / g["bolt_count"]) <= max(g["bolt_hole_diameter"], hw["spacer_diameter"]) + 0.5:
-            raise DesignError("gears.bolt_count", f"{g['bolt_count']} bolts do not fit on the flange")
+                          f"{_f(g.bolt_hole_diameter)} mm leaves less than hardware.min_wall in the "
+                          f"{_f(g.flange_width)} mm gears.flange_width")
+    if g.bolt_count > 1:
+        r_bc = gp.ring.root_radius + g.rim_thickness + g.flange_width / 2
+        if 2 * r_bc * math.sin(math.pi / g.bolt_count) <= max(g.bolt_hole_diameter, hw.spacer_diameter) + 0.5:
+            raise DesignError("gears.bolt_count", f"{g.bolt_count} bolts do not fit on the flange")
     hole = bore(hw)
-    root = pair.planet.root_radius
+    root = gp.planet.root_radius
     # the planet carries the pin bore and two screws fixing the tracer plate
-    screw = hw["plate_screw_diameter"]
-    if hole / 2 + hw["min_wall"] + screw + hw["min_wall"] > root - max(lk.module, 1.0):
+    screw = hw.plate_screw_diameter
+    if hole / 2 + hw.min_wall + screw + hw.min_wall > root - max(lk.module, 1.0):
         raise DesignError("hardware.pin_diameter",
                           f"the {_f(hole)} mm planet pin bore and the plate screws leave too little "
                           f"material under the planet root circle ({_f(2 * root)} mm)")
     e = math.hypot(*lk.tracer)
-    if 0 < e < hole + hw["min_wall"]:
+    if 0 < e < hole + hw.min_wall:
         raise DesignError("linkage.tracer",
                           f"the tracer is {_f(e)} mm from the planet centre: its hole would cut the "
-                          f"planet pin bore (needs >= {_f(hole + hw['min_wall'])} mm)")
-    if lk.ring_radius / 2 < (shaft_bore(hw) + hole) / 2 + hw["min_wall"]:
+                          f"planet pin bore (needs >= {_f(hole + hw.min_wall)} mm)")
+    if lk.ring_radius / 2 < (shaft_bore(hw) + hole) / 2 + hw.min_wall:
         raise DesignError("hardware.shaft_diameter",
                           "the carrier is too short for the shaft bore and the planet pin bore")
 
 
-def check_checks(design) -> None:
-    c = design.table("checks")
-    if design.kind == "cardan":
-        g = design.table("gears")
-        if c["min_backlash"] >= g["backlash"] and g["backlash"] > 0:
+def check_checks(kind: str, c: Checks, g: Gears) -> None:
+    if kind == "cardan":
+        if c.min_backlash >= g.backlash and g.backlash > 0:
             raise DesignError("checks.min_backlash",
-                              f"{_f(c['min_backlash'])} mm is not below the designed gears.backlash "
-                              f"{_f(g['backlash'])} mm")
-    if c["max_backlash"] <= c["min_backlash"]:
+                              f"{_f(c.min_backlash)} mm is not below the designed gears.backlash "
+                              f"{_f(g.backlash)} mm")
+    if c.max_backlash <= c.min_backlash:
         raise DesignError("checks.max_backlash",
-                          f"{_f(c['max_backlash'])} mm is not above checks.min_backlash "
-                          f"{_f(c['min_backlash'])} mm")
-    lo, hi = c["transmission_angle"]
+                          f"{_f(c.max_backlash)} mm is not above checks.min_backlash "
+                          f"{_f(c.min_backlash)} mm")
+    lo, hi = c.transmission_angle
     if not 0 <= lo <= hi <= 180:
         raise DesignError("checks.transmission_angle",
                           f"must be [min, max] with 0 <= min <= max <= 180 deg, got [{_f(lo)}, {_f(hi)}]")
-    if c["mesh_angular_deg"] >= 90:
-        raise DesignError("checks.mesh_angular_deg", f"must be < 90, got {_f(c['mesh_angular_deg'])}")
+    if c.mesh_angular_deg >= 90:
+        raise DesignError("checks.mesh_angular_deg", f"must be < 90, got {_f(c.mesh_angular_deg)}")
 
 
-VALIDATORS: list = [check_hardware, check_gears, check_checks]
+def check_tables(kind: str, linkage, hw: Hardware, g: Gears, c: Checks) -> None:
+    """The cross-table rules, in order: hardware, gears, checks (DesignError names the key)."""
+    check_hardware(kind, linkage, hw)
+    check_gears(kind, linkage, hw, g)
+    check_checks(kind, c, g)

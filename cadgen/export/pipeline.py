@@ -45,7 +45,7 @@ STEP_TIMESTAMP = "2000-01-01T00:00:00"
 #: the code that makes a cached part's files: the part builders, their specs and the gear
 #: calculator they call, and the export stage (meshing, STEP/STL writers). Found by import, so a
 #: moved or renamed module is still hashed (or fails loudly), never silently skipped.
-PART_CODE = ("cadgen.hardware.parts", "cadgen.hardware.specs", "cadgen.standards.involute",
+PART_CODE = ("cadgen.hardware.parts", "cadgen.hardware.specs", "cadgen.standards",
              "cadgen.export")
 
 
@@ -171,10 +171,10 @@ def stock_of(spec) -> tuple[str, float | None]:
 
 
 def _material(design, spec) -> tuple[str, float]:
-    hw = design.table("hardware")
+    hw = design.hardware
     if isinstance(spec, PinSpec):
-        return hw["pin_material"], hw["pin_density"]
-    return hw["material"], hw["density"]
+        return hw.pin_material, hw.pin_density
+    return hw.material, hw.density
 
 
 # ----------------------------------------------------------------------------- meshes
@@ -495,8 +495,8 @@ class BuildResult:
 
 
 def _mesh_key(design) -> str:
-    c = design.table("checks")
-    return f"{c['mesh_linear']:g}-{c['mesh_angular_deg']:g}"
+    c = design.checks
+    return f"{c.mesh_linear:g}-{c.mesh_angular_deg:g}"
 
 
 def items(lay) -> list[Item]:
@@ -522,8 +522,8 @@ def part_meshes(design, lay=None, out: str | Path = "out", *, cache: bool = True
     its = items(lay)
     pc = PartCache(out / ".cache", enabled=cache)
     mk = _mesh_key(design)
-    chk = design.table("checks")
-    lin, ang = chk["mesh_linear"], math.radians(chk["mesh_angular_deg"])
+    chk = design.checks
+    lin, ang = chk.mesh_linear, math.radians(chk.mesh_angular_deg)
     res = {}
     for it in its:
         npz = pc.file(it.hash, f"part-{mk}.npz")
@@ -585,8 +585,8 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
     items = _items(lay, code)
     pc = PartCache(out / ".cache", enabled=cache)
     mk = _mesh_key(design)
-    chk = design.table("checks")
-    lin, ang = chk["mesh_linear"], math.radians(chk["mesh_angular_deg"])
+    chk = design.checks
+    lin, ang = chk.mesh_linear, math.radians(chk.mesh_angular_deg)
     T0 = start_transforms(design)
     timings: dict[str, float] = {}
     built_any = False
@@ -727,7 +727,7 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
         manifest = {
             "name": design.name, "design_digest": design.digest, "source": design.source,
             "versions": _versions(), "formats": list(formats),
-            "tolerances": {"mesh_linear_mm": lin, "mesh_angular_deg": chk["mesh_angular_deg"],
+            "tolerances": {"mesh_linear_mm": lin, "mesh_angular_deg": chk.mesh_angular_deg,
                            "fits": lay.extra.get("fits")},
             "start_deg": math.degrees(lay.start), "code_hash": code,
             "parts": {it.name: {"hash": it.hash, "quantity": it.quantity} for it in items},

@@ -1,8 +1,9 @@
 """Plain part specs and their 2-D outline geometry (no CAD, no kinematics).
 
-The part builders in :mod:`cadgen.hardware.parts` read only these frozen dataclasses; :mod:`cadgen.hardware.layout`
-derives them from a design. Outlines are lists of :class:`Line` and :class:`Arc` (true arcs, for
-DXF/SVG and for the solids).
+The part builders in :mod:`cadgen.hardware.parts` read only these frozen dataclasses; the layout
+(:mod:`cadgen.hardware.layout`) derives them from a design. Outlines are lists of :class:`Line`
+and :class:`Arc` (true arcs, for DXF/SVG and for the solids). Imports numpy and the standard
+library only.
 """
 from __future__ import annotations
 
@@ -281,29 +282,3 @@ def outline_polygon(segs, step: float = 0.5) -> np.ndarray:
             for a in np.linspace(s.a0, s.a0 + s.sweep, k, endpoint=False):
                 pts.append(s.at(a))
     return np.array(pts)
-
-
-# ----------------------------------------------------------------------------- helpers
-def _seg_dist(p, a, b):
-    """Distance (arrays of complex) from points p to segments [a, b]."""
-    ab = b - a
-    L2 = np.abs(ab) ** 2
-    with np.errstate(invalid="ignore", divide="ignore"):
-        t = np.where(L2 > 0, ((p - a) * np.conj(ab)).real / L2, 0.0)
-    t = np.clip(t, 0.0, 1.0)
-    return np.abs(p - (a + t * ab))
-
-
-def _poly_dist(p, verts):
-    """Distance from points p to the convex polygon (list of complex arrays); 0 inside."""
-    n = len(verts)
-    if n == 1:
-        return np.abs(p - verts[0])
-    d = np.min([_seg_dist(p, verts[i], verts[(i + 1) % n]) for i in range(n)], axis=0)
-    if n >= 3:
-        cr = [((verts[(i + 1) % n] - verts[i]) * np.conj(p - verts[i])).imag for i in range(n)]
-        cr = np.array(cr)
-        inside = np.all(cr <= 1e-12, axis=0) | np.all(cr >= -1e-12, axis=0)
-        area = np.abs(((verts[1] - verts[0]) * np.conj(verts[2] - verts[0])).imag)
-        d = np.where(inside & (area > 1e-9), 0.0, d)
-    return d

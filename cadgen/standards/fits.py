@@ -7,11 +7,16 @@ Deviations are in micrometres in the tables and in mm in every returned value.
 A fit string is ``"H7/g6"`` (hole / shaft). cadgen models each part at the middle of its
 tolerance zone: ``hole = D + (ES + EI) / 2`` and ``shaft = D + (es + ei) / 2``; see
 docs/hardware.md.
+
+Imports only the ground floor (:mod:`cadgen.errors`); a bad fit or size raises
+:class:`cadgen.errors.ParameterError` naming the parameter.
 """
 from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+
+from ..errors import ParameterError
 
 #: upper bounds (mm) of the ISO 286 main size ranges: "over previous, up to and including"
 RANGES = (3, 6, 10, 18, 30, 50, 80, 120, 180, 250, 315, 400, 500)
@@ -51,17 +56,17 @@ _ZONE = re.compile(r"^([A-Za-z]{1,2})(\d{1,2})$")
 def range_index(d: float) -> int:
     """Index into RANGES of nominal size ``d`` (mm); ValueError outside 0 < d <= 500."""
     if not (d > 0):
-        raise ValueError(f"nominal size must be > 0 mm, got {d}")
+        raise ParameterError("d", f"nominal size must be > 0 mm, got {d}")
     for i, hi in enumerate(RANGES):
         if d <= hi:
             return i
-    raise ValueError(f"nominal size {d} mm is above the supported ISO 286 range (<= 500 mm)")
+    raise ParameterError("d", f"nominal size {d} mm is above the supported ISO 286 range (<= 500 mm)")
 
 
 def it_grade(grade: int, d: float) -> float:
     """Standard tolerance ITgrade (mm) at nominal size d (mm)."""
     if grade not in IT:
-        raise ValueError(f"IT grade must be one of {sorted(IT)}, got {grade}")
+        raise ParameterError("grade", f"IT grade must be one of {sorted(IT)}, got {grade}")
     return IT[grade][range_index(d)] / 1000.0
 
 
@@ -94,7 +99,7 @@ class Zone:
 def _split(symbol: str) -> tuple[str, int]:
     m = _ZONE.match(symbol.strip())
     if not m:
-        raise ValueError(f"not a tolerance zone like 'H7' or 'g6': {symbol!r}")
+        raise ParameterError("symbol", f"not a tolerance zone like 'H7' or 'g6': {symbol!r}")
     return m.group(1), int(m.group(2))
 
 
@@ -102,7 +107,7 @@ def hole_zone(symbol: str, d: float) -> Zone:
     """Hole zone, e.g. hole_zone('H7', 4.0) -> 4.000 .. 4.012 mm."""
     letter, grade = _split(symbol)
     if letter not in HOLES:
-        raise ValueError(f"hole deviation {letter!r} not supported (use one of {', '.join(HOLES)})")
+        raise ParameterError("symbol", f"hole deviation {letter!r} not supported (use one of {', '.join(HOLES)})")
     t = it_grade(grade, d)
     i = range_index(d)
     if letter == "JS":
@@ -118,7 +123,7 @@ def shaft_zone(symbol: str, d: float) -> Zone:
     """Shaft zone, e.g. shaft_zone('g6', 4.0) -> 3.988 .. 3.996 mm."""
     letter, grade = _split(symbol)
     if letter not in SHAFTS:
-        raise ValueError(f"shaft deviation {letter!r} not supported (use one of {', '.join(SHAFTS)})")
+        raise ParameterError("symbol", f"shaft deviation {letter!r} not supported (use one of {', '.join(SHAFTS)})")
     t = it_grade(grade, d)
     i = range_index(d)
     if letter == "js":
@@ -169,17 +174,17 @@ class Fit:
 def parse_fit(text: str) -> tuple[str, str]:
     """'H7/g6' -> ('H7', 'g6'); ValueError if malformed or unsupported."""
     if not isinstance(text, str) or text.count("/") != 1:
-        raise ValueError(f"a fit is written hole/shaft like 'H7/g6', got {text!r}")
+        raise ParameterError("text", f"a fit is written hole/shaft like 'H7/g6', got {text!r}")
     h, s = (p.strip() for p in text.split("/"))
     lh, gh = _split(h)
     ls, gs = _split(s)
     if lh not in HOLES:
-        raise ValueError(f"hole deviation {lh!r} not supported (use one of {', '.join(HOLES)})")
+        raise ParameterError("text", f"hole deviation {lh!r} not supported (use one of {', '.join(HOLES)})")
     if ls not in SHAFTS:
-        raise ValueError(f"shaft deviation {ls!r} not supported (use one of {', '.join(SHAFTS)})")
+        raise ParameterError("text", f"shaft deviation {ls!r} not supported (use one of {', '.join(SHAFTS)})")
     for g in (gh, gs):
         if g not in IT:
-            raise ValueError(f"IT grade must be one of {sorted(IT)}, got {g}")
+            raise ParameterError("text", f"IT grade must be one of {sorted(IT)}, got {g}")
     return h, s
 
 

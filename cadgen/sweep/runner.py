@@ -131,17 +131,13 @@ def _g(x: float) -> str:
 
 def _check_kind(check) -> str:
     """'float', 'int', 'pair' or 'other' for a schema check function."""
-    from ..design import schema as D
-    from ..design import tables as T
-    if check in (D.positive, D.nonneg, D.number):
+    from ..design import values as V
+    if check in (V.positive, V.nonneg, V.number):
         return "float"
-    if check in (D.integer, T.count, T.pos_int):
+    if check in (V.integer, V.count, V.pos_int):
         return "int"
-    if check is D.pair:
+    if check is V.pair:
         return "pair"
-    if isinstance(check, T._Lazy):
-        return {"positive": "float", "nonneg": "float", "number": "float", "integer": "int",
-                "pair": "pair"}.get(check.name, "other")
     return "other"
 
 
@@ -425,7 +421,7 @@ def run_batch(task: dict) -> list[dict]:
     out (the OUT folder), sweep_dir, formats, poses. Returns one record per variant; every
     error is caught and recorded, so a batch never fails for a bad variant.
     """
-    from ..design.schema import apply_overrides, from_dict
+    from ..design import apply_overrides, from_dict
     raw, steps = task["raw"], task["steps"]
     out = Path(task["out"])
     sweep_dir = Path(task["sweep_dir"])
@@ -784,7 +780,7 @@ def load_raw(path: str | Path, overrides: dict | None) -> dict:
     repair what the base lacks, and every variant is validated on its own)."""
     import tomllib
 
-    from ..design.schema import apply_overrides
+    from ..design import apply_overrides
     p = Path(path)
     try:
         text = p.read_bytes().decode("utf-8")

@@ -293,7 +293,7 @@ HOEKEN_KEYS = {"ground_over_crank", "coupler_over_crank", "window_deg", "crank",
 
 
 def parse_pairs(pairs: list[str]) -> dict:
-    from ..design.schema import parse_value
+    from ..design import parse_value
     out = {}
     for p in pairs:
         k, sep, v = p.partition("=")
@@ -312,7 +312,7 @@ def synth_from_nomogram(chart: str, pairs: list[str], *, output_samples: int = S
             optional name.
     The figures carry ``nomogram.chart_value_percent``: the chart's cell value for this point.
     """
-    from ..design.schema import integer, number, one_of, positive, string
+    from ..design import integer, number, one_of, positive, string
     from .spec import _design_data, _header, _verify, spec_from_dict, synthesize
     kv = parse_pairs(pairs)
     k = f"--from-nomogram {chart}"

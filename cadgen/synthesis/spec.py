@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..design.schema import SLUG, apply_overrides, read_toml, integer, nonneg, number, one_of, positive, string
+from ..design import SLUG, apply_overrides, read_toml, integer, nonneg, number, one_of, positive, string
 from ..errors import CheckFailed, DesignError
 
 METHODS = ("optimize", "rau", "ball", "positions")

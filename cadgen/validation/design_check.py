@@ -79,7 +79,7 @@ class Assembly:
 def _mesh_tolerance(design) -> float:
     """Largest distance (mm) of a mesh from its true surface: the chordal tolerance
     ``checks.mesh_linear`` (the angular tolerance only ever makes the mesh finer)."""
-    return float(design.table("checks")["mesh_linear"])
+    return float(design.checks.mesh_linear)
 
 
 def part_meshes(design, lay, out: str | Path = "out", *, cache: bool = True) -> dict:
@@ -150,7 +150,7 @@ def poses_of(design, n: int | None = None) -> np.ndarray:
     turns fully (the Cardan carrier always), else over the design interval (ends included)."""
     lay = layout(design)
     key = "checks.samples" if n is None else "--poses"
-    n = int(design.table("checks")["samples"] if n is None else n)
+    n = int(design.checks.samples if n is None else n)
     if not 1 <= n <= MAX_POSES:
         from ..errors import DesignError
         raise DesignError(key, f"must be in 1..{MAX_POSES}, got {n}")
@@ -227,12 +227,12 @@ class CheckReport:
 # ----------------------------------------------------------------------------- the checks
 def _pairs(asm: Assembly):
     from .engine import Pair
-    chk = asm.design.table("checks")
+    chk = asm.design.checks
     out = []
     for p in asm.lay.pairs:
         out.append(Pair(a=p.a, b=p.b, kind=p.relation,
-                        min_clearance=chk["min_clearance"] if p.relation == "free" else None,
-                        max_interference_volume=chk["max_interference_volume"]))
+                        min_clearance=chk.min_clearance if p.relation == "free" else None,
+                        max_interference_volume=chk.max_interference_volume))
     return out
 
 
@@ -356,7 +356,7 @@ def backlash_sweep(asm: Assembly, theta: np.ndarray) -> dict | None:
                                  max_angle_rad=math.pi / zp, tol_rad=tol)
         ccw[k], cw[k] = bl.ccw_rad, bl.cw_rad
         n_q += bl.n_collide + bl.n_distance
-    alpha = math.radians(asm.design.table("gears")["pressure_angle_deg"])
+    alpha = math.radians(asm.design.gears.pressure_angle_deg)
     return {"ccw_mm": ccw[inv] * rp, "cw_mm": cw[inv] * rp, "total_mm": (ccw + cw)[inv] * rp,
             "pitch_radius": rp, "n_distinct": int(len(uniq)), "n_queries": int(n_q),
             # each flank may sit t off along its normal: 2 t / cos(alpha) along the pitch circle
@@ -386,9 +386,9 @@ def tracer_budget(design, theta: np.ndarray | None = None, *, samples: int = 200
     from ..kinematics import joint_play as jp
     from ..kinematics.straightness import minimum_zone
     from ..planar import to_xy
-    hw = design.table("hardware")
-    bore_d, pin_d = fitted(hw, hw["pin_diameter"])
-    sbore_d, shaft_d = fitted(hw, hw["shaft_diameter"])
+    hw = design.hardware
+    bore_d, pin_d = fitted(hw, hw.pin_diameter)
+    sbore_d, shaft_d = fitted(hw, hw.shaft_diameter)
     dp, ds = max(bore_d - pin_d, 0.0), max(sbore_d - shaft_d, 0.0)  # play; none in a press fit
     if theta is None:
         theta = np.linspace(design.motion.start, design.motion.end, 361)
@@ -404,10 +404,10 @@ def tracer_budget(design, theta: np.ndarray | None = None, *, samples: int = 200
         tracer = jp.fourbar_tracer_fn(mech, th)
     else:
         lk = design.linkage
-        g = design.table("gears")
+        g = design.gears
         # carrier on its shaft (O), planet pin in carrier and planet (A), stylus in its bore (T),
         # the planet's free rotation within the gear backlash (phi, as an arc on its pitch circle)
-        deltas = {"O": ds, "A": dp, "T": dp / 2, "phi": g["backlash"] / 2}
+        deltas = {"O": ds, "A": dp, "T": dp / 2, "phi": g.backlash / 2}
         tracer = jp.cardan_tracer_fn(th, planet_radius=lk.ring_radius / 2, tracer=complex(*lk.tracer))
     J = jp.jacobian(tracer, list(deltas))
     normal = jp.worst_case(J, deltas, n_vec)
@@ -435,7 +435,7 @@ def check_design(design, out: str | Path = "out", *, poses: int | None = None, a
     from .engine import watertight
     t0 = time.perf_counter()
     asm = assemble(design, out, cache=cache) if asm is None else asm
-    chk = design.table("checks")
+    chk = design.checks
     theta = poses_of(design, poses)
     pdeg = np.degrees(theta)
     t1 = time.perf_counter()
@@ -485,7 +485,7 @@ def check_design(design, out: str | Path = "out", *, poses: int | None = None, a
     if bl is not None:
         tot = bl["total_mm"]
         i = int(np.argmin(tot))
-        lo, hi = chk["min_backlash"], chk["max_backlash"]
+        lo, hi = chk.min_backlash, chk.max_backlash
         ub = bl["uncertainty_mm"]
         fail = (tot - ub < lo) | (tot + ub > hi) | ~np.isfinite(tot)
         from .engine import _bands
@@ -494,7 +494,7 @@ def check_design(design, out: str | Path = "out", *, poses: int | None = None, a
                          "" if not fail.any() else
                          f"{tot[i]:.4g} mm (+/- {ub:.3g}) outside [{lo:g}, {hi:g}] mm at {pdeg[i]:g} deg",
                          {"max_mm": _jf(np.max(tot)), "n_distinct_poses": bl["n_distinct"],
-                          "uncertainty_mm": ub, "designed_mm": design.table("gears")["backlash"]}))
+                          "uncertainty_mm": ub, "designed_mm": design.gears.backlash}))
         series["backlash_mm"] = tot
         info["backlash"] = {k: v for k, v in bl.items() if not isinstance(v, np.ndarray)}
     # tracer pin centre vs kinematics
@@ -525,7 +525,7 @@ def check_design(design, out: str | Path = "out", *, poses: int | None = None, a
     # transmission angle
     if design.kind == "fourbar":
         mu = np.degrees(mo.transmission_angle)
-        lo, hi = chk["transmission_angle"]
+        lo, hi = chk.transmission_angle
         bad = ~np.isfinite(mu) | (mu < lo) | (mu > hi)
         from .engine import _bands
         i = int(np.nanargmin(np.minimum(mu - lo, hi - mu))) if np.isfinite(mu).any() else 0
@@ -541,7 +541,7 @@ def check_design(design, out: str | Path = "out", *, poses: int | None = None, a
                          "" if ok else "mesh is not a closed 2-manifold"))
     # tracer error budget
     tb = tracer_budget(design)
-    tol = chk["tracer_tolerance"]
+    tol = chk.tracer_tolerance
     info["tracer_budget"] = {k: v for k, v in tb.items() if not isinstance(v, np.ndarray)}
     consistent = tb["sampled_normal_max_mm"] <= tb["normal_max_mm"] * (1 + 1e-3) + 1e-9
     V.append(Verdict("tracer_budget_model", "tracer", consistent, tb["sampled_normal_max_mm"],

@@ -183,3 +183,68 @@ def test_junk_in_hardware_gears_checks_never_crashes(extra, which):
         from_dict(data)
     except DesignError as exc:
         assert str(exc) and "\n" not in str(exc)
+
+
+# ----------------------------------------------------------------------------- typed tables
+def test_tables_are_typed_frozen_with_their_declared_defaults():
+    import dataclasses
+    from cadgen.design import TABLE_KEYS, Checks, Gears, Hardware
+    d = load_design(HOEKEN, {"hardware.pin_diameter": 5, "checks.samples": 12})
+    assert isinstance(d.hardware, Hardware) and isinstance(d.gears, Gears) and isinstance(d.checks, Checks)
+    assert d.hardware.pin_diameter == 5.0 and d.checks.samples == 12
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        d.hardware.pin_diameter = 3.0
+    for name, cls in (("hardware", Hardware), ("gears", Gears), ("checks", Checks)):
+        plain = cls()
+        assert list(TABLE_KEYS[name]) == [f.name for f in dataclasses.fields(cls)]
+        for key, (check, default) in TABLE_KEYS[name].items():
+            assert getattr(plain, key) == default, (name, key)
+            # a default passes its own check (as given in a file: lists for tuples)
+            given = list(default) if isinstance(default, tuple) and key != "layer_order" else default
+            assert check(f"{name}.{key}", given) == default, (name, key)
+    # every key is documented
+    doc = (Path(__file__).resolve().parents[2] / "docs" / "hardware.md").read_text()
+    for name, keys in TABLE_KEYS.items():
+        for key in keys:
+            assert f"| `{key}` |" in doc, (name, key)
+
+
+def test_unknown_table_key_names_it():
+    with pytest.raises(DesignError, match=r"^hardware\.pin_diam: unknown key$"):
+        load_design(HOEKEN, {"hardware.pin_diam": 4})
+    with pytest.raises(DesignError, match=r"^gears\.face_width: must be > 0, got -1$"):
+        load_design(CARDAN, {"gears.face_width": -1})
+
+
+def _word_key(msg: str) -> str:
+    """The key the loader chose before calculators named their parameter: from the message."""
+    if "shift" in msg or "pointed" in msg:
+        return "gears.profile_shift"
+    if "addendum" in msg or "tip" in msg:
+        return "gears.addendum_coef"
+    return "linkage.ring_teeth"
+
+
+@settings(max_examples=150, deadline=None)
+@given(z=st.integers(4, 40).map(lambda k: 2 * k), x=st.floats(-1.5, 1.5), ha=st.floats(0.2, 2.0),
+       hf=st.floats(0.3, 3.0), undercut=st.booleans())
+def test_gear_pair_errors_name_the_same_key_as_the_message_did(z, x, ha, hf, undercut):
+    """A gear-pair failure names the design key of the calculator's parameter (ParameterError),
+    and that is the key the message's words pointed to (behaviour unchanged)."""
+    from cadgen.standards.gear_pair import GearPairSpec
+    try:
+        GearPairSpec(module=2.0, z_ring=z, profile_shift=x, addendum_coef=ha, dedendum_coef=hf,
+                     allow_undercut=undercut)
+    except ValueError as exc:   # a ParameterError, or a math domain error deep in a formula
+        perr = exc
+    else:
+        perr = None
+    ov = {"linkage.ring_teeth": z, "gears.profile_shift": x, "gears.addendum_coef": ha,
+          "gears.dedendum_coef": hf, "gears.allow_undercut": undercut}
+    try:
+        load_design(CARDAN, ov)
+    except DesignError as exc:
+        if perr is not None and exc.message == str(perr):
+            assert exc.key == _word_key(str(perr)), (exc, getattr(perr, "param", None))
+        return
+    assert perr is None

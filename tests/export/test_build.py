@@ -37,7 +37,7 @@ def test_design_builds_all_files(stem):
             assert (folder / "dxf" / f"{it.name}.dxf").is_file()
             assert (folder / "svg" / f"{it.name}.svg").is_file()
     assert {"assembly.step", "assembly.3mf", "bom.csv", "bom.json", "layout.json"} <= set(man["files"])
-    assert man["tolerances"]["mesh_linear_mm"] == d.table("checks")["mesh_linear"]
+    assert man["tolerances"]["mesh_linear_mm"] == d.checks.mesh_linear
     assert man["versions"]["build123d"]
 
 
@@ -120,12 +120,12 @@ def test_dxf_has_true_arcs():
 def test_bom():
     d, res, out = built("cardan")
     bom = json.loads((out / d.name / "bom.json").read_text())
-    hw = d.table("hardware")
+    hw = d.hardware
     rows = {r["item"]: r for r in bom["items"]}
-    assert rows["ring_spacer"]["quantity"] == d.table("gears")["bolt_count"]
-    assert rows["ring"]["mass_g"] == pytest.approx(rows["ring"]["volume_mm3"] * hw["density"] / 1000, rel=1e-7)
-    assert rows["pin_A"]["material"] == hw["pin_material"]
-    assert rows["carrier"]["stock_thickness_mm"] == hw["link_thickness"]
+    assert rows["ring_spacer"]["quantity"] == d.gears.bolt_count
+    assert rows["ring"]["mass_g"] == pytest.approx(rows["ring"]["volume_mm3"] * hw.density / 1000, rel=1e-7)
+    assert rows["pin_A"]["material"] == hw.pin_material
+    assert rows["carrier"]["stock_thickness_mm"] == hw.link_thickness
     with open(out / d.name / "bom.csv") as fh:
         assert {r["item"] for r in csv.DictReader(fh)} == set(rows)
     assert sum(r["quantity"] for r in bom["items"]) == 17

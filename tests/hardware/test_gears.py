@@ -9,6 +9,7 @@ from scipy.optimize import brentq
 
 from build123d import Compound, Location, Plane, Vector, section
 
+from cadgen.standards import gear_pair as gp
 from cadgen.standards import involute as iv
 from cadgen.hardware.parts.gears import (PlanetGearSpec, RingGearSpec, gear_specs_from_pair,
                                 make_planet_gear, make_ring_gear)
@@ -19,7 +20,7 @@ TOL = 0.005  # mm
 
 @pytest.fixture(scope="module")
 def pair():
-    return iv.GearPairSpec(module=M, z_ring=ZR, backlash=J)
+    return gp.GearPairSpec(module=M, z_ring=ZR, backlash=J)
 
 
 @pytest.fixture(scope="module")
@@ -170,7 +171,7 @@ def test_ring_tooth_count_space_width_and_radii(ring_face, specs):
 
 
 def _place(shape, theta, extra=0.0):
-    c, rot = iv.planet_pose(theta, module=M, z_ring=ZR)
+    c, rot = gp.planet_pose(theta, module=M, z_ring=ZR)
     return shape.moved(Location((float(c[0]), float(c[1]), 0), (0, 0, 1), math.degrees(float(rot) + extra)))
 
 
@@ -225,9 +226,9 @@ def test_bad_specs(specs):
     with pytest.raises(ValueError, match="bore_diameter"):
         PlanetGearSpec(**{**kw, "bore_diameter": 42.0})
     with pytest.raises(ValueError, match="undercut"):
-        iv.GearPairSpec(module=M, z_ring=24)
+        gp.GearPairSpec(module=M, z_ring=24)
     with pytest.raises(ValueError, match="even"):
-        iv.GearPairSpec(module=M, z_ring=49)
+        gp.GearPairSpec(module=M, z_ring=49)
     rk = ring_spec.to_dict()
     with pytest.raises(ValueError, match="face_width"):
         RingGearSpec(**{**rk, "face_width": 0.0})

@@ -60,9 +60,9 @@ def test_outlines_closed_and_consistent(lay):
 
 def test_link_bores(lay):
     d, L = lay
-    hw = d.table("hardware")
-    bore, pin = fitted(hw, hw["pin_diameter"])
-    sbore, _ = fitted(hw, hw["shaft_diameter"])
+    hw = d.hardware
+    bore, pin = fitted(hw, hw.pin_diameter)
+    sbore, _ = fitted(hw, hw.shaft_diameter)
     lk = d.linkage
     P = L.parts
     if d.kind == "fourbar":
@@ -110,7 +110,7 @@ def test_transforms_follow_kinematics(lay):
         np.testing.assert_allclose(_world(T["tracer_plate"], h.x, h.y)[:, :2], tr, atol=1e-9)
         np.testing.assert_allclose(_world(T["tracer_pin_T"], 0, 0)[:, :2], tr, atol=1e-9)
         # the planet frame turns with the planet (meshing phase from the involute module)
-        from cadgen.standards.involute import planet_pose
+        from cadgen.standards.gear_pair import planet_pose
         _, rot = planet_pose(th, module=d.linkage.module, z_ring=d.linkage.ring_teeth)
         np.testing.assert_allclose(np.arctan2(T["planet"][:, 1, 0], T["planet"][:, 0, 0]),
                                    np.angle(np.exp(1j * rot)), atol=1e-9)
@@ -140,7 +140,7 @@ def test_layers_and_pins(lay):
         for m in moving:
             if _overlap(_zr(p), _zr(P[m])) and frozenset((n, m)) not in joined:
                 assert d.kind == "fourbar" and L.layers["min_stack_clearance"] >= \
-                    d.table("checks")["min_clearance"], (n, m)
+                    d.checks.min_clearance, (n, m)
     if d.kind == "cardan":
         # the tracer pin never reaches down into the carrier's layer
         assert P["tracer_pin_T"].z > P["carrier"].z + P["carrier"].height
@@ -276,13 +276,13 @@ def test_layer_order_is_honoured():
     d = load_design(ROOT / "designs" / "hoeken.toml",
                     {"hardware.layer_order": ["walker", "coupler", "crank"]})
     L = layout(d)
-    t, g = d.table("hardware")["link_thickness"], d.table("hardware")["layer_gap"]
+    t, g = d.hardware.link_thickness, d.hardware.layer_gap
     assert [L.parts[n].z for n in ("walker", "coupler", "crank")] == pytest.approx([g, g + t + g, g + 2 * (t + g)])
     assert L.layers["order"] == ["walker", "coupler", "crank"] != auto.layers["order"]
     assert len(L.layers["evaluated"]) == 1 and len(auto.layers["evaluated"]) == 6
     # the shaft A0 reaches the crank on top: it crosses walker and coupler layers
     sh = L.parts["shaft_A0"]
-    assert sh.z + sh.height == pytest.approx(L.parts["crank"].z + t + d.table("hardware")["pin_protrusion"])
+    assert sh.z + sh.height == pytest.approx(L.parts["crank"].z + t + d.hardware.pin_protrusion)
     # two links on one layer that never meet: no warning (the gap is measured)
     d2 = load_design(ROOT / "designs" / "hoeken.toml",
                      {"hardware.layer_order": [["crank", "walker"], "coupler"]})
@@ -301,9 +301,9 @@ def test_pin_ends_facing_in_one_gap_name_pin_protrusion():
         layout(d)
     # independent: the two ends really face each other across the gap and the paths cross
     L = layout(load_design(ROOT / "designs" / "rau.toml"))
-    hw = d.table("hardware")
+    hw = d.hardware
     sh, tp = L.parts["shaft_A0"], L.parts["tracer_pin_T"]
-    assert tp.z - (sh.z + sh.height) == pytest.approx(hw["layer_gap"] - 2 * 0.3)
+    assert tp.z - (sh.z + sh.height) == pytest.approx(hw.layer_gap - 2 * 0.3)
     T = d.mechanism().motion(np.linspace(d.motion.start, d.motion.end, 721)).tracer.position
     assert np.min(np.abs(T)) < sh.spec.diameter / 2 + tp.spec.diameter / 2
 
@@ -313,18 +313,45 @@ def test_spacers_are_reduced_to_clear_the_neighbouring_pin():
     other pin; the layout reduces it (to 0.1 mm) so that it keeps checks.min_clearance + 2 t."""
     d = load_design(ROOT / "designs" / "rau.toml")
     L = layout(d)
-    hw, chk = d.table("hardware"), d.table("checks")
-    assert hw["spacer_diameter"] == 8.0
+    hw, chk = d.hardware, d.checks
+    assert hw.spacer_diameter == 8.0
     red = L.layers["spacer_diameters"]
     assert red and set(red) <= {"spacer_A", "spacer_B"}
     for nm, od in red.items():
         other = "pin_B" if nm == "spacer_A" else "pin_A"
         assert L.parts[nm].spec.outer_diameter == od < 8.0
         # axis distance = the coupler length (A and B are on the coupler)
-        assert od / 2 + L.parts[other].spec.diameter / 2 + chk["min_clearance"] + 2 * chk["mesh_linear"] \
+        assert od / 2 + L.parts[other].spec.diameter / 2 + chk.min_clearance + 2 * chk.mesh_linear \
             <= d.linkage.coupler + 1e-9
         assert od > L.parts[nm].spec.inner_diameter + 1.0
     # no room at all: a clear error naming the key
     with pytest.raises(DesignError, match=r"hardware\.spacer_diameter.*bore \+ 1 mm"):
         layout(load_design(ROOT / "designs" / "rau.toml", {"checks.min_clearance": 1.5,
                                                            "hardware.layer_gap": 2.5}))
+
+
+def test_placements_are_typed_and_keep_their_text(lay):
+    """A part's motion is a Placement; layout.json keeps the text form, read back the same way."""
+    import re
+    from cadgen.hardware import Body, Placement
+    d, L = lay
+    T0 = part_transforms(d, [d.motion.start])
+    for name, p in L.parts.items():
+        mo = p.motion
+        assert isinstance(mo, Placement), name
+        text = p.to_dict()["motion"]
+        assert text == str(mo)
+        if text.startswith("point:"):
+            assert mo.body is Body.POINT and mo.joint == text[6:]
+        elif text.startswith("fixed:"):
+            x, y = (float(s) for s in text[6:].split(","))
+            assert mo.body is Body.FIXED and mo.at == (x, y)
+            assert re.fullmatch(r"fixed:-?\d+\.\d{9},-?\d+\.\d{9}", text)
+            assert T0[name][0][:2, 3] == pytest.approx([x, y], abs=0)
+        else:
+            assert mo.body.value == text and mo.joint is None and mo.at is None
+            assert text in ("fixed", "crank", "coupler", "walker", "carrier", "planet")
+    with pytest.raises(ValueError):
+        Placement(Body.POINT)
+    with pytest.raises(ValueError):
+        Placement(Body.CRANK, joint="A")

@@ -64,9 +64,9 @@ def _bore_centres(part, d):
 def test_link_bores_and_tracer_hole(stem):
     from _builds import built
     design = built(stem)[0]
-    hw = design.table("hardware")
-    bore, pin = fitted(hw, hw["pin_diameter"])
-    sbore, _ = fitted(hw, hw["shaft_diameter"])
+    hw = design.hardware
+    bore, pin = fitted(hw, hw.pin_diameter)
+    sbore, _ = fitted(hw, hw.shaft_diameter)
     S = shapes(stem)
     lk = design.linkage
     if design.kind == "fourbar":
@@ -110,7 +110,7 @@ def test_cardan_gears_as_designed():
     assert max(bb.max.X, bb.max.Y) <= g.tip_radius + 1e-6
     assert max(bb.max.X, bb.max.Y) > g.tip_radius - kp["module"]
     # the plate screw holes go through the planet
-    assert len(_bore_centres(planet, design.table("hardware")["plate_screw_diameter"])) == 2
+    assert len(_bore_centres(planet, design.hardware.plate_screw_diameter)) == 2
 
 
 def test_planet_meshes_at_start_pose():
@@ -124,4 +124,4 @@ def test_planet_meshes_at_start_pose():
     ring = S["ring"][1].moved(_matrix_to_location(T["ring"]))
     planet = S["planet"][1].moved(_matrix_to_location(T["planet"]))
     gap = ring.distance_to(planet)
-    assert 0 < gap < design.table("gears")["backlash"]
+    assert 0 < gap < design.gears.backlash

@@ -9,6 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from matplotlib.path import Path
 
+from cadgen.standards import gear_pair as gp
 from cadgen.standards import involute as iv
 
 A20 = math.radians(20)
@@ -148,26 +149,26 @@ def test_min_shift_matches_rack_interference_point(z):
 
 def test_internal_centre_distance_and_backlash():
     m = 2.0
-    assert iv.centre_distance_internal(m, 24, 48, A20) == pytest.approx((48 - 24) * m / 2)
+    assert gp.centre_distance_internal(m, 24, 48, A20) == pytest.approx((48 - 24) * m / 2)
     # equal shifts keep the centre distance
-    assert iv.centre_distance_internal(m, 24, 48, A20, 0.3, 0.3) == pytest.approx(24.0)
+    assert gp.centre_distance_internal(m, 24, 48, A20, 0.3, 0.3) == pytest.approx(24.0)
     # unequal shifts: at the computed a_w the (unthinned) gears must have zero backlash,
     # found independently from tooth widths on the operating pitch circles
     for x1, x2 in [(0.0, 0.5), (0.2, -0.1), (0.4, 0.6)]:
-        aw = iv.centre_distance_internal(m, 24, 48, A20, x1, x2)
+        aw = gp.centre_distance_internal(m, 24, 48, A20, x1, x2)
         p = iv.ToothGeometry(module=m, teeth=24, pressure_angle=A20, profile_shift=x1)
         r = iv.ToothGeometry(module=m, teeth=48, pressure_angle=A20, profile_shift=x2, internal=True)
-        assert iv.internal_pair_backlash(p, r, aw) == pytest.approx(0.0, abs=1e-9)
+        assert gp.internal_pair_backlash(p, r, aw) == pytest.approx(0.0, abs=1e-9)
         # a larger centre distance pushes an internal planet deeper into the ring's spaces:
         # backlash falls by about 2 da tan(alpha_w) (rack approximation); a smaller one opens it
-        alpha_w = iv.operating_pressure_angle_internal(24, 48, x1, x2, A20)
+        alpha_w = gp.operating_pressure_angle_internal(24, 48, x1, x2, A20)
         for da in (0.01, -0.01):
-            assert iv.internal_pair_backlash(p, r, aw + da) == pytest.approx(
+            assert gp.internal_pair_backlash(p, r, aw + da) == pytest.approx(
                 -2 * da * math.tan(alpha_w), rel=2e-2)
 
 
 def test_gear_pair_spec_backlash_and_contact_ratio():
-    pair = iv.GearPairSpec(module=2.0, z_ring=48, backlash=0.1)
+    pair = gp.GearPairSpec(module=2.0, z_ring=48, backlash=0.1)
     res = pair.result()
     assert pair.centre_distance == pytest.approx(pair.ring.pitch_radius / 2)
     assert res.backlash == pytest.approx(0.1, abs=1e-12)
@@ -201,23 +202,23 @@ def test_gear_pair_spec_backlash_and_contact_ratio():
 
 def test_bad_pair_inputs():
     with pytest.raises(ValueError, match="even"):
-        iv.GearPairSpec(module=2.0, z_ring=47)
+        gp.GearPairSpec(module=2.0, z_ring=47)
     with pytest.raises(ValueError, match="undercut"):
-        iv.GearPairSpec(module=2.0, z_ring=24)  # planet 12 teeth, no shift
+        gp.GearPairSpec(module=2.0, z_ring=24)  # planet 12 teeth, no shift
     with pytest.raises(ValueError, match="module"):
-        iv.GearPairSpec(module=0.0, z_ring=48)
+        gp.GearPairSpec(module=0.0, z_ring=48)
     with pytest.raises(ValueError, match="backlash"):
-        iv.GearPairSpec(module=1.0, z_ring=48, backlash=-0.01)
+        gp.GearPairSpec(module=1.0, z_ring=48, backlash=-0.01)
     # undercut allowed, but a 24-tooth unshifted ring has its tip circle inside its base circle
     with pytest.raises(ValueError, match="base circle"):
-        iv.GearPairSpec(module=2.0, z_ring=24, allow_undercut=True)
+        gp.GearPairSpec(module=2.0, z_ring=24, allow_undercut=True)
     # a 0.3 shift on both gears cures those two, but the ring tip, barely outside its base
     # circle, now reaches below the planet's involute (path of contact too long)
     with pytest.raises(ValueError, match="involute .tip. interference"):
-        iv.GearPairSpec(module=2.0, z_ring=24, profile_shift=0.3)
+        gp.GearPairSpec(module=2.0, z_ring=24, profile_shift=0.3)
     # unshifted 20-degree Cardan pairs need z_ring >= 48 for this reason
     with pytest.raises(ValueError, match="involute .tip. interference"):
-        iv.GearPairSpec(module=2.0, z_ring=44)
+        gp.GearPairSpec(module=2.0, z_ring=44)
 
 
 # --------------------------------------------------------------------------- 2-D mesh simulation
@@ -253,12 +254,12 @@ def _outline(g: iv.ToothGeometry, n: int = 30) -> np.ndarray:
 
 def _penetration_count(planet, ring, thetas, phase_offset=0.0):
     """Planet outline points inside ring material at carrier angles ``thetas``, placed by
-    :func:`iv.planet_pose` (+ ``phase_offset`` on the planet rotation)."""
+    :func:`gp.planet_pose` (+ ``phase_offset`` on the planet rotation)."""
     ring_path = Path(_outline(ring))
     pl = _outline(planet, 40)
     bad = 0
     for th in thetas:
-        c, rot = iv.planet_pose(th, module=planet.module, z_ring=ring.teeth, z_planet=planet.teeth)
+        c, rot = gp.planet_pose(th, module=planet.module, z_ring=ring.teeth, z_planet=planet.teeth)
         rot = float(rot) + phase_offset
         R = np.array([[math.cos(rot), -math.sin(rot)], [math.sin(rot), math.cos(rot)]])
         q = pl @ R.T + c
@@ -269,15 +270,15 @@ def _penetration_count(planet, ring, thetas, phase_offset=0.0):
 
 
 def test_planet_phase_meshes_at_all_carrier_angles():
-    pair = iv.GearPairSpec(module=2.0, z_ring=48, backlash=0.1)
+    pair = gp.GearPairSpec(module=2.0, z_ring=48, backlash=0.1)
     thetas = np.linspace(-math.pi, math.pi, 97) + 0.0123
-    assert iv.planet_phase_for_mesh(48, 24) == 0.0
+    assert gp.planet_phase_for_mesh(48, 24) == 0.0
     assert _penetration_count(pair.planet, pair.ring, thetas) == 0
     # half a planet pitch off: teeth collide
     assert _penetration_count(pair.planet, pair.ring, thetas[:5], math.pi / 24) > 0
     # a ring with a TOOTH on +x needs half a planet pitch
-    assert iv.planet_phase_for_mesh(48, 24, math.pi / 48) == pytest.approx(math.pi / 24)
-    c, rot = iv.planet_pose(np.array([0.0, 1.0]), module=2.0, z_ring=48)
+    assert gp.planet_phase_for_mesh(48, 24, math.pi / 48) == pytest.approx(math.pi / 24)
+    c, rot = gp.planet_pose(np.array([0.0, 1.0]), module=2.0, z_ring=48)
     assert c.shape == (2, 2) and rot.shape == (2,)
     np.testing.assert_allclose(np.hypot(*c.T), 24.0)
     np.testing.assert_allclose(rot, [0.0, -1.0])
@@ -291,10 +292,38 @@ def test_trochoid_check_agrees_with_simulation():
         return p, r
 
     p, r = geoms(40, 44)
-    rep = iv.internal_interference(p, r)
+    rep = gp.internal_interference(p, r)
     assert rep.trochoid < 0 and not rep.ok
     assert _penetration_count(p, r, np.linspace(-0.6, 0.6, 241)) > 0
     p, r = geoms(24, 48)
-    rep = iv.internal_interference(p, r)
+    rep = gp.internal_interference(p, r)
     assert rep.ok and rep.trochoid > 0 and rep.involute > 0
     assert _penetration_count(p, r, np.linspace(-0.6, 0.6, 241)) == 0
+
+
+def test_calculators_name_the_parameter_out_of_domain():
+    """ParameterError.param names the argument (so callers map it to their own key); the
+    message is the same text as before."""
+    from cadgen.errors import ParameterError
+    from cadgen.standards import fits
+    cases = [
+        (lambda: gp.GearPairSpec(module=2.0, z_ring=47), "z_ring"),
+        (lambda: gp.GearPairSpec(module=0.0, z_ring=48), "module"),
+        (lambda: gp.GearPairSpec(module=2.0, z_ring=24), "profile_shift"),          # undercut
+        (lambda: gp.GearPairSpec(module=2.0, z_ring=48, profile_shift=1.5), "profile_shift"),  # pointed
+        (lambda: gp.GearPairSpec(module=2.0, z_ring=24, allow_undercut=True), "addendum_coef"),
+        (lambda: gp.GearPairSpec(module=2.0, z_ring=44), "addendum_coef"),          # tip interference
+        (lambda: gp.GearPairSpec(module=2.0, z_ring=16, allow_undercut=True, addendum_coef=0.3,
+                                 dedendum_coef=0.4), "z_ring"),                      # z_R - z_P < 10
+        (lambda: iv.split_backlash(0.1, 1.5), "planet_share"),
+        (lambda: iv.inv_inverse(-1.0), "y"),
+        (lambda: fits.fit("H7/q6", 4.0), "text"),
+        (lambda: fits.fit("H7/g6", 600.0), "d"),
+    ]
+    for call, param in cases:
+        with pytest.raises(ParameterError) as info:
+            call()
+        assert info.value.param == param, (info.value.param, str(info.value))
+        assert str(info.value) == info.value.message
+    with pytest.raises(ParameterError, match=r"^gear pair interferes: z_R - z_P = 8 < 10$"):
+        cases[6][0]()

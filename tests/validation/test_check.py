@@ -87,7 +87,7 @@ def test_every_design_passes(path, out, capsys):
     assert rc == 0, text
     d = load_design(path)
     rep = json.loads((out / d.name / "check.json").read_text())
-    assert rep["passed"] and rep["n_poses"] == d.table("checks")["samples"]
+    assert rep["passed"] and rep["n_poses"] == d.checks.samples
     assert (out / d.name / "check.svg").read_text().lstrip().startswith("<?xml")
     checks = {v["check"] for v in rep["verdicts"]}
     assert {"interference", "clearance", "radial_clearance", "tracer_path", "watertight",
@@ -124,7 +124,7 @@ def test_bad_design_keys_shape_the_layout(bad_reports):
     assert L.layers["levels"] == {"crank": 0, "walker": 0, "coupler": 1}
     assert any("crank and walker on one layer" in w for w in L.warnings)
     d, L, _ = bad_reports["long_ground_pin"]
-    hw = d.table("hardware")
+    hw = d.hardware
     sh, ok = L.parts["shaft_A0"], sound["hoeken"].parts["shaft_A0"]
     assert sh.z == ok.z and sh.height == pytest.approx(ok.height + 10.0)
     cz = L.parts["coupler"].z
@@ -132,10 +132,10 @@ def test_bad_design_keys_shape_the_layout(bad_reports):
     assert [L.parts[n].z for n in ("crank", "walker", "coupler")] == \
         [sound["hoeken"].parts[n].z for n in ("crank", "walker", "coupler")]
     d, L, _ = bad_reports["tracer_hits_base"]
-    hw = d.table("hardware")
+    hw = d.hardware
     tp, cp = L.parts["tracer_pin_T"], L.parts["coupler"]
-    assert tp.z == pytest.approx(cp.z - hw["tracer_pin_length"]) == pytest.approx(-3.0)
-    assert tp.z + tp.height == pytest.approx(cp.z + cp.height + hw["pin_protrusion"])
+    assert tp.z == pytest.approx(cp.z - hw.tracer_pin_length) == pytest.approx(-3.0)
+    assert tp.z + tp.height == pytest.approx(cp.z + cp.height + hw.pin_protrusion)
     d, L, _ = bad_reports["half_tooth"]
     from cadgen.hardware.layout import part_transforms
     th = np.radians([0.0, 37.0, 200.0])
@@ -209,10 +209,10 @@ def test_same_layer_links_collide_where_they_cross(bad_reports):
     v = rep.verdict("interference", "crank|walker")
     th = np.radians(rep.poses_deg)
     m = d.mechanism().motion(th)
-    hw = d.table("hardware")
+    hw = d.hardware
     gap = _seg_seg(np.zeros_like(m.A), m.A, np.full_like(m.A, d.linkage.ground), m.B)
-    surely = gap < hw["link_width"]                # the two webs (half-width 4 each) overlap
-    never = gap > hw["hub_diameter"] / 2 + hw["boss_diameter"] / 2
+    surely = gap < hw.link_width                # the two webs (half-width 4 each) overlap
+    never = gap > hw.hub_diameter / 2 + hw.boss_diameter / 2
     fail = _fail_mask(rep, v)
     assert surely.any() and np.all(fail[surely]) and not np.any(fail[never])
     i = int(np.argmin(np.abs(rep.poses_deg - v.worst_pose_deg)))
@@ -234,10 +234,10 @@ def test_long_ground_pin_hits_the_coupler(bad_reports):
     d, lay, rep = bad_reports["long_ground_pin"]
     v = rep.verdict("interference", "coupler|shaft_A0")
     m = d.mechanism().motion(np.radians(rep.poses_deg))
-    hw = d.table("hardware")
+    hw = d.hardware
     r_shaft = lay.parts["shaft_A0"].spec.diameter / 2
     # the coupler is the hull of three equal bosses at A, B and the tracer
-    dist = _dist_to_hull(np.zeros(len(m.A), complex), [m.A, m.B, m.tracer.position]) - hw["boss_diameter"] / 2
+    dist = _dist_to_hull(np.zeros(len(m.A), complex), [m.A, m.B, m.tracer.position]) - hw.boss_diameter / 2
     surely, never = dist < -r_shaft - 0.05, dist > r_shaft + 0.05
     fail = _fail_mask(rep, v)
     assert surely.any() and np.all(fail[surely]) and not np.any(fail[never])
@@ -288,13 +288,13 @@ def test_gear_defects_against_the_plain_intersection(bad_reports, out):
             # the teeth already touch at rest: backlash -inf (JSON null), below any minimum
             bv = rep.verdict("backlash", "ring|planet")
             assert bv.value is None and bv.message.startswith("-inf mm")
-            assert bv.threshold[0] == d.table("checks")["min_backlash"] > 0
+            assert bv.threshold[0] == d.checks.min_backlash > 0
 
 
 def test_tight_hole_against_the_fit(bad_reports):
     from cadgen.standards.fits import fit
     d, lay, rep = bad_reports["tight_hole"]
-    f = fit(d.table("hardware")["fit"], d.table("hardware")["pin_diameter"])
+    f = fit(d.hardware.fit, d.hardware.pin_diameter)
     assert f.hole.mean < f.shaft.mean                      # the hole is smaller than its pin
     v = rep.verdict("radial_clearance", "pin_A|coupler")
     assert not v.passed and v.detail["nominal_mm"] == pytest.approx((f.hole.mean - f.shaft.mean) / 2)

@@ -21,7 +21,8 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from build123d import Edge, Face, Part, Pos, Vector, Wire, extrude
 
-from ...standards.involute import GearPairSpec, ToothGeometry, roll_angle_at, split_backlash
+from ...standards.gear_pair import GearPairSpec
+from ...standards.involute import ToothGeometry, roll_angle_at, split_backlash
 
 __all__ = ["PlanetGearSpec", "RingGearSpec", "gear_specs_from_pair", "make_planet_gear",
            "make_ring_gear", "planet_profile_edges", "planet_profile_face", "planet_profile_wire",

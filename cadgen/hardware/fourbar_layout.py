@@ -1,0 +1,244 @@
+"""The four-bar layout: base, crank / walker / coupler stacked in a clear order, pin stacks.
+
+Knows: the stacking search over the six link orders (or ``hardware.layer_order`` as given),
+each link's outline as a distance function swept over the motion, and the pin stacks at A0,
+B0, A, B and the tracer. Imports the design tables, :mod:`cadgen.hardware.specs`,
+:mod:`cadgen.hardware.model`, :mod:`cadgen.hardware.builder` and the ground floor; no CAD.
+"""
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+
+from ..design.tables import FOURBAR_LINKS, fitted
+from .builder import Builder, base_plate, fit_info, revolved_clearance
+from .model import Layout, Placement
+from .specs import Hole, PlateSpec
+
+
+# ----------------------------------------------------------------------------- distances
+def seg_dist(p, a, b):
+    """Distance (arrays of complex) from points p to segments [a, b]."""
+    ab = b - a
+    L2 = np.abs(ab) ** 2
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.where(L2 > 0, ((p - a) * np.conj(ab)).real / L2, 0.0)
+    t = np.clip(t, 0.0, 1.0)
+    return np.abs(p - (a + t * ab))
+
+
+def poly_dist(p, verts):
+    """Distance from points p to the convex polygon (list of complex arrays); 0 inside."""
+    n = len(verts)
+    if n == 1:
+        return np.abs(p - verts[0])
+    d = np.min([seg_dist(p, verts[i], verts[(i + 1) % n]) for i in range(n)], axis=0)
+    if n >= 3:
+        cr = [((verts[(i + 1) % n] - verts[i]) * np.conj(p - verts[i])).imag for i in range(n)]
+        cr = np.array(cr)
+        inside = np.all(cr <= 1e-12, axis=0) | np.all(cr >= -1e-12, axis=0)
+        area = np.abs(((verts[1] - verts[0]) * np.conj(verts[2] - verts[0])).imag)
+        d = np.where(inside & (area > 1e-9), 0.0, d)
+    return d
+
+
+def sweep_interval(design) -> tuple[float, float]:
+    """The crank interval (rad) a four-bar's layering is checked over: the full turn if the crank
+    turns fully, else the design interval."""
+    fb = design.mechanism()
+    th = np.linspace(0, 2 * math.pi, 721)
+    if fb.motion(th).ok.all():
+        return (0.0, 2 * math.pi)
+    return (design.motion.start, design.motion.end)
+
+
+def order_text(levels: dict) -> str:
+    """'crank/walker/coupler' bottom-up; links sharing a layer joined by '+'."""
+    by = {}
+    for n, k in levels.items():
+        by.setdefault(k, []).append(n)
+    return "/".join("+".join(sorted(by[k], key=FOURBAR_LINKS.index)) for k in sorted(by))
+
+
+def fourbar_layout(design) -> Layout:
+    """The layout of a four-bar design: base, the three links in their stacking order, pin stacks."""
+    hw = design.hardware
+    lk = design.linkage
+    a, b, c, d = lk.crank, lk.coupler, lk.walker, lk.ground
+    u, v = lk.tracer
+    bore_d, pin_d = fitted(hw, hw.pin_diameter)
+    sbore_d, shaft_d = fitted(hw, hw.shaft_diameter)
+    t, g = hw.link_thickness, hw.layer_gap
+    Rb, Rh = hw.boss_diameter / 2, hw.hub_diameter / 2
+    r_stack = max(hw.spacer_diameter, pin_d) / 2
+    clear = design.checks.min_clearance
+
+    # ---- choose the stacking order
+    sweep = sweep_interval(design)
+    th = np.linspace(sweep[0], sweep[1], 721)
+    fb = design.mechanism()
+    m = fb.motion(th)
+    ok = m.ok
+    A, B = m.A[ok], m.B[ok]
+    T = m.tracer.position[ok]
+    A0, B0 = np.zeros_like(A), np.full_like(A, complex(d, 0))
+    w2 = hw.link_width / 2
+    fil = hw.fillet_radius
+
+    def dogbone(J1, J2, R1, R2, L):
+        """Distance function of a two-boss link (conservative over its fillets)."""
+        if w2 >= min(R1, R2) - 1e-9:
+            return lambda p: seg_dist(p, J1, J2) - max(R1, R2)
+        s1 = math.sqrt((R1 + fil) ** 2 - (w2 + fil) ** 2)
+        s2 = math.sqrt((R2 + fil) ** 2 - (w2 + fil) ** 2)
+        if s1 + s2 > L:
+            return lambda p: seg_dist(p, J1, J2) - max(R1, R2)
+        u_ = (J2 - J1) / L
+        return lambda p: np.minimum.reduce([seg_dist(p, J1, J1 + s1 * u_) - R1,
+                                            seg_dist(p, J2 - s2 * u_, J2) - R2,
+                                            seg_dist(p, J1, J2) - w2])
+
+    shapes = {  # link -> distance function of a point array to the link's outline
+        "crank": dogbone(A0, A, Rh, Rb, a),
+        "walker": dogbone(B0, B, Rb, Rb, c),
+        "coupler": (lambda p, V=([A, B, T] if (u, v) != (0.0, 0.0) else [A, B]): poly_dist(p, V) - Rb),
+    }
+    pts = {"A0": A0, "B0": B0, "A": A, "B": B, "T": T}
+    has_T = (u, v) != (0.0, 0.0) and (u, v) != (b, 0.0)
+    # joint -> the layers it joins ("base" is the base plate)
+    joins = {"A0": ("base", "crank"), "B0": ("base", "walker"), "A": ("crank", "coupler"),
+             "B": ("walker", "coupler")}
+    if has_T:
+        joins["T"] = ("coupler",)
+    r_pin = {j: (shaft_d if j == "A0" else pin_d) / 2 for j in joins}
+    pp, ext = hw.pin_protrusion, hw.pin_extension
+    tb = hw.base_thickness
+    down = hw.tracer_pin == "down"
+    L_T = hw.tracer_pin_length
+
+    def z_range(n, z_of):
+        return (-tb, 0.0) if n == "base" else (z_of[n], z_of[n] + t)
+
+    def pin_span(j, z_of):
+        """(bottom, top, spacer zone lo, spacer zone hi) of the pin stack at joint j (mm)."""
+        ms = sorted((z_range(n, z_of) for n in joins[j]), key=lambda r: r[0])
+        lo, hi = ms[0], ms[-1]
+        if j == "T":
+            zc0, zc1 = lo
+            return ((zc0 - L_T, zc1 + pp, 0.0, 0.0) if down else (zc0 - pp, zc1 + L_T, 0.0, 0.0))
+        bottom = -tb - hw.shaft_extension if j == "A0" else lo[0] - pp
+        return (bottom, hi[1] + pp + ext.get(j, 0.0), lo[1], hi[0])
+
+    def evaluate(levels):
+        """(levels, worst clearance of a link to a pin stack crossing its layer, what, bare)."""
+        z_of = {n: g + levels[n] * (t + g) for n in levels}
+        worst, worst_what, bare, crossing = math.inf, "", set(), set()
+        for j in joins:
+            bottom, top, s0, s1 = pin_span(j, z_of)
+            spacer, naked = [], []
+            for link in levels:
+                if link in joins[j]:
+                    continue
+                zl0, zl1 = z_of[link], z_of[link] + t
+                if min(top, zl1) - max(bottom, zl0) <= 1e-9:
+                    continue
+                dl = float(np.min(shapes[link](pts[j])))
+                (spacer if zl0 >= s0 - 1e-9 and zl1 <= s1 + 1e-9 else naked).append((dl, link))
+            # a pin stack crossing a link's layer between its members wears a spacer; if that
+            # does not clear, the bare pin crosses it (the joined parts located by washers);
+            # beyond its members (the stylus, an extension) the pin is bare
+            if spacer and min(spacer)[0] - r_stack < clear:
+                bare.add(j)
+            if naked:
+                crossing.add(j)
+            for dl, link in spacer + naked:
+                dist = dl - (r_stack if (dl, link) in spacer and j not in bare else r_pin[j])
+                if dist < worst:
+                    worst, worst_what = dist, f"{link} vs pin stack {j}"
+        return (levels, worst, worst_what, bare, crossing)
+
+    if hw.layer_order == "auto":
+        orders = [("crank", "walker", "coupler"), ("walker", "crank", "coupler"),
+                  ("crank", "coupler", "walker"), ("walker", "coupler", "crank"),
+                  ("coupler", "crank", "walker"), ("coupler", "walker", "crank")]
+        evals = [evaluate({n: i for i, n in enumerate(o)}) for o in orders]
+        feasible = [e for e in evals if e[1] >= clear]
+    else:   # the designer's order, honoured as given (two links may share a layer)
+        evals = [evaluate({n: k for k, layer in enumerate(hw.layer_order) for n in layer})]
+        feasible = [e for e in evals if e[1] >= clear]
+    warnings = []
+    if feasible:
+        levels, worst, _, bare, crossing = feasible[0]
+    else:
+        levels, worst, what, bare, crossing = max(evals, key=lambda e: e[1])
+        warnings.append(f"no stacking order keeps every link clear of the pin stacks crossing its "
+                        f"layer; {'best' if len(evals) > 1 else 'hardware.layer_order'} "
+                        f"{order_text(levels)} with {worst:.3f} mm ({what})")
+    order = tuple(sorted(levels, key=lambda n: (levels[n], FOURBAR_LINKS.index(n))))
+    lev = levels
+    z_of = {n: g + lev[n] * (t + g) for n in order}
+    # links sharing a layer must not meet: a conservative gap from sampled skeletons
+    skel = {"crank": ([(A0, A)], max(Rh, Rb)), "walker": ([(B0, B)], Rb),
+            "coupler": ([(A, B), (B, T), (T, A)] if has_T else [(A, B)], Rb)}
+    shared = {}
+    for la, lb in itertools.combinations(order, 2):
+        if lev[la] != lev[lb]:
+            continue
+        segs, r_a = skel[la]
+        s_ = np.linspace(0.0, 1.0, 41)[:, None]
+        gap_ab = min(float(np.nanmin(shapes[lb](p0[None, :] + s_ * (p1 - p0)[None, :]))) for p0, p1 in segs) - r_a
+        shared[f"{la}|{lb}"] = gap_ab
+        if gap_ab < clear:
+            warnings.append(f"hardware.layer_order puts {la} and {lb} on one layer, and they come "
+                            f"within {gap_ab:.3f} mm of each other (< 0: they collide)")
+
+    B_ = Builder(design)
+    margin = max(Rh, Rb, hw.spacer_diameter / 2) + hw.base_margin
+    base = base_plate(hw, [(0.0, 0.0), (d, 0.0)],
+                       [Hole(0.0, 0.0, round(sbore_d, 6), "shaft A0"),
+                        Hole(d, 0.0, round(bore_d, 6), "pin B0")], margin)
+    B_.add("base", "base", base, -tb, tb, Placement.fixed(), True, "base plate with both fixed pivots")
+    fil = hw.fillet_radius
+    crank = PlateSpec(bosses=((0.0, 0.0, Rh), (a, 0.0, Rb)),
+                      holes=(Hole(0.0, 0.0, round(sbore_d, 6), "shaft A0"), Hole(a, 0.0, round(bore_d, 6), "pin A")),
+                      thickness=t, shape="link", web_width=hw.link_width, fillet=fil)
+    walker = PlateSpec(bosses=((0.0, 0.0, Rb), (c, 0.0, Rb)),
+                       holes=(Hole(0.0, 0.0, round(bore_d, 6), "pin B0"), Hole(c, 0.0, round(bore_d, 6), "pin B")),
+                       thickness=t, shape="link", web_width=hw.link_width, fillet=fil)
+    cb = [(0.0, 0.0, Rb), (b, 0.0, Rb)]
+    ch = [Hole(0.0, 0.0, round(bore_d, 6), "pin A"), Hole(b, 0.0, round(bore_d, 6), "pin B")]
+    if (u, v) != (0.0, 0.0) and (u, v) != (b, 0.0):
+        cb.append((u, v, Rb))
+        ch.append(Hole(u, v, round(bore_d, 6), "tracer"))
+    coupler = PlateSpec(bosses=tuple(cb), holes=tuple(ch), thickness=t, shape="hull")
+    for n, spec, desc in (("crank", crank, "input crank A0-A"),
+                          ("walker", walker, "walker (rocker) B0-B"),
+                          ("coupler", coupler, "coupler A-B with the tracer")):
+        B_.add(n, n, spec, z_of[n], t, Placement.on(n), True, desc)
+    members = {j: [(n, *z_range(n, z_of)) for n in ms] for j, ms in joins.items()}
+    for j in ("A0", "B0", "A", "B"):
+        bottom, top, _, _ = pin_span(j, z_of)
+        shaft = j == "A0"
+        B_.pin_stack(j, members[j], diameter=shaft_d if shaft else pin_d,
+                     bore_d=sbore_d if shaft else bore_d, bottom=bottom, top=top,
+                     role="shaft" if shaft else "pin",
+                     description=("input shaft at A0" if shaft else
+                                  "fixed pivot pin B0" if j == "B0" else f"joint pin {j}"),
+                     bare=j in bare, ends=("shaft" if shaft else "protrusion",
+                                           "extension" if ext.get(j) else "protrusion"))
+    if has_T:
+        bottom, top, _, _ = pin_span("T", z_of)
+        B_.pin_stack("T", members["T"], diameter=pin_d, bore_d=bore_d, bottom=bottom, top=top,
+                     role="tracer_pin", description=f"tracer pin (stylus, pointing {hw.tracer_pin})",
+                     ends=("stylus", "protrusion") if down else ("protrusion", "stylus"))
+    post = revolved_clearance(B_, pts, design, warnings)
+    return Layout(name=design.name, kind="fourbar", parts=B_.parts, pairs=B_.pairs(),
+                  layers={"order": list(order), "z": z_of, "min_stack_clearance": worst,
+                          "bare_pins": sorted(bare | crossing),
+                          "levels": dict(lev), "shared_layers": shared,
+                          "evaluated": [{"order": order_text(o), "clearance": w, "worst": s_}
+                                        for o, w, s_, _, _ in evals], **post},
+                  start=design.motion.start, sweep=sweep, warnings=tuple(warnings),
+                  extra={"fits": fit_info(hw)})
