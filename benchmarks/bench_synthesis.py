@@ -23,7 +23,7 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 warnings.simplefilter("ignore", RuntimeWarning)
 
-from cadgen.synthesis.line import LineProblem, _penalised, measure_line, optimize_line  # noqa: E402
+from cadgen.synthesis.line import LineProblem, measure_line, optimize_line, penalised  # noqa: E402
 
 NORTON = {180: 0.0963, 140: 0.0231, 100: 0.00476, 60: 0.00027}
 
@@ -55,7 +55,7 @@ def pylinkage_same_objective(prob, budget, seed=1, n_particles=40):
             return ()
 
     def score(_linkage, dims, _pos):
-        return float(_penalised(prob, np.asarray(dims)[:, None])[0])
+        return float(penalised(prob, np.asarray(dims)[:, None])[0])
 
     lo = [b[0] for b in prob.de_bounds()]
     hi = [b[1] for b in prob.de_bounds()]

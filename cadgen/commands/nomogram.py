@@ -15,7 +15,7 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     import time
 
-    from ..synthesis.nomogram import make_chart
+    from ..synthesis import make_chart
     t = time.perf_counter()
     res = make_chart(args.chart, args.output, window_deg=args.window)
     print(f"nomogram {args.chart}: {len(res['rows'])} rows in {time.perf_counter() - t:.2f} s")

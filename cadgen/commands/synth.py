@@ -21,9 +21,9 @@ def add_arguments(p) -> None:
 
 def run(args) -> int:
     from ..errors import DesignError
-    from ..synthesis.spec import load_spec, synthesize
+    from ..synthesis import load_spec, synthesize
     if args.from_nomogram:
-        from ..synthesis.nomogram import synth_from_nomogram
+        from ..synthesis import synth_from_nomogram
         if args.spec:
             raise DesignError("spec", "--from-nomogram takes no spec file (the chart point is the "
                                       "whole input)")
@@ -41,7 +41,7 @@ def run(args) -> int:
 
 def _report(args, out, name) -> int:
     from ..fileio import atomic_write
-    from ..synthesis.spec import dump_design
+    from ..synthesis import dump_design
     if args.output:
         atomic_write(args.output, dump_design(out.data, out.header))
     if args.json:

@@ -3,7 +3,7 @@ point read off a chart to a design file.
 
 Charts (each written as ``<chart>.csv`` + ``.svg`` + ``.png`` into one directory, atomically):
 
-``rau``           Rau's four-bar (kinematics.synthesis.rau): minimum-zone straightness / stroke
+``rau``           Rau's four-bar (:func:`cadgen.synthesis.rau.rau`): minimum-zone straightness / stroke
                   of its tracer path against e / r (r = planet pitch radius) and the crank span
                   from the design pose, for both ellipse vertices. The tracer is the one
                   ``rau()`` picks (best of 360 pitch-circle points for that span).
@@ -19,6 +19,9 @@ Every cell of ``rau`` and ``hoeken`` is measured the way ``cadgen analyze`` meas
 (minimum zone over ``samples`` = 1441 evenly spaced crank angles of the motion interval), so a
 design made from a grid point by :func:`synth_from_nomogram` re-analyses to the CSV value.
 matplotlib is imported lazily (Agg backend). Millimetres and degrees in files, radians inside.
+May import the methods (:mod:`.rau`, :mod:`.kernels`), the spec side (:mod:`.spec`,
+:mod:`.output`, :mod:`.run`), :mod:`cadgen.kinematics`, :mod:`cadgen.design` and the ground
+floor; no CAD.
 """
 from __future__ import annotations
 
@@ -32,7 +35,14 @@ from pathlib import Path
 
 import numpy as np
 
+from ..design.schema import integer, one_of, parse_value, positive, string
 from ..errors import DesignError
+from ..kinematics.straightness import minimum_zone
+from .kernels import batch_pose, window_cos_mu
+from .output import Outcome, design_data, header_lines, verify_design
+from .rau import rau
+from .run import synthesize
+from .spec import spec_from_dict
 
 CHARTS = ("rau", "hoeken", "euler-savary")
 SAMPLES = 1441          # = the synth specs' default output_samples (motion.samples of a design)
@@ -48,7 +58,6 @@ ES_R = tuple(np.round(np.linspace(-2.0, 2.0, 161), 6))
 # =============================================================================== cells
 def _zone_ratio(X) -> tuple[float, float, float]:
     """(width / stroke, width, stroke) of a sampled path (complex), minimum zone."""
-    from ..kinematics.straightness import minimum_zone
     if not np.all(np.isfinite(X)):
         return math.nan, math.nan, math.nan
     z = minimum_zone(np.c_[X.real, X.imag])
@@ -59,7 +68,6 @@ def rau_cell(e_over_r: float, span_deg: float, vertex: str, samples: int = SAMPL
     """One Rau cell (ring radius R = 2, r = 1: lengths in planet radii). nan where the span
     passes the branch limit. Keys: straightness_per_stroke_percent, zone_over_r, stroke_over_r,
     branch_limit_deg, tracer_angle_deg."""
-    from .line import rau
     out = {"vertex": vertex, "e_over_r": e_over_r, "span_deg": span_deg}
     try:
         r = rau(ring_radius=2.0, e=float(e_over_r), vertex=vertex, span=math.radians(span_deg))
@@ -77,15 +85,13 @@ def rau_cell(e_over_r: float, span_deg: float, vertex: str, samples: int = SAMPL
 
 def hoeken_cells(ground, coupler, window_deg: float, samples: int = SAMPLES) -> list[dict]:
     """Hoeken-family cells for every (ground, coupler) pair (crank 1), one batch of poses."""
-    from .line import _interior_0pi, batch_cos_mu, batch_pose
     g = np.asarray(ground, dtype=float)[:, None]
     b = np.asarray(coupler, dtype=float)[:, None]
     t0, t1 = math.radians(180.0 - window_deg / 2), math.radians(180.0 + window_deg / 2)
     th = np.linspace(t0, t1, samples)
     A, e, ok = batch_pose(1.0, b, b, g, th[None, :] + 0 * b, 1)
     X = A + 2 * b * e
-    tha = np.concatenate([th[None, :] + 0 * b, _interior_0pi(np.array([[t0, t1]])) + 0 * b], axis=1)
-    cm = batch_cos_mu(1.0, b, b, g, tha)
+    cm = window_cos_mu(1.0, b, b, g, th[None, :] + 0 * b)
     out = []
     for k in range(len(g)):
         row = {"window_deg": window_deg, "ground_over_crank": float(g[k, 0]),
@@ -293,7 +299,6 @@ HOEKEN_KEYS = {"ground_over_crank", "coupler_over_crank", "window_deg", "crank",
 
 
 def parse_pairs(pairs: list[str]) -> dict:
-    from ..design.schema import parse_value
     out = {}
     for p in pairs:
         k, sep, v = p.partition("=")
@@ -312,8 +317,6 @@ def synth_from_nomogram(chart: str, pairs: list[str], *, output_samples: int = S
             optional name.
     The figures carry ``nomogram.chart_value_percent``: the chart's cell value for this point.
     """
-    from ..design.schema import integer, number, one_of, positive, string
-    from .spec import _design_data, _header, _verify, spec_from_dict, synthesize
     kv = parse_pairs(pairs)
     k = f"--from-nomogram {chart}"
     if chart not in ("rau", "hoeken"):
@@ -331,21 +334,21 @@ def synth_from_nomogram(chart: str, pairs: list[str], *, output_samples: int = S
             raise DesignError(f"{k}.e_over_r", "e / r = 1 is the exact Cardan line: no Rau four-bar")
         span = positive(f"{k}.span_deg", kv["span_deg"])
         vertex = one_of("major", "minor")(f"{k}.vertex", kv.get("vertex", "major"))
-        rau = {"e_ratio": er, "span_deg": span, "vertex": vertex}
+        rau_t = {"e_ratio": er, "span_deg": span, "vertex": vertex}
         if "R" in kv:
             if "ring_teeth" in kv or "module" in kv:
                 raise DesignError(f"{k}.R", "give R or ring_teeth + module, not both")
-            rau["ring_radius"] = positive(f"{k}.R", kv["R"])
+            rau_t["ring_radius"] = positive(f"{k}.R", kv["R"])
         elif "ring_teeth" in kv and "module" in kv:
-            rau["ring_teeth"] = integer(f"{k}.ring_teeth", kv["ring_teeth"])
-            rau["module"] = positive(f"{k}.module", kv["module"])
+            rau_t["ring_teeth"] = integer(f"{k}.ring_teeth", kv["ring_teeth"])
+            rau_t["module"] = positive(f"{k}.module", kv["module"])
         else:
             raise DesignError(f"{k}.R", "is required (ring pitch radius, mm; or ring_teeth + module)")
         name = string(f"{k}.name", kv.get("name", "rau_nomogram"))
         data = {"schema": 1, "name": name,
                 "description": f"Rau's four-bar read off the rau nomogram: e/r {er:g}, span "
                                f"{span:g} deg, {vertex} vertex",
-                "synthesis": {"method": "rau", "output_samples": output_samples, "rau": rau}}
+                "synthesis": {"method": "rau", "output_samples": output_samples, "rau": rau_t}}
         spec = spec_from_dict(data, source=None)
         try:
             out = synthesize(spec)
@@ -380,18 +383,17 @@ def synth_from_nomogram(chart: str, pairs: list[str], *, output_samples: int = S
     spec = spec_from_dict({"schema": 1, "name": name, "synthesis": {
         "method": "optimize", "family": "hoeken", "output_samples": output_samples,
         "line": {"stroke": crank * cell["stroke_over_crank"], "window_deg": w}}})
-    data = _design_data(spec, ground=g * crank, crank=crank, coupler=b * crank, walker=b * crank,
-                        branch=1, tracer=(2 * b * crank, 0.0), start_deg=180.0 - w / 2,
-                        end_deg=180.0 + w / 2,
-                        description=f"Hoeken four-bar read off the hoeken nomogram: ground/crank "
+    data = design_data(spec, ground=g * crank, crank=crank, coupler=b * crank, walker=b * crank,
+                       branch=1, tracer=(2 * b * crank, 0.0), start_deg=180.0 - w / 2,
+                       end_deg=180.0 + w / 2,
+                       description=f"Hoeken four-bar read off the hoeken nomogram: ground/crank "
                                     f"{g:g}, coupler/crank {b:g}, {w:g} deg window")
-    fig = _verify(spec, data, check_line=False)
+    fig = verify_design(spec, data, check_line=False)
     fig["method"] = "nomogram"
     fig["nomogram"] = {"chart": "hoeken", "point": {"ground_over_crank": g,
                                                     "coupler_over_crank": b, "window_deg": w},
                        "chart_value_percent": ratio, "mu_min_deg": cell["mu_min_deg"],
                        "mu_max_deg": cell["mu_max_deg"]}
-    from .spec import Outcome
-    hdr = _header(spec, fig)
+    hdr = header_lines(spec, fig)
     hdr[0] = "Made by `cadgen synth --from-nomogram hoeken` (no search)."
     return Outcome(data=data, figures=fig, header=hdr)

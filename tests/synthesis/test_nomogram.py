@@ -11,7 +11,8 @@ from cadgen.cli import main
 from cadgen.errors import DesignError
 from cadgen.kinematics import CardanPair
 from cadgen.kinematics.invariants import instant_geometry
-from cadgen.synthesis.nomogram import euler_savary_r0, hoeken_cells, read_csv, synth_from_nomogram
+from cadgen.synthesis import synth_from_nomogram
+from cadgen.synthesis.nomogram import euler_savary_r0, hoeken_cells, read_csv
 
 
 def _ratio_percent(design_path):

@@ -11,8 +11,8 @@ from cadgen import analyze, load_design
 from cadgen.cli import main
 from cadgen.errors import DesignError
 from cadgen.kinematics import CardanPair, FourBar
-from cadgen.synthesis.line import LineProblem, best_tracer_lp, batch_pose, optimize_line, rau
-from cadgen.synthesis.spec import load_spec, spec_from_dict
+from cadgen.synthesis import LineProblem, load_spec, optimize_line, rau, spec_from_dict
+from cadgen.synthesis.kernels import batch_pose, best_tracer_lp
 
 ROOT = Path(__file__).resolve().parents[2]
 SPECS = ROOT / "designs" / "specs"
@@ -385,7 +385,7 @@ def test_ball_window_from_held_crank(tmp_path, capsys):
 
 def test_ball_tracer_matches_fourbar_instant_geometry():
     from cadgen.kinematics.invariants import instant_geometry
-    from cadgen.synthesis.line import ball_tracer
+    from cadgen.synthesis import ball_tracer
     rng = np.random.default_rng(3)
     for _ in range(5):
         b, c, d = rng.uniform(2.0, 4.0, 3)
@@ -515,7 +515,7 @@ def test_positions_bad_spec_exit_2(tmp_path, capsys, patch, key):
     assert rc == 2 and len(err) == 1 and full in err[0], err
     assert not out.exists()
     with pytest.raises(DesignError, match=full.replace(".", r"\.")):
-        from cadgen.synthesis.spec import synthesize
+        from cadgen.synthesis import synthesize
         synthesize(spec_from_dict(data))
 
 
@@ -523,7 +523,7 @@ def test_positions_finite_not_rigid_and_ball_without_scale():
     pos = {"point_a": {"at": [0.0, 0.0], "tangent_deg": 90.0},
            "point_b": {"at": [50.0, 10.0], "tangent_deg": 80.0},
            "third": "finite", "finite": {"a": [3.0, 10.0], "b": [54.0, 20.0]}}
-    from cadgen.synthesis.spec import synthesize
+    from cadgen.synthesis import synthesize
     with pytest.raises(DesignError, match=r"synthesis\.positions\.finite\.b: .*rigid"):
         synthesize(spec_from_dict({"synthesis": {"method": "positions", "positions": pos}}))
     with pytest.raises(DesignError, match=r"synthesis\.ball\.window_deg"):
