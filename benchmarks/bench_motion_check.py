@@ -21,7 +21,7 @@ import time
 import numpy as np
 import trimesh
 
-from cadgen.validation.engine import (
+from cadgen.validation import (
     Body,
     Pair,
     check_motion,

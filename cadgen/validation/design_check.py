@@ -285,7 +285,7 @@ def run_motion(asm: Assembly, theta: np.ndarray, *, dedup: bool = True):
     rep = check_motion(list(bodies.values()), trans, new_pairs, poses_deg=poses,
                        mesh_tolerance=asm.mesh_tolerance)
     # report under the part names
-    from .engine import MotionReport
+    from .reports import MotionReport
     fixed = []
     for pr_orig, pr_rep in zip(pairs, rep.pairs):
         fixed.append(replace(pr_rep, pair=pr_orig))
@@ -336,7 +336,7 @@ def backlash_sweep(asm: Assembly, theta: np.ndarray) -> dict | None:
     ring tooth pitch."""
     if asm.design.kind != "cardan" or "planet" not in asm.bodies or "ring" not in asm.bodies:
         return None
-    from .engine import rotational_backlash
+    from .backlash import rotational_backlash
     lk = asm.design.linkage
     zp = lk.ring_teeth // 2
     rp = lk.module * zp / 2
@@ -432,7 +432,7 @@ def tracer_budget(design, theta: np.ndarray | None = None, *, samples: int = 200
 def check_design(design, out: str | Path = "out", *, poses: int | None = None, asm: Assembly | None = None,
                  cache: bool = True) -> CheckReport:
     """Every check of ``design`` over ``poses`` sampled crank angles (default checks.samples)."""
-    from .engine import watertight
+    from .meshes import watertight
     t0 = time.perf_counter()
     asm = assemble(design, out, cache=cache) if asm is None else asm
     chk = design.table("checks")
@@ -488,9 +488,9 @@ def check_design(design, out: str | Path = "out", *, poses: int | None = None, a
         lo, hi = chk["min_backlash"], chk["max_backlash"]
         ub = bl["uncertainty_mm"]
         fail = (tot - ub < lo) | (tot + ub > hi) | ~np.isfinite(tot)
-        from .engine import _bands
+        from .reports import bands
         V.append(Verdict("backlash", "ring|planet", not fail.any(), float(tot[i]), [lo, hi], "mm",
-                         float(pdeg[i]), list(_bands(fail, pdeg)),
+                         float(pdeg[i]), list(bands(fail, pdeg)),
                          "" if not fail.any() else
                          f"{tot[i]:.4g} mm (+/- {ub:.3g}) outside [{lo:g}, {hi:g}] mm at {pdeg[i]:g} deg",
                          {"max_mm": _jf(np.max(tot)), "n_distinct_poses": bl["n_distinct"],
@@ -517,9 +517,9 @@ def check_design(design, out: str | Path = "out", *, poses: int | None = None, a
         tol = 1e-6 * max(1.0, float(np.nanmax(np.abs(kin))))
         i = int(np.argmax(err))
         fail = err > tol
-        from .engine import _bands
+        from .reports import bands
         V.append(Verdict("tracer_path", tp[0], not fail.any(), float(err[i]), tol, "mm",
-                         float(pdeg[i]), list(_bands(fail, pdeg)),
+                         float(pdeg[i]), list(bands(fail, pdeg)),
                          "" if not fail.any() else f"the tracer pin is {err[i]:.3g} mm off the "
                          f"kinematic path at {pdeg[i]:g} deg"))
     # transmission angle
@@ -527,10 +527,10 @@ def check_design(design, out: str | Path = "out", *, poses: int | None = None, a
         mu = np.degrees(mo.transmission_angle)
         lo, hi = chk["transmission_angle"]
         bad = ~np.isfinite(mu) | (mu < lo) | (mu > hi)
-        from .engine import _bands
+        from .reports import bands
         i = int(np.nanargmin(np.minimum(mu - lo, hi - mu))) if np.isfinite(mu).any() else 0
         V.append(Verdict("transmission_angle", "linkage", not bad.any(), float(mu[i]), [lo, hi],
-                         "deg", float(pdeg[i]), list(_bands(bad, pdeg)),
+                         "deg", float(pdeg[i]), list(bands(bad, pdeg)),
                          "" if not bad.any() else f"transmission angle {mu[i]:.4g} deg outside "
                          f"[{lo:g}, {hi:g}] deg (or not assembled) at {pdeg[i]:g} deg",
                          {"min_deg": _jf(np.nanmin(mu)), "max_deg": _jf(np.nanmax(mu))}))

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from cadgen.validation.engine import (
+from cadgen.validation import (
     Body,
     Pair,
     check_motion,
