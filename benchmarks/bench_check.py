@@ -27,9 +27,9 @@ def main() -> None:
     ap.add_argument("--out", default=str(ROOT / "out"))
     ap.add_argument("--plain-distances", action="store_true")
     args = ap.parse_args()
-    from cadgen.validation.design_check import assemble, assembly_transforms, check_design, poses_of, _pairs
     from cadgen.design.schema import load_design
-    from cadgen.validation.engine import check_motion_plain
+    from cadgen.validation import assemble, assembly_transforms, check_design, check_motion_plain, poses_of
+    from cadgen.validation.assembly import motion_pairs
     exe = str(Path(sys.executable).parent / "cadgen")
     print(f"{'design':8s} {'cli wall s':>10s} {'check s':>8s} {'plain s':>8s} {'ratio':>6s}  verdicts")
     for stem in ("cardan", "hoeken"):
@@ -47,7 +47,7 @@ def main() -> None:
         th = poses_of(d, args.poses)
         T = assembly_transforms(asm, th)
         t0 = time.perf_counter()
-        plain = check_motion_plain(list(asm.bodies.values()), T, _pairs(asm), poses_deg=np.degrees(th),
+        plain = check_motion_plain(list(asm.bodies.values()), T, motion_pairs(asm), poses_deg=np.degrees(th),
                                    mesh_tolerance=asm.mesh_tolerance, distances=args.plain_distances)
         t_plain = time.perf_counter() - t0
         same = all(a.interference.passed == b.interference.passed

@@ -34,7 +34,7 @@ def run(args) -> int:
     from ..hardware.layout import layout
     for d in designs:        # layout errors (hardware.pin_protrusion, spacer_diameter) too
         layout(d)
-    from ..validation.design_check import check_design, write_json, write_junit, write_svg
+    from ..validation import check_design, write_json, write_junit, write_svg
     reports = []
     for d in designs:
         r = check_design(d, args.out, poses=args.poses, cache=not args.no_cache)

@@ -1215,7 +1215,7 @@ def write_report(design, out: str | Path = "out", *, run_build: bool = True, run
     crep = None
     status = "not run"
     if run_check:
-        from ..validation.design_check import check_design, write_json, write_svg
+        from ..validation import check_design, write_json, write_svg
         t = time.perf_counter()
         crep = check_design(design, out, poses=poses, cache=cache)
         folder.mkdir(parents=True, exist_ok=True)

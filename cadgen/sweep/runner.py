@@ -392,7 +392,7 @@ def _build_step(design, vdir: Path, out: Path, formats) -> dict:
 
 
 def _check_step(design, vdir: Path, out: Path, poses) -> tuple[dict, str | None]:
-    from ..validation.design_check import check_design, write_json
+    from ..validation import check_design, write_json
     _link_cache(vdir, out)
     r = _retry(lambda: check_design(design, vdir, poses=poses, cache=True))
     folder = vdir / design.name

@@ -16,8 +16,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from cadgen.validation.design_check import (assemble, assembly_transforms, check_design, poses_of, run_motion,
-                          tracer_budget)
+from cadgen.validation import (assemble, assembly_transforms, check_design, poses_of, run_motion,
+                               tracer_budget)
 from cadgen.cli import main
 from cadgen.design.schema import load_design
 from cadgen.hardware.layout import PinSpec, layout
@@ -269,7 +269,7 @@ def test_tracer_pin_hits_the_base(bad_reports):
 def test_gear_defects_against_the_plain_intersection(bad_reports, out):
     """Half a tooth out of phase and zero backlash: the teeth overlap at every pose; checked
     against manifold3d intersections of the unfolded placements at a few poses."""
-    from cadgen.validation.engine import check_motion_plain, Pair
+    from cadgen.validation import check_motion_plain, Pair
     for name in ("half_tooth", "low_backlash"):
         d, lay, rep = bad_reports[name]
         asm = assemble(d, out)                    # the meshes cadgen check used (part cache)
@@ -307,7 +307,7 @@ def test_tight_hole_against_the_fit(bad_reports):
 def test_deduplicated_equals_plain(stem, out):
     """Co-rotated revolved parts and the folded gear mesh give the plain method's verdicts, and
     its distances to the mesh uncertainty, on every pair that is not pruned by layer."""
-    from cadgen.validation.engine import check_motion_plain
+    from cadgen.validation import check_motion_plain
     d = load_design(ROOT / "designs" / f"{stem}.toml")
     asm = assemble(d, out)
     th = poses_of(d, 16)

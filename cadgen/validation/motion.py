@@ -1,0 +1,134 @@
+"""The design's motion through the engine, deduplicated: co-rotated revolved parts, the folded
+gear pair (:func:`run_motion`), and the gear backlash over the motion (:func:`backlash_sweep`).
+
+Speed, and why it is exact (the tests compare against the plain method):
+
+* pins, shafts, spacers and washers are surfaces of revolution about their own z axis. Their
+  placement about that axis is arbitrary, so for each pair the revolved body is turned about
+  its own axis to co-rotate with its partner. The world geometry is unchanged (to the
+  tessellation of the revolved body, which is within the mesh uncertainty already allowed),
+  and a pin in its bore then has ONE relative pose over the whole motion: the engine measures
+  it once (its repeated-relative-pose rule);
+* the gear pair is periodic: a carrier rotation of one ring tooth pitch ``2 pi / z_ring`` with
+  the planet turned one planet tooth pitch is the same tooth geometry. Every pose is folded
+  into ``[0, pitch)`` and the distinct folded poses are measured once (15 for 360 poses of a
+  48-tooth ring). The ring's bolt holes and the planet's screw holes break that symmetry but
+  never come near the teeth;
+* everything else is the engine's pruning (layers, bounding spheres and boxes over all poses).
+
+Knows assemblies (:mod:`cadgen.validation.assembly`) and the Cardan gear data of a design. May
+import the ground floor, :mod:`cadgen.validation.assembly` and the engine modules. Units: mm,
+mm^3; crank angles in rad, pose labels in deg.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+
+from .assembly import Assembly, alias_body, assembly_transforms, motion_pairs
+from .backlash import rotational_backlash
+from .engine import check_motion
+
+__all__ = ["run_motion", "backlash_sweep", "fold_gear", "rz", "z_angle"]
+
+
+def rz(phi: np.ndarray) -> np.ndarray:
+    """Rotations about z by ``phi`` (rad) as 4x4 transforms, shape ``phi.shape + (4, 4)``."""
+    phi = np.asarray(phi, float)
+    R = np.zeros(phi.shape + (4, 4))
+    c, s = np.cos(phi), np.sin(phi)
+    R[..., 0, 0], R[..., 0, 1], R[..., 1, 0], R[..., 1, 1] = c, -s, s, c
+    R[..., 2, 2] = R[..., 3, 3] = 1.0
+    return R
+
+
+def z_angle(T: np.ndarray) -> np.ndarray:
+    """Rotation angle (rad) about z of transforms (n, 4, 4)."""
+    return np.arctan2(T[:, 1, 0], T[:, 0, 0])
+
+
+def fold_gear(asm: Assembly, theta: np.ndarray) -> np.ndarray | None:
+    """Carrier angles folded into one ring tooth pitch (the gear mesh repeats), or None."""
+    if asm.design.kind != "cardan":
+        return None
+    p = 2 * math.pi / asm.design.linkage.ring_teeth
+    f = np.mod(theta, p)
+    f = np.where(np.isclose(f, p, rtol=0, atol=1e-12), 0.0, f)
+    return f
+
+
+def run_motion(asm: Assembly, theta: np.ndarray, *, dedup: bool = True):
+    """The engine over all pairs: co-rotated revolved bodies and a folded gear pair when
+    ``dedup``; otherwise the layout's transforms as they are."""
+    T = assembly_transforms(asm, theta)
+    pairs = motion_pairs(asm)
+    poses = np.degrees(theta)
+    if not dedup:
+        return check_motion(list(asm.bodies.values()), T, pairs, poses_deg=poses,
+                            mesh_tolerance=asm.mesh_tolerance), T
+    rev = asm.revolved
+    bodies, trans, new_pairs = {}, {}, []
+    ang = {n: z_angle(M) for n, M in T.items()}
+    folded = fold_gear(asm, theta)
+    Tf = assembly_transforms(asm, folded) if folded is not None else None
+
+    def use(name, M, tag=""):
+        key = name + tag
+        if key not in bodies:
+            bodies[key] = asm.bodies[name] if not tag else alias_body(asm.bodies[name], key)
+            trans[key] = M
+        return key
+
+    for pr in pairs:
+        a, b = pr.a, pr.b
+        if pr.kind == "gear" and Tf is not None:
+            ka, kb = use(a, Tf[a], "@fold"), use(b, Tf[b], "@fold")
+        elif b in rev and a not in rev:
+            ka = use(a, T[a])
+            kb = use(b, T[b] @ rz(ang[a] - ang[b]), f"@{a}")
+        elif a in rev:
+            kb = use(b, T[b])
+            ka = use(a, T[a] @ rz(ang[b] - ang[a]), f"@{b}")
+        else:
+            ka, kb = use(a, T[a]), use(b, T[b])
+        new_pairs.append(replace(pr, a=ka, b=kb))
+    rep = check_motion(list(bodies.values()), trans, new_pairs, poses_deg=poses,
+                       mesh_tolerance=asm.mesh_tolerance)
+    # report under the part names
+    fixed = tuple(replace(pr_rep, pair=pr_orig) for pr_orig, pr_rep in zip(pairs, rep.pairs))
+    return replace(rep, pairs=fixed, method="pruned+co-rotated+folded"), T
+
+
+def backlash_sweep(asm: Assembly, theta: np.ndarray) -> dict | None:
+    """Circumferential backlash (mm, on the planet's pitch circle) of the Cardan gear mesh at
+    every pose: the planet turned about its own axis each way until it touches the ring
+    (:func:`cadgen.validation.backlash.rotational_backlash`), at the distinct poses folded into one
+    ring tooth pitch."""
+    if asm.design.kind != "cardan" or "planet" not in asm.bodies or "ring" not in asm.bodies:
+        return None
+    lk = asm.design.linkage
+    zp = lk.ring_teeth // 2
+    rp = lk.module * zp / 2
+    folded = fold_gear(asm, theta)
+    keys = np.round(folded / 1e-9).astype(np.int64)
+    uniq, inv = np.unique(keys, return_inverse=True)
+    rep_idx = np.array([np.flatnonzero(inv == k)[0] for k in range(len(uniq))])
+    Tf = assembly_transforms(asm, folded[rep_idx])
+    ccw = np.empty(len(uniq))
+    cw = np.empty(len(uniq))
+    tol = 2e-4 / rp          # 0.2 um on the pitch circle
+    n_q = 0
+    for k in range(len(uniq)):
+        Tp = Tf["planet"][k]
+        bl = rotational_backlash(asm.bodies["ring"], Tf["ring"][k], asm.bodies["planet"], Tp,
+                                 axis_point=Tp[:3, 3], axis_dir=np.array([0.0, 0.0, 1.0]),
+                                 max_angle_rad=math.pi / zp, tol_rad=tol)
+        ccw[k], cw[k] = bl.ccw_rad, bl.cw_rad
+        n_q += bl.n_collide + bl.n_distance
+    alpha = math.radians(asm.design.table("gears")["pressure_angle_deg"])
+    return {"ccw_mm": ccw[inv] * rp, "cw_mm": cw[inv] * rp, "total_mm": (ccw + cw)[inv] * rp,
+            "pitch_radius": rp, "n_distinct": int(len(uniq)), "n_queries": int(n_q),
+            # each flank may sit t off along its normal: 2 t / cos(alpha) along the pitch circle
+            "uncertainty_mm": 2 * asm.mesh_tolerance / math.cos(alpha), "tol_mm": tol * rp}

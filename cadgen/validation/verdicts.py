@@ -1,0 +1,229 @@
+"""The verdicts of ``cadgen check``: :class:`Verdict` (one check of one pair, or of the design),
+:class:`CheckReport` (all of them, with the motion report, the per-pose curves and notes), and
+one small function per kind of verdict, each from numbers already measured:
+
+interference and clearance of every pair (:func:`pair_verdicts`), pins in their bores
+(:func:`pin_fit_verdicts`), the gear backlash (:func:`backlash_verdicts`), the tracer pin on the
+kinematic path (:func:`tracer_path_verdicts`), the transmission angle
+(:func:`transmission_verdicts`), watertight meshes (:func:`watertight_verdicts`) and the tracer's
+error budget (:func:`budget_verdicts`). See docs/check.md.
+
+Knows layouts and part specs (to find the tracer pin and its hole), the engine's reports and the
+design tables' numbers handed to it. May import hardware, the ground floor and the modules of
+:mod:`cadgen.validation`. Units: mm, mm^3, deg.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..hardware.layout import PlateSpec
+from .assembly import Assembly, pin_bores
+from .meshes import watertight
+from .reports import MotionReport, bands, json_float
+
+__all__ = ["Verdict", "CheckReport", "pair_verdicts", "pin_fit_verdicts", "backlash_verdicts",
+           "tracer_path_verdicts", "transmission_verdicts", "watertight_verdicts", "budget_verdicts",
+           "least_free_clearance", "mesh_info", "scalars"]
+
+
+# ----------------------------------------------------------------------------- report
+@dataclass(frozen=True)
+class Verdict:
+    """One check (of one pair, or of the design): JUnit test case ``check`` in ``subject``."""
+
+    check: str
+    subject: str
+    passed: bool
+    value: float | None = None
+    threshold: object = None
+    unit: str = ""
+    worst_pose_deg: float | None = None
+    fail_bands: list = field(default_factory=list)
+    message: str = ""
+    detail: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        return {"check": self.check, "subject": self.subject, "passed": bool(self.passed),
+                "value": json_float(self.value), "threshold": self.threshold, "unit": self.unit,
+                "worst_pose_deg": json_float(self.worst_pose_deg),
+                "fail_bands": [[float(a), float(b)] for a, b in self.fail_bands],
+                "message": self.message, **({"detail": self.detail} if self.detail else {})}
+
+
+@dataclass(frozen=True)
+class CheckReport:
+    """Every verdict of one design over the sampled poses (deg), with the engine's
+    :class:`~cadgen.validation.reports.MotionReport`, per-pose curves for the plot (``series``),
+    notes (``info``) and timings (s)."""
+
+    name: str
+    poses_deg: np.ndarray
+    verdicts: list
+    motion: MotionReport
+    series: dict
+    info: dict
+    timings: dict
+
+    @property
+    def passed(self) -> bool:
+        return all(v.passed for v in self.verdicts)
+
+    def failures(self) -> list:
+        return [v for v in self.verdicts if not v.passed]
+
+    def verdict(self, check: str, subject: str) -> Verdict:
+        for v in self.verdicts:
+            if v.check == check and v.subject == subject:
+                return v
+        raise KeyError((check, subject))
+
+    def to_dict(self, *, per_pose: bool = False) -> dict:
+        return {"name": self.name, "passed": self.passed, "n_poses": int(len(self.poses_deg)),
+                "poses_deg": [float(x) for x in self.poses_deg] if per_pose else
+                [float(self.poses_deg[0]), float(self.poses_deg[-1])],
+                "failures": [f"{v.check} {v.subject}" for v in self.failures()],
+                "verdicts": [v.to_dict() for v in self.verdicts],
+                "info": self.info, "timings": self.timings,
+                "motion": self.motion.to_dict(per_pose=per_pose)}
+
+
+def scalars(d: dict) -> dict:
+    """The entries of a result dict that are not arrays (for ``CheckReport.info``)."""
+    return {k: v for k, v in d.items() if not isinstance(v, np.ndarray)}
+
+
+def mesh_info(asm: Assembly, rep: MotionReport) -> dict:
+    """The notes on mesh tolerance and uncertainty that open ``CheckReport.info``."""
+    return {"mesh_tolerance_mm": asm.mesh_tolerance, "distance_uncertainty_mm": rep.distance_uncertainty,
+            "volume_zero_mm3": rep.volume_zero,
+            "mesh_note": ("meshes are within checks.mesh_linear of the true surfaces; a "
+                          "distance read on two meshes is good to +/- 2 x that. Clearance "
+                          "passes only if distance - uncertainty >= min_clearance; volumes "
+                          "below mesh_linear^3 are zero; backlash passes only if "
+                          "backlash - 2 t / cos(alpha) >= min_backlash.")}
+
+
+def least_free_clearance(rep: MotionReport) -> np.ndarray:
+    """Least distance (mm) over the free pairs at every pose (inf when there is none)."""
+    return np.min([p.distance for p in rep.pairs if p.pair.kind == "free"]
+                  or [np.full(len(rep.poses_deg), np.inf)], axis=0)
+
+
+# ----------------------------------------------------------------------------- the verdicts
+def pair_verdicts(rep: MotionReport) -> list[Verdict]:
+    """Interference of every pair, and clearance where a threshold applies."""
+    V = []
+    u = rep.distance_uncertainty
+    for pr in rep.pairs:
+        subj = f"{pr.pair.a}|{pr.pair.b}"
+        ic = pr.interference
+        V.append(Verdict("interference", subj, ic.passed, ic.worst_value, ic.threshold, "mm^3",
+                         ic.worst_pose_deg, list(ic.fail_bands),
+                         "" if ic.passed else f"{ic.worst_value:.4g} mm^3 of overlap at "
+                         f"{ic.worst_pose_deg:g} deg ({ic.n_fail} poses)",
+                         {"kind": pr.pair.kind}))
+        cc = pr.clearance
+        if cc is not None and cc.threshold is not None:
+            V.append(Verdict("clearance", subj, cc.passed, cc.worst_value, cc.threshold, "mm",
+                             cc.worst_pose_deg, list(cc.fail_bands),
+                             "" if cc.passed else f"{cc.worst_value:.4g} mm (+/- {u:g}) < "
+                             f"{cc.threshold:g} mm at {cc.worst_pose_deg:g} deg",
+                             {"kind": pr.pair.kind, "exact": cc.worst_exact}))
+    return V
+
+
+def pin_fit_verdicts(asm: Assembly, rep: MotionReport, pdeg: np.ndarray) -> list[Verdict]:
+    """Pins in bores: the fit's radial clearance (nominal) and the meshes' (measured)."""
+    V = []
+    u = rep.distance_uncertainty
+    for (pin, other), (dpin, dbore) in pin_bores(asm).items():
+        nominal = (dbore - dpin) / 2
+        pr = rep.pair(pin, other)
+        measured = pr.min_distance
+        ok = nominal > 0 and not bool(pr.contact.any())
+        V.append(Verdict("radial_clearance", f"{pin}|{other}", ok, measured, 0.0, "mm",
+                         float(pdeg[int(np.argmin(pr.distance))]), [],
+                         "" if ok else f"hole {dbore:g} mm for a {dpin:g} mm pin: radial clearance "
+                         f"{nominal:.4g} mm by the fit, {measured:.4g} mm on the meshes",
+                         {"nominal_mm": nominal, "bore_mm": dbore, "pin_mm": dpin,
+                          "mesh_resolved": bool(measured - u > 0)}))
+    return V
+
+
+def backlash_verdicts(bl: dict, limits: tuple[float, float], pdeg: np.ndarray, *,
+                      designed_mm: float) -> list[Verdict]:
+    """The gear backlash (:func:`cadgen.validation.motion.backlash_sweep`) within
+    ``limits`` = (min, max) mm at every pose, allowing for its uncertainty."""
+    tot = bl["total_mm"]
+    i = int(np.argmin(tot))
+    lo, hi = limits
+    ub = bl["uncertainty_mm"]
+    fail = (tot - ub < lo) | (tot + ub > hi) | ~np.isfinite(tot)
+    return [Verdict("backlash", "ring|planet", not fail.any(), float(tot[i]), [lo, hi], "mm",
+                    float(pdeg[i]), list(bands(fail, pdeg)),
+                    "" if not fail.any() else
+                    f"{tot[i]:.4g} mm (+/- {ub:.3g}) outside [{lo:g}, {hi:g}] mm at {pdeg[i]:g} deg",
+                    {"max_mm": json_float(np.max(tot)), "n_distinct_poses": bl["n_distinct"],
+                     "uncertainty_mm": ub, "designed_mm": designed_mm})]
+
+
+def tracer_path_verdicts(lay, T: dict, kin: np.ndarray, pdeg: np.ndarray) -> list[Verdict]:
+    """The tracer pin's centre, and the tracer hole of the part carrying it (placed by that
+    part's transform), on the kinematic tracer path ``kin`` (complex, mm) at every pose."""
+    tp = [n for n, p in lay.parts.items() if p.role == "tracer_pin"]
+    if not tp:
+        return []
+    Tt = T[tp[0]]
+    placed = Tt[:, 0, 3] + 1j * Tt[:, 1, 3]
+    carrier = next(n for n, p in lay.parts.items()
+                   if isinstance(p.spec, PlateSpec) and any(h.role == "tracer" for h in p.spec.holes))
+    hole = next(h for h in lay.parts[carrier].spec.holes if h.role == "tracer")
+    Tc = T[carrier]
+    hx = Tc[:, 0, 0] * hole.x + Tc[:, 0, 1] * hole.y + Tc[:, 0, 3]
+    hy = Tc[:, 1, 0] * hole.x + Tc[:, 1, 1] * hole.y + Tc[:, 1, 3]
+    err = np.maximum(np.abs(placed - kin), np.abs(hx + 1j * hy - kin))
+    err = np.where(np.isfinite(err), err, np.inf)
+    tol = 1e-6 * max(1.0, float(np.nanmax(np.abs(kin))))
+    i = int(np.argmax(err))
+    fail = err > tol
+    return [Verdict("tracer_path", tp[0], not fail.any(), float(err[i]), tol, "mm",
+                    float(pdeg[i]), list(bands(fail, pdeg)),
+                    "" if not fail.any() else f"the tracer pin is {err[i]:.3g} mm off the "
+                    f"kinematic path at {pdeg[i]:g} deg")]
+
+
+def transmission_verdicts(mu: np.ndarray, limits: tuple[float, float], pdeg: np.ndarray) -> list[Verdict]:
+    """The transmission angle ``mu`` (deg, nan where not assembled) within ``limits`` (deg)."""
+    lo, hi = limits
+    bad = ~np.isfinite(mu) | (mu < lo) | (mu > hi)
+    i = int(np.nanargmin(np.minimum(mu - lo, hi - mu))) if np.isfinite(mu).any() else 0
+    return [Verdict("transmission_angle", "linkage", not bad.any(), float(mu[i]), [lo, hi],
+                    "deg", float(pdeg[i]), list(bands(bad, pdeg)),
+                    "" if not bad.any() else f"transmission angle {mu[i]:.4g} deg outside "
+                    f"[{lo:g}, {hi:g}] deg (or not assembled) at {pdeg[i]:g} deg",
+                    {"min_deg": json_float(np.nanmin(mu)), "max_deg": json_float(np.nanmax(mu))})]
+
+
+def watertight_verdicts(asm: Assembly) -> list[Verdict]:
+    """One verdict per part: its mesh is a closed 2-manifold."""
+    return [Verdict("watertight", name, ok, None, None, "", None, [],
+                    "" if ok else "mesh is not a closed 2-manifold")
+            for name, ok in watertight([asm.bodies[n] for n in asm.lay.parts]).items()]
+
+
+def budget_verdicts(tb: dict, tolerance: float) -> list[Verdict]:
+    """The tracer error budget (:func:`cadgen.validation.budget.tracer_budget`): the sampled
+    cross-check within the linear bound, and (when ``tolerance`` > 0 mm) the budget within it."""
+    consistent = tb["sampled_normal_max_mm"] <= tb["normal_max_mm"] * (1 + 1e-3) + 1e-9
+    V = [Verdict("tracer_budget_model", "tracer", consistent, tb["sampled_normal_max_mm"],
+                 tb["normal_max_mm"], "mm", tb["worst_pose_deg"], [],
+                 "" if consistent else "sampled clearance vectors exceed the linear bound")]
+    if tolerance > 0:
+        ok = tb["budget_mm"] <= tolerance
+        V.append(Verdict("tracer_tolerance", "tracer", ok, tb["budget_mm"], tolerance, "mm",
+                         tb["worst_pose_deg"], [],
+                         "" if ok else f"straightness {tb['zone_mm']:.4g} + 2 x {tb['normal_max_mm']:.4g} "
+                         f"mm of joint play = {tb['budget_mm']:.4g} mm > {tolerance:g} mm"))
+    return V
