@@ -43,7 +43,7 @@ def add_arguments(p) -> None:
 
 def run(args) -> int:
     from ..errors import CheckFailed, DesignError
-    from ..sweep.runner import run_sweep
+    from ..sweep import run_sweep
     formats = [f.strip().lower() for f in args.format.split(",") if f.strip()]
     from .build import FORMATS
     bad = [f for f in formats if f not in FORMATS]

@@ -23,8 +23,8 @@ import cadgen
 from cadgen.cli import main
 from cadgen.design.schema import apply_overrides, from_dict
 from cadgen.errors import DesignError
-from cadgen.sweep.runner import (COLUMNS, _analysis_row, analyze_batch, make_plan, parse_vary,
-                          read_records, resolve_vary, run_sweep, variant_key)
+from cadgen.sweep import (COLUMNS, analysis_row, analyze_batch, make_plan, parse_vary, read_records,
+                          resolve_vary, run_sweep, variant_key)
 
 from conftest import ROOT
 
@@ -167,7 +167,7 @@ def test_cardan_variants_go_through_analyze(tmp_path):
     raw = raw_of(ROOT / "designs" / "cardan.toml")
     for r in res.rows:
         d = from_dict(apply_overrides(raw, {"linkage.module": r["linkage.module"]}))
-        ref = _analysis_row(d)
+        ref = analysis_row(d)
         assert r["zone_width_mm"] == ref["zone_width_mm"] and r["stroke_mm"] == ref["stroke_mm"]
 
 
@@ -331,15 +331,15 @@ def test_build_and_check_sweep(tmp_path):
     # mass follows the crank length; the check threshold does not change the parts
     assert rows[(19.0, 0.0)]["mass_g"] == rows[(19.0, 30.0)]["mass_g"] < rows[(21.0, 0.0)]["mass_g"]
     # a build + check record stands in for analyze only; an analyze-only one not for build
-    from cadgen.sweep.runner import _covers
-    assert _covers({"steps": ["analyze", "build", "check"]}, ("analyze",))
-    assert not _covers({"steps": ["analyze"]}, ("analyze", "build"))
+    from cadgen.sweep import covers
+    assert covers({"steps": ["analyze", "build", "check"]}, ("analyze",))
+    assert not covers({"steps": ["analyze"]}, ("analyze", "build"))
     again = run_sweep(HOEKEN, vary, steps="analyze", out=tmp_path, progress=False)
     assert again.ran == 0 and again.reused == 4
 
 
 def test_later_part_file_wins_within_one_second(tmp_path):
-    from cadgen.sweep.runner import RECORD_VERSION, read_records, write_records
+    from cadgen.sweep import RECORD_VERSION, read_records, write_records
     parts = tmp_path / "parts"
     for i in range(20):    # many writes inside one second: the last record of a key must win
         write_records(parts, [{"v": RECORD_VERSION, "key": "k", "i": i,
