@@ -220,9 +220,9 @@ def _charts_html(ctx: dict) -> str:
                         if ylim else "").svg())
     chk = ctx["check"]
     if chk and chk.get("series"):
-        s = chk.series
-        px = np.asarray(chk.poses_deg, float)
-        rep = chk.report
+        s = chk["series"]
+        px = np.asarray(chk["poses_deg"], float)
+        rep = chk["report"]
         thr = next((v.get("threshold") for v in rep.get("verdicts", []) if v.get("check") == "clearance"), None)
         fails = [(float(a), float(b), "failband") for v in rep.get("verdicts", []) if not v.get("passed")
                  for a, b in (v.get("fail_bands") or [])]
@@ -347,7 +347,7 @@ def render_html(ctx: dict, design) -> str:
            "form-action 'none'")
     chk = ctx["check"]
     if chk:
-        ok = chk.report.get("passed")
+        ok = chk["report"].get("passed")
         cbadge = f'<span class="{"pass" if ok else "fail"}" id="badge-check">check {"PASS" if ok else "FAIL"}</span>'
     else:
         cbadge = f'<span class="none" id="badge-check">check {esc(ctx["check_status"])}</span>'

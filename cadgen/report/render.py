@@ -88,7 +88,7 @@ def write_report(design, out: str | Path = "out", *, run_build: bool = True, run
             status = "not run (--no-check)"
     t = time.perf_counter()
     ctx = collect(design, at_deg=at_deg, check=check, check_status=status, build=build)
-    ctx["mu_limits"] = list(design.checks.get("transmission_angle", [])) or None
+    ctx["mu_limits"] = list(design.checks.transmission_angle) or None
     ctx["mesh"] = mesh_data(ctx["lay"], folder, (build or {}).get("bom"), ctx["where"])
     doc = render_html(ctx, design)
     folder.mkdir(parents=True, exist_ok=True)
