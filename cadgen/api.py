@@ -17,6 +17,13 @@ from typing import Any, Iterable
 FORMATS = ("step", "stl", "3mf", "dxf", "svg")
 
 
+def parse_set_args(items: Iterable[str] | None) -> dict[str, Any]:
+    """``["linkage.crank=21", ...]`` (the command line's ``--set``) -> ``{"linkage.crank": 21}``;
+    each value is read as TOML (21, 2.5, "open", [1, 2], true), else kept as text."""
+    from .design import parse_set_args as _parse
+    return _parse(list(items or []))
+
+
 def load_design(path: str | Path, overrides: dict[str, Any] | None = None):
     """Read and validate a design TOML file; ``overrides`` maps dotted keys to values
     (``{"linkage.crank": 21}``). Returns a frozen :class:`cadgen.design.Design`."""
@@ -44,14 +51,33 @@ def synthesize(spec, *, overrides: dict[str, Any] | None = None, method: str | N
                seed: int | None = None, progress: bool = False, output: str | Path | None = None):
     """Synthesise a linkage from a spec (a path or a loaded spec). Returns the outcome (design
     data, header, re-measured figures); with ``output`` the design file is written atomically."""
-    from .synthesis import dump_design, synthesize as _synthesize
+    from .synthesis import synthesize as _synthesize
     if isinstance(spec, (str, Path)):
         spec = load_spec(spec, overrides, method=method, seed=seed)
     elif overrides or method is not None or seed is not None:
         raise TypeError("overrides, method and seed apply to a spec path, not a loaded spec")
-    outcome = _synthesize(spec, progress=progress)
+    return _written(_synthesize(spec, progress=progress), output)
+
+
+def synthesize_from_nomogram(chart: str, pairs: Iterable[str], *,
+                             output: str | Path | None = None):
+    """A design from a point read off a nomogram (``chart`` "rau" or "hoeken", ``pairs`` like
+    ``"e_over_r=0.25"``), verified like any synthesis; with ``output`` it is written."""
+    from .synthesis import synth_from_nomogram
+    return _written(synth_from_nomogram(chart, list(pairs)), output)
+
+
+def nomogram(chart: str, out_dir: str | Path, *, window_deg: float = 140.0) -> dict:
+    """Write the nomogram ``chart`` ("rau", "hoeken", "euler-savary") as CSV, SVG and PNG into
+    ``out_dir`` atomically; returns {"rows": [...], "files": [...]}."""
+    from .synthesis import make_chart
+    return make_chart(chart, out_dir, window_deg=window_deg)
+
+
+def _written(outcome, output):
     if output is not None:
         from .fileio import atomic_write
+        from .synthesis import dump_design
         atomic_write(output, dump_design(outcome.data, outcome.header))
     return outcome
 
@@ -60,14 +86,20 @@ def build(design, out: str | Path = "out", formats: Iterable[str] = FORMATS, *,
           cache: bool = True):
     """Build every part and write ``formats`` into ``out/<name>/`` atomically (parts cached in
     ``out/.cache``). Returns :class:`cadgen.export.BuildResult`."""
-    from .errors import DesignError
     from .export import build as _build
+    return _build(design, out, parse_formats(formats), cache=cache)
+
+
+def parse_formats(formats: Iterable[str]) -> list[str]:
+    """Validated, lower-cased format names (blank entries dropped); a DesignError naming
+    ``--format`` for an unknown one or for none."""
+    from .errors import DesignError
     formats = [f.strip().lower() for f in formats if f.strip()]
     bad = [f for f in formats if f not in FORMATS]
     if bad or not formats:
         raise DesignError("--format", f"unknown format {bad[0] if bad else ''!r} (use a "
                                       f"comma-separated list of {', '.join(FORMATS)})")
-    return _build(design, out, formats, cache=cache)
+    return formats
 
 
 def check(design, out: str | Path = "out", *, poses: int | None = None, cache: bool = True,
@@ -76,13 +108,8 @@ def check(design, out: str | Path = "out", *, poses: int | None = None, cache: b
     transmission angle, error budget) over ``poses`` poses and write ``out/<name>/check.json``
     (and ``check.svg`` unless ``plot`` is False). Returns :class:`cadgen.validation.CheckReport`;
     ``report.passed`` is the verdict (the CLI exits 1 when it is False)."""
-    from .errors import DesignError
-    from .hardware import layout
-    from .limits import MAX_POSES
     from .validation import check_design, write_json, write_svg
-    if poses is not None and not 1 <= poses <= MAX_POSES:
-        raise DesignError("--poses", f"must be in 1..{MAX_POSES}, got {poses}")
-    layout(design)              # layout errors are input errors: raised before any work
+    check_inputs(design, poses=poses)
     report = check_design(design, out, poses=poses, cache=cache)
     folder = Path(out) / design.name
     folder.mkdir(parents=True, exist_ok=True)
@@ -90,6 +117,23 @@ def check(design, out: str | Path = "out", *, poses: int | None = None, cache: b
     if plot:
         write_svg(report, folder / "check.svg")
     return report
+
+
+def check_inputs(design, *, poses: int | None = None) -> None:
+    """Raise the input errors a check of ``design`` would meet (the pose count, the layout's
+    stacking rules) before any part is built, so a multi-design run fails before it starts."""
+    from .errors import DesignError
+    from .hardware import layout
+    from .limits import MAX_POSES
+    if poses is not None and not 1 <= poses <= MAX_POSES:
+        raise DesignError("--poses", f"must be in 1..{MAX_POSES}, got {poses}")
+    layout(design)
+
+
+def write_junit(reports, path: str | Path) -> None:
+    """JUnit XML of check reports (one test case per check per pair), for CI."""
+    from .validation import write_junit as _write_junit
+    _write_junit(list(reports), Path(path))
 
 
 def report(design, out: str | Path = "out", *, at_deg: float | None = None,
@@ -116,5 +160,6 @@ def to_cadquery(design):
     return _to_cq(design)
 
 
-__all__ = ["load_design", "analyze", "load_spec", "synthesize", "build", "check", "report",
-           "sweep", "to_cadquery", "FORMATS"]
+__all__ = ["parse_set_args", "load_design", "analyze", "load_spec", "synthesize",
+           "synthesize_from_nomogram", "build", "check", "check_inputs",
+           "write_junit", "parse_formats", "nomogram", "report", "sweep", "to_cadquery", "FORMATS"]

@@ -39,7 +39,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from .design import parse_set_args
+    from .api import parse_set_args
     from .errors import CadgenError, CheckFailed
     parser = build_parser()
     args = parser.parse_args(argv)

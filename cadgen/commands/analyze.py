@@ -21,8 +21,7 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     import math
 
-    from ..analysis.design_analysis import analyze
-    from ..design.schema import load_design
+    from ..api import analyze, load_design
     from ..errors import DesignError
     for a in args.at:
         if not math.isfinite(a):

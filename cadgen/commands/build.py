@@ -3,8 +3,9 @@ from __future__ import annotations
 
 import json
 
+from ..api import FORMATS
+
 HELP = "build the parts: STEP, STL, 3MF, DXF, SVG, BOM and manifest into OUT/<name>/"
-FORMATS = ("step", "stl", "3mf", "dxf", "svg")
 
 
 def add_arguments(p) -> None:
@@ -19,16 +20,9 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
-    from ..design.schema import load_design
-    from ..errors import DesignError
+    from ..api import build, load_design
     design = load_design(args.design, args.overrides)
-    formats = [f.strip().lower() for f in args.format.split(",") if f.strip()]
-    bad = [f for f in formats if f not in FORMATS]
-    if bad or not formats:
-        raise DesignError("--format", f"unknown format {bad[0] if bad else ''!r} (use a comma-separated "
-                                      f"list of {', '.join(FORMATS)})")
-    from ..export.pipeline import build
-    res = build(design, args.out, formats, cache=not args.no_cache)
+    res = build(design, args.out, args.format.split(","), cache=not args.no_cache)
     if args.json:
         d = res.to_dict()
         d["items"] = [{"item": i.name, "quantity": i.quantity, "volume_mm3": i.props["volume"]}

@@ -25,24 +25,15 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     from pathlib import Path
 
-    from ..design.schema import load_design
-    from ..errors import CheckFailed, DesignError
-    from ..limits import MAX_POSES
-    if args.poses is not None and not 1 <= args.poses <= MAX_POSES:
-        raise DesignError("--poses", f"must be in 1..{MAX_POSES}, got {args.poses}")
+    from ..api import check, check_inputs, load_design, write_junit
+    from ..errors import CheckFailed
     designs = [load_design(p, args.overrides) for p in args.design]  # all inputs first: exit 2
-    from ..hardware.layout import layout
     for d in designs:        # layout errors (hardware.pin_protrusion, spacer_diameter) too
-        layout(d)
-    from ..validation import check_design, write_json, write_junit, write_svg
+        check_inputs(d, poses=args.poses)
     reports = []
     for d in designs:
-        r = check_design(d, args.out, poses=args.poses, cache=not args.no_cache)
+        r = check(d, args.out, poses=args.poses, cache=not args.no_cache, plot=not args.no_plot)
         folder = Path(args.out) / d.name
-        folder.mkdir(parents=True, exist_ok=True)
-        write_json(r, folder / "check.json")
-        if not args.no_plot:
-            write_svg(r, folder / "check.svg")
         reports.append(r)
         if not args.json:
             print(_summary(r, folder))

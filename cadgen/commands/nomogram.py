@@ -15,9 +15,9 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     import time
 
-    from ..synthesis import make_chart
+    from ..api import nomogram
     t = time.perf_counter()
-    res = make_chart(args.chart, args.output, window_deg=args.window)
+    res = nomogram(args.chart, args.output, window_deg=args.window)
     print(f"nomogram {args.chart}: {len(res['rows'])} rows in {time.perf_counter() - t:.2f} s")
     for f in res["files"]:
         print(f"  {f}")

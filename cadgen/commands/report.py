@@ -28,7 +28,7 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     import sys
 
-    from ..design.schema import load_design
+    from ..api import load_design, report
     from ..errors import CheckFailed, DesignError
     from ..limits import MAX_POSES
     if args.poses is not None and not 1 <= args.poses <= MAX_POSES:
@@ -36,11 +36,9 @@ def run(args) -> int:
     if args.at is not None and not (-1e6 < args.at < 1e6):
         raise DesignError("--at", f"must be a crank angle in degrees, got {args.at}")
     design = load_design(args.design, args.overrides)
-    from ..report.render import write_report
-    res, crep = write_report(design, args.out, run_build=not args.no_build,
-                             run_check=not args.no_check, cache=not args.no_cache, at_deg=args.at,
-                             poses=args.poses, animation=not args.no_animation,
-                             log=lambda s: print(s, file=sys.stderr))
+    res, crep = report(design, args.out, build=not args.no_build, check=not args.no_check,
+                       cache=not args.no_cache, at_deg=args.at, poses=args.poses,
+                       animation=not args.no_animation, log=lambda s: print(s, file=sys.stderr))
     print(f"{design.name}: report -> {res.path} ({res.bytes / 1e6:.2f} MB, {res.frames} poses, "
           f"opens at {res.start_deg:g} deg) [{res.timings['total_s']:.2f} s]"
           + (f"; animation -> {res.animation}" if res.animation else ""))

@@ -42,20 +42,15 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
+    from ..api import parse_formats, sweep
     from ..errors import CheckFailed, DesignError
-    from ..sweep import run_sweep
-    formats = [f.strip().lower() for f in args.format.split(",") if f.strip()]
-    from .build import FORMATS
-    bad = [f for f in formats if f not in FORMATS]
-    if bad or not formats:
-        raise DesignError("--format", f"unknown format {bad[0] if bad else ''!r} (use a "
-                                      f"comma-separated list of {', '.join(FORMATS)})")
+    formats = parse_formats(args.format.split(","))
     if args.top < 1:
         raise DesignError("--top", f"must be >= 1, got {args.top}")
-    res = run_sweep(args.design, args.vary, sample=args.sample, samples=args.samples,
-                    seed=args.seed, steps=args.steps, out=args.out, overrides=args.overrides,
-                    scheduler=args.scheduler, jobs=args.jobs, limit=args.limit, formats=formats,
-                    poses=args.poses, progress=not args.no_progress, top=args.top)
+    res = sweep(args.design, args.vary, sample=args.sample, samples=args.samples,
+                seed=args.seed, steps=args.steps, out=args.out, overrides=args.overrides,
+                scheduler=args.scheduler, jobs=args.jobs, limit=args.limit, formats=formats,
+                poses=args.poses, progress=not args.no_progress, top=args.top)
     c = res.counts
     if not args.quiet:
         print(res.summary.rstrip())

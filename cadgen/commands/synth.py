@@ -20,30 +20,25 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
+    from ..api import load_spec, synthesize, synthesize_from_nomogram
     from ..errors import DesignError
-    from ..synthesis import load_spec, synthesize
     if args.from_nomogram:
-        from ..synthesis import synth_from_nomogram
         if args.spec:
             raise DesignError("spec", "--from-nomogram takes no spec file (the chart point is the "
                                       "whole input)")
         if args.method is not None or args.seed is not None:
             raise DesignError("--from-nomogram", "--method and --seed do not apply to a chart point")
         chart, *pairs = args.from_nomogram
-        out = synth_from_nomogram(chart, pairs)
+        out = synthesize_from_nomogram(chart, pairs, output=args.output)
         return _report(args, out, out.data["name"])
     if not args.spec:
         raise DesignError("spec", "is required (a synthesis spec TOML file)")
     spec = load_spec(args.spec, args.overrides, method=args.method, seed=args.seed)
-    out = synthesize(spec, progress=not args.no_progress)
+    out = synthesize(spec, progress=not args.no_progress, output=args.output)
     return _report(args, out, spec.name)
 
 
 def _report(args, out, name) -> int:
-    from ..fileio import atomic_write
-    from ..synthesis import dump_design
-    if args.output:
-        atomic_write(args.output, dump_design(out.data, out.header))
     if args.json:
         print(json.dumps({"design": out.data, "figures": out.figures,
                           "output": args.output}, indent=1, allow_nan=False, default=str))
