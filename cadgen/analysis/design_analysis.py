@@ -3,53 +3,27 @@
 Pure numpy (no CAD import): positions and derivatives at chosen crank angles, the pole
 geometry of the source paper at each, the path over the motion interval and its ISO
 straightness, the four-bar's class, transmission angle, events and crank range, and the
-turning-circle diameter against crank angle with its extrema.
+turning-circle diameter against crank angle with its extrema. Results are the typed records of
+:mod:`.results`. Imports the design schema, the kinematics and the ground floor.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..design.schema import Design
-from ..limits import MAX_SAMPLES
 from ..errors import DesignError
-from ..kinematics.invariants import extrema, fourbar_poles, instant_geometry, num, pt
+from ..kinematics.extrema import extrema
+from ..kinematics.invariants import fourbar_poles, inflection_diameter, instant_geometry
+from ..kinematics.states import Branch, PoseState
+from ..kinematics.straightness import longest_interval_within, straightness, velocity_variation
+from ..limits import MAX_SAMPLES
 from ..planar import to_xy, unit
-from ..tolerances import TOL
+from .results import (AnalysisResult, Axis, CardanSummary, Circle, FourBarSummary, PoseRecord,
+                      SampledPath, StraightnessSummary, TracerRecord, TurningCircle)
 
-
-@dataclass(frozen=True, kw_only=True)
-class PoseReport:
-    crank_deg: float
-    data: dict
-
-    def to_dict(self) -> dict:
-        return dict(self.data)
-
-
-@dataclass(frozen=True, kw_only=True)
-class Analysis:
-    name: str
-    kind: str
-    summary: dict
-    poses: tuple[PoseReport, ...]
-    path: dict | None
-    straightness: dict
-    turning_circle: dict
-    extra: dict = field(default_factory=dict)
-
-    def to_dict(self) -> dict:
-        d = {"name": self.name, "kind": self.kind}
-        d.update(self.summary)
-        d["poses"] = [p.to_dict() for p in self.poses]
-        if self.path is not None:
-            d["path"] = self.path
-        d["straightness"] = self.straightness
-        d["turning_circle"] = self.turning_circle
-        d.update(self.extra)
-        return d
+CNAN = complex(math.nan, math.nan)
 
 
 def _motion(design: Design, theta: np.ndarray):
@@ -57,74 +31,67 @@ def _motion(design: Design, theta: np.ndarray):
     return mech, mech.motion(theta)
 
 
-def pose_reports(design: Design, at_deg) -> list[PoseReport]:
+def _circle(center, diameter) -> Circle | None:
+    return Circle(center=complex(center), diameter=float(diameter)) if np.isfinite(diameter) else None
+
+
+def pose_records(design: Design, at_deg) -> list[PoseRecord]:
     """Full pole geometry at each crank angle in ``at_deg`` (degrees)."""
     at_deg = [float(a) for a in at_deg]
     if not at_deg:
         return []
     th = np.radians(np.array(at_deg))
     mech, m = _motion(design, th)
-    body = m.coupler if design.kind == "fourbar" else m.planet
+    fourbar = design.kind == "fourbar"
+    body = m.coupler if fourbar else m.planet
     g = instant_geometry(body)
     tr = m.tracer
-    out = []
-    if design.kind == "fourbar":
-        P4, Q = fourbar_poles(m.A, m.B, mech.ground)
+    es_center = g.curvature_center(tr.position)
+    kappa_all = tr.curvature
+    cc_all = tr.curvature_center
+    inflection_c, tangential_c = g.inflection_center, g.tangential_center
+    if fourbar:
+        _, Q = fourbar_poles(m.A, m.B, mech.ground)
         scale = max(mech.lengths)
+        pivots = ((PoseState.POLE_AT_PIVOT_A0, 0j),
+                  (PoseState.POLE_AT_PIVOT_B0, complex(mech.ground, 0)))
+    out = []
     for i, deg in enumerate(at_deg):
-        state = str(g.state[i])
-        joints = {"A": pt(m.A[i])}
-        rep: dict = {"crank_deg": deg}
-        if design.kind == "fourbar":
-            joints["B"] = pt(m.B[i])
-            if state == "regular":
-                for name, piv in (("A0", 0j), ("B0", complex(mech.ground, 0))):
+        state = PoseState(g.state[i])
+        P = complex(g.P[i])
+        kw: dict = {}
+        if fourbar:
+            joints = {"A": complex(m.A[i]), "B": complex(m.B[i])}
+            if state is PoseState.REGULAR:
+                for name, piv in pivots:
                     if abs(g.P[i] - piv) <= 1e-9 * scale:
-                        state = f"pole_at_pivot_{name}"
-            rep["transmission_angle_deg"] = num(np.degrees(m.transmission_angle[i]))
+                        state = name
+            q = complex(Q[i]) if np.isfinite(P) else CNAN
+            axis = unit(q - P) if np.isfinite(q) else CNAN
+            kw.update(transmission_angle_deg=float(np.degrees(m.transmission_angle[i])),
+                      relative_pole=q,
+                      collineation_axis=Axis(point=P, direction=complex(axis)) if np.isfinite(axis) else None)
         else:
-            joints["O"] = [0.0, 0.0]
-            rep["planet_angle_deg"] = num(np.degrees(m.planet_angle[i]))
-        rep["joints"] = joints
-        rep["state"] = state
-        cc = tr.curvature_center[i]
-        kappa = tr.curvature[i]
-        rep["tracer"] = {
-            "position": pt(tr.position[i]), "velocity": pt(tr.velocity[i]),
-            "acceleration": pt(tr.acceleration[i]), "jerk": pt(tr.jerk[i]),
-            "speed": num(abs(tr.velocity[i])),
-            "curvature": num(kappa),
-            "radius_of_curvature": num(1.0 / abs(kappa)) if np.isfinite(kappa) and kappa != 0 else None,
-            "curvature_center": pt(cc),
-            "curvature_center_euler_savary": pt(g.curvature_center(tr.position)[i]),
-        }
-        rep["omega"] = num(body.omega[i])
-        rep["alpha"] = num(body.alpha[i])
-        rep["velocity_pole"] = pt(g.P[i])
-        if design.kind == "fourbar":
-            q = Q[i] if np.isfinite(g.P[i]) else complex(np.nan, np.nan)
-            rep["relative_pole"] = pt(q)
-            axis = unit(q - g.P[i]) if np.isfinite(q) else complex(np.nan, np.nan)
-            rep["collineation_axis"] = ({"point": pt(g.P[i]), "direction": pt(axis)}
-                                        if np.isfinite(axis) else None)
-        rep["pole_tangent"] = pt(g.t[i])
-        rep["pole_normal"] = pt(g.n[i])
-        rep["inflection_circle"] = ({"center": pt(g.inflection_center[i]), "diameter": num(g.d_w[i])}
-                                    if np.isfinite(g.d_w[i]) else None)
-        rep["inflection_pole"] = pt(g.W[i])
-        rep["tangential_circle"] = ({"center": pt(g.tangential_center[i]), "diameter": num(g.d_t[i])}
-                                    if np.isfinite(g.d_t[i]) else None)
-        rep["tangential_pole"] = pt(g.T[i])
-        rep["acceleration_pole"] = pt(g.J[i])
-        rep["delta_deg"] = num(np.degrees(g.delta[i]))
-        rep["stationary_curvature"] = ({"inv_M": num(g.inv_M[i]), "inv_N": num(g.inv_N[i])}
-                                       if np.isfinite(g.inv_M[i]) else None)
-        rep["ball_point"] = pt(g.U[i])
-        if state in ("unassembled", "toggle", "translation", "inflection_degenerate"):
-            for k in ("pole_tangent", "pole_normal", "inflection_pole", "ball_point",
-                      "acceleration_pole", "tangential_pole"):
-                rep.setdefault(k, None)
-        out.append(PoseReport(crank_deg=deg, data=rep))
+            joints = {"A": complex(m.A[i]), "O": 0j}
+            kw["planet_angle_deg"] = float(np.degrees(m.planet_angle[i]))
+        kappa = kappa_all[i]
+        tracer = TracerRecord(
+            position=complex(tr.position[i]), velocity=complex(tr.velocity[i]),
+            acceleration=complex(tr.acceleration[i]), jerk=complex(tr.jerk[i]),
+            speed=float(abs(tr.velocity[i])), curvature=float(kappa),
+            radius_of_curvature=float(1.0 / abs(kappa)) if np.isfinite(kappa) and kappa != 0 else math.nan,
+            curvature_center=complex(cc_all[i]),
+            curvature_center_euler_savary=complex(es_center[i]))
+        out.append(PoseRecord(
+            fourbar=fourbar, crank_deg=deg, state=state, joints=joints, tracer=tracer,
+            omega=float(body.omega[i]), alpha=float(body.alpha[i]), velocity_pole=P,
+            pole_tangent=complex(g.t[i]), pole_normal=complex(g.n[i]),
+            inflection_circle=_circle(inflection_c[i], g.d_w[i]), inflection_pole=complex(g.W[i]),
+            tangential_circle=_circle(tangential_c[i], g.d_t[i]), tangential_pole=complex(g.T[i]),
+            acceleration_pole=complex(g.J[i]), delta_deg=float(np.degrees(g.delta[i])),
+            stationary_curvature=((float(g.inv_M[i]), float(g.inv_N[i]))
+                                  if np.isfinite(g.inv_M[i]) else None),
+            ball_point=complex(g.U[i]), **kw))
     return out
 
 
@@ -166,7 +133,6 @@ def longest_within(design: Design, tolerance: float, samples: int = 3600) -> dic
     minimum-zone straightness of ``tolerance`` mm."""
     if not (isinstance(tolerance, (int, float)) and math.isfinite(tolerance) and tolerance > 0):
         raise DesignError("--within", f"must be > 0 (mm), got {tolerance}")
-    from ..kinematics.straightness import longest_interval_within
     lo, hi, periodic = search_domain(design)
     th = np.linspace(lo, hi, samples, endpoint=not periodic)
     mech = design.mechanism()
@@ -184,7 +150,26 @@ def longest_within(design: Design, tolerance: float, samples: int = 3600) -> dic
     return d
 
 
-def analyze(design: Design, at=(), samples: int | None = None, within: float | None = None) -> Analysis:
+def _summary(design: Design, mech) -> FourBarSummary | CardanSummary:
+    if design.kind == "fourbar":
+        mo = design.motion
+        return FourBarSummary(
+            classification=mech.classification(),
+            transmission=mech.transmission_extrema(mo.start, mo.end),
+            crank_ranges=tuple(mech.crank_ranges()), limit_positions=mech.limit_positions(),
+            events=tuple(mech.events()), events_in_interval=tuple(mech.events_in(mo.start, mo.end)),
+            ground=mech.ground, crank=mech.crank, coupler=mech.coupler, walker=mech.walker,
+            branch=Branch.parse(design.linkage.branch), tracer=mech.tracer)
+    lk = design.linkage
+    el = mech.ellipse()
+    return CardanSummary(ring_teeth=lk.ring_teeth, planet_teeth=lk.planet_teeth, module=lk.module,
+                         ring_pitch_radius=lk.ring_radius, planet_pitch_radius=lk.planet_radius,
+                         semi_major=el["semi_major"], semi_minor=el["semi_minor"],
+                         major_angle=el["major_angle"], straight=el["straight"])
+
+
+def analyze(design: Design, at=(), samples: int | None = None,
+            within: float | None = None) -> AnalysisResult:
     """Analyse a design; ``at`` crank angles in degrees; ``samples`` path points over the
     interval (also used for straightness; default the design's motion.samples); ``within``: a
     straightness tolerance (mm) for which the longest crank interval is reported."""
@@ -195,63 +180,27 @@ def analyze(design: Design, at=(), samples: int | None = None, within: float | N
     mech, m = _motion(design, th)
     body = m.coupler if design.kind == "fourbar" else m.planet
     xy = to_xy(m.tracer.position)
-    from ..kinematics.straightness import straightness
     # an interval may end on a toggle or change point, where velocities are undefined: the
     # velocity variation is taken over the poses where they exist
     speed = np.abs(m.tracer.velocity)
     finite = np.isfinite(speed)
     st = straightness(th, xy, None)
-    sdict = st.to_dict()
+    vv = None
     if finite.sum() >= 2 and np.nanmean(speed) > 0:
-        from ..kinematics.straightness import velocity_variation
-        sdict["velocity_variation"] = velocity_variation(speed[finite])
-    else:
-        sdict["velocity_variation"] = None
-    g = instant_geometry(body)
-    ext = extrema(th, g.d_w)
-    turning = {"extrema": [{"kind": e["kind"], "crank_deg": math.degrees(e["theta"]),
-                            "d_w": e["value"]} for e in ext],
-               "min": num(np.nanmin(g.d_w)) if np.isfinite(g.d_w).any() else None,
-               "max": num(np.nanmax(g.d_w)) if np.isfinite(g.d_w).any() else None}
-    summary: dict = {}
-    extra: dict = {}
-    if design.kind == "fourbar":
-        cl = mech.classification()
-        summary["classification"] = {"class": cl.name, "grashof": cl.grashof,
-                                     "change_point": cl.change_point, "barker": cl.signs}
-        te = mech.transmission_extrema(design.motion.start, design.motion.end)
-        summary["transmission_angle_deg"] = {
-            "min": math.degrees(te["min"]), "min_at_deg": math.degrees(te["min_at"]),
-            "max": math.degrees(te["max"]), "max_at_deg": math.degrees(te["max_at"])}
-        summary["crank_ranges_deg"] = [[math.degrees(a), math.degrees(b)] for a, b in mech.crank_ranges()]
-        summary["limit_positions"] = mech.limit_positions()
-        summary["events"] = [e.to_dict() for e in mech.events()]
-        summary["events_in_interval"] = [e.to_dict() for e in mech.events_in(design.motion.start,
-                                                                                 design.motion.end)]
-        summary["lengths"] = {"ground": mech.ground, "crank": mech.crank, "coupler": mech.coupler,
-                              "walker": mech.walker, "branch": design.linkage.branch,
-                              "tracer": list(mech.tracer)}
-    else:
-        summary["gears"] = {"ring_teeth": design.linkage.ring_teeth,
-                            "planet_teeth": design.linkage.planet_teeth,
-                            "module": design.linkage.module,
-                            "ring_pitch_radius": design.linkage.ring_radius,
-                            "planet_pitch_radius": design.linkage.planet_radius}
-        el = mech.ellipse()
-        summary["ellipse"] = {"semi_major": el["semi_major"], "semi_minor": el["semi_minor"],
-                              "major_angle_deg": math.degrees(el["major_angle"]),
-                              "straight": el["straight"]}
-    path = None
-    if samples is not None:
-        path = {"crank_deg": np.degrees(th).tolist(), "xy": xy.tolist()}
-        turning["crank_deg"] = np.degrees(th).tolist()
-        turning["d_w"] = [num(v) for v in g.d_w]
-    poses = tuple(pose_reports(design, at))
-    if within is not None:
-        extra["longest_within"] = longest_within(design, within)
-    return Analysis(name=design.name, kind=design.kind, summary=summary, poses=poses, path=path,
-                    straightness={"interval_deg": [design.motion.start_deg, design.motion.end_deg],
-                                  "samples": n, **{k: v for k, v in sdict.items()
-                                                   if k in ("zone_width", "stroke",
-                                                            "velocity_variation")}},
-                    turning_circle=turning, extra=extra)
+        vv = velocity_variation(speed[finite])
+    d_w = inflection_diameter(body)
+    defined = np.isfinite(d_w).any()
+    turning = TurningCircle(extrema=tuple(extrema(th, d_w)),
+                            min=float(np.nanmin(d_w)) if defined else math.nan,
+                            max=float(np.nanmax(d_w)) if defined else math.nan,
+                            theta=None if samples is None else th,
+                            d_w=None if samples is None else d_w)
+    return AnalysisResult(
+        name=design.name, kind=design.kind, summary=_summary(design, mech),
+        poses=tuple(pose_records(design, at)),
+        path=None if samples is None else SampledPath(theta=th, xy=xy),
+        straightness=StraightnessSummary(
+            interval_deg=(design.motion.start_deg, design.motion.end_deg), samples=n,
+            zone_width=st.zone_width, stroke=st.stroke, velocity_variation=vv),
+        turning_circle=turning,
+        longest_within=None if within is None else longest_within(design, within))

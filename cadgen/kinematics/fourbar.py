@@ -1,9 +1,11 @@
 """Exact, vectorised kinematics of the planar four-bar (crank, coupler, walker, ground).
 
-Conventions (../shared/KINEMATICS.md): A0 = 0, B0 = d (on +x); a = crank A0A, b = coupler AB,
+Conventions (docs/kinematics.md): A0 = 0, B0 = d (on +x); a = crank A0A, b = coupler AB,
 c = walker B0B, d = ground. Branch sigma = sign(cross(B0 - A, B - A)) is given, never guessed:
-+1 "open", -1 "crossed". The crank turns at a constant +1 rad/s; angles in rad.
-Loop: a e^{i t2} + b e^{i t3} - c e^{i t4} - d = 0.
+:class:`~cadgen.kinematics.states.Branch` OPEN = +1, CROSSED = -1. The crank turns at a
+constant +1 rad/s; angles in rad. Loop: a e^{i t2} + b e^{i t3} - c e^{i t4} - d = 0, solved by
+:func:`.loop.solve_loop` (the one closed form). Imports numpy, the ground floor and the
+sibling modules body, loop, states.
 """
 from __future__ import annotations
 
@@ -12,24 +14,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..planar import CNAN, circle_circle, cross, to_xy
+from ..planar import to_xy
 from ..tolerances import TOL
 from .body import BodyMotion, PointMotion
 from .loop import solve_loop
+from .states import Branch
 
-BRANCHES = {"open": 1, "crossed": -1}
 TWO_PI = 2.0 * math.pi
 
 
 def branch_sign(branch) -> int:
-    """'open' / 'crossed' / +1 / -1 -> +1 / -1 (ValueError otherwise)."""
-    if isinstance(branch, str):
-        if branch not in BRANCHES:
-            raise ValueError(f"branch must be 'open' or 'crossed', got {branch!r}")
-        return BRANCHES[branch]
-    if branch in (1, -1):
-        return int(branch)
-    raise ValueError(f"branch must be 'open' or 'crossed', got {branch!r}")
+    """'open' / 'crossed' / +1 / -1 (or a :class:`Branch`) -> +1 / -1 (ValueError otherwise)."""
+    return int(Branch.parse(branch))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -136,6 +132,11 @@ class FourBar:
     @property
     def sigma(self) -> int:
         return self._sigma
+
+    @property
+    def branch_kind(self) -> Branch:
+        """The branch as a :class:`Branch` (its ``label`` is "open" / "crossed")."""
+        return Branch(self._sigma)
 
     @property
     def lengths(self) -> tuple[float, float, float, float]:

@@ -16,12 +16,14 @@ with omega, alpha, alpha_dot; input at 1 rad/s) this module computes, at every p
   its conjugate curve of centring points, and Ball's point U (cubic x inflection circle, not P):
   tan psi_U = N (1/d_w - 1/M), r_U = d_w sin psi_U.
 
-Degenerate poses get a named ``state`` and nan fields (None in ``to_dict``), never garbage:
-'unassembled', 'toggle' (derivatives undefined), 'translation' (omega = 0: P at infinity),
-'inflection_degenerate' (a_P = 0: the inflection circle shrinks to P).
-Four-bar poses add the relative pole Q and the collineation axis PQ (see :func:`fourbar_poles`)
-and the state 'pole_at_pivot' (P on A0 or B0: the fields stay defined, that pivot's line is
-the pole tangent).
+Degenerate poses get a named ``state`` (:class:`~cadgen.kinematics.states.PoseState`) and nan
+fields (None in the analysis JSON), never garbage: UNASSEMBLED, TOGGLE (derivatives undefined),
+TRANSLATION (omega = 0: P at infinity), INFLECTION_DEGENERATE (a_P = 0: the inflection circle
+shrinks to P). Four-bar poses add the relative pole Q and the collineation axis PQ (see
+:func:`fourbar_poles`); the analysis names POLE_AT_PIVOT_A0 / _B0 (P on a ground pivot: the
+fields stay defined, that pivot's line is the pole tangent).
+
+Imports numpy, the ground floor (planar, tolerances) and :mod:`.body`, :mod:`.states`.
 """
 from __future__ import annotations
 
@@ -30,10 +32,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..planar import CNAN, cross, dot, line_intersection, to_xy, unit
+from ..planar import CNAN, dot, line_intersection, unit
 from ..tolerances import TOL
 from .body import BodyMotion
-
+from .states import PoseState
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -41,7 +43,7 @@ class InstantGeometry:
     """Arrays of the pose shape (n,). Complex points in mm; nan where undefined at that pose."""
 
     body: BodyMotion
-    state: np.ndarray          # object array of str
+    state: np.ndarray          # object array of PoseState (a StrEnum: compares equal to its text)
     P: np.ndarray
     a_P: np.ndarray
     t: np.ndarray
@@ -140,17 +142,26 @@ class InstantGeometry:
         return InstantGeometry(body=body, **kw)
 
 
-def instant_geometry(body: BodyMotion) -> InstantGeometry:
-    """All pole-based invariants of the moving plane at every pose of ``body``."""
+@dataclass(frozen=True)
+class _Pole:
+    """The velocity pole and the inflection circle's diameter vector at every pose, with the
+    masks that name the degenerate poses (the first steps of :func:`instant_geometry`)."""
+
+    reg: np.ndarray        # derivatives defined
+    moving: np.ndarray     # reg and omega != 0
+    proper: np.ndarray     # moving and d_w > 0
+    wsafe: np.ndarray      # omega where moving, else 1
+    P: np.ndarray
+    a_P: np.ndarray
+    diam: np.ndarray       # a_P / omega^2 (from P to the inflection pole W)
+    d_w: np.ndarray        # |diam| where proper, else nan
+
+
+def _pole(body: BodyMotion) -> _Pole:
     w, al = body.omega, body.alpha
-    n_pose = w.shape
-    state = np.full(n_pose, "regular", dtype=object)
     reg = body.ok & np.isfinite(w)
-    state[~np.isfinite(body.ref)] = "unassembled"
-    state[np.isfinite(body.ref) & ~reg] = "toggle"
     scale = np.maximum(np.abs(body.v_ref), 1.0)
     moving = reg & (np.abs(w) > TOL.omega * scale)
-    state[reg & ~moving] = "translation"
     wsafe = np.where(moving, w, 1.0)
     with np.errstate(invalid="ignore", divide="ignore"):
         P = np.where(moving, body.ref + 1j * body.v_ref / wsafe, CNAN)
@@ -158,11 +169,33 @@ def instant_geometry(body: BodyMotion) -> InstantGeometry:
         diam = a_P / (wsafe * wsafe)
         d_w = np.abs(diam)
         proper = moving & (d_w > TOL.length)
-        state[moving & ~proper] = "inflection_degenerate"
+        d_w = np.where(proper, d_w, np.nan)
+    return _Pole(reg=reg, moving=moving, proper=proper, wsafe=wsafe, P=P, a_P=a_P, diam=diam,
+                 d_w=d_w)
+
+
+def inflection_diameter(body: BodyMotion) -> np.ndarray:
+    """d_w (mm) at every pose of ``body``, nan where undefined: the ``d_w`` field of
+    :func:`instant_geometry` alone (the turning-circle curve of a densely sampled interval)."""
+    return _pole(body).d_w
+
+
+def instant_geometry(body: BodyMotion) -> InstantGeometry:
+    """All pole-based invariants of the moving plane at every pose of ``body``."""
+    w, al = body.omega, body.alpha
+    pole = _pole(body)
+    reg, moving, proper = pole.reg, pole.moving, pole.proper
+    P, a_P, diam, d_w = pole.P, pole.a_P, pole.diam, pole.d_w
+    assembled = np.isfinite(body.ref)
+    state = np.full(w.shape, PoseState.REGULAR, dtype=object)
+    state[~assembled] = PoseState.UNASSEMBLED
+    state[assembled & ~reg] = PoseState.TOGGLE
+    state[reg & ~moving] = PoseState.TRANSLATION
+    state[moving & ~proper] = PoseState.INFLECTION_DEGENERATE
+    with np.errstate(invalid="ignore", divide="ignore"):
         n = np.where(proper, unit(diam), CNAN)
         t = -1j * n
         W = np.where(proper, P + diam, CNAN)
-        d_w = np.where(proper, d_w, np.nan)
         alpha_ok = proper & (np.abs(al) > TOL.omega * w * w)
         d_t = np.where(alpha_ok, np.abs(a_P) / np.abs(np.where(alpha_ok, al, 1.0)), np.nan)
         tc = P + 0.5j * a_P / np.where(alpha_ok, al, 1.0)
@@ -202,37 +235,4 @@ def fourbar_poles(A, B, d: float):
     return P, Q
 
 
-def extrema(theta: np.ndarray, values: np.ndarray) -> list[dict]:
-    """Interior local extrema of sampled values (parabola-refined): [{kind, theta, value}]."""
-    out = []
-    v = values
-    for i in range(1, len(v) - 1):
-        if not (np.isfinite(v[i - 1]) and np.isfinite(v[i]) and np.isfinite(v[i + 1])):
-            continue
-        eps = 1e-9 * max(abs(v[i]), 1e-300)   # ignore rounding ripples of a constant
-        is_max = v[i] > v[i - 1] + eps and v[i] >= v[i + 1] + eps
-        is_min = v[i] < v[i - 1] - eps and v[i] <= v[i + 1] - eps
-        if not (is_max or is_min):
-            continue
-        den = v[i - 1] - 2 * v[i] + v[i + 1]
-        off = 0.5 * (v[i - 1] - v[i + 1]) / den if den != 0 else 0.0
-        h = theta[i + 1] - theta[i]
-        out.append({"kind": "max" if is_max else "min", "theta": float(theta[i] + off * h),
-                    "value": float(v[i] - 0.25 * (v[i - 1] - v[i + 1]) * off)})
-    return out
-
-
-def pt(z) -> list[float] | None:
-    """Complex scalar -> [x, y] or None when undefined (for JSON)."""
-    z = complex(z)
-    if not (math.isfinite(z.real) and math.isfinite(z.imag)):
-        return None
-    return [z.real, z.imag]
-
-
-def num(x) -> float | None:
-    x = float(x)
-    return x if math.isfinite(x) else None
-
-
-__all__ = ["InstantGeometry", "instant_geometry", "fourbar_poles", "extrema", "pt", "num", "to_xy"]
+__all__ = ["InstantGeometry", "instant_geometry", "inflection_diameter", "fourbar_poles"]
