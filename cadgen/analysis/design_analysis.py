@@ -177,12 +177,13 @@ def analyze(design: Design, at=(), samples: int | None = None,
         raise DesignError("--samples", f"must be in 2..{MAX_SAMPLES}, got {samples}")
     n = int(samples) if samples is not None else design.motion.samples
     th = sample_interval(design, n)
-    mech, m = _motion(design, th)
-    body = m.coupler if design.kind == "fourbar" else m.planet
-    xy = to_xy(m.tracer.position)
+    mech = design.mechanism()
+    body = mech.plane_motion(th, order=2)           # d_w needs the plane's rates up to alpha
+    tracer = body.point(complex(*mech.tracer), order=1)
+    xy = to_xy(tracer.position)
     # an interval may end on a toggle or change point, where velocities are undefined: the
     # velocity variation is taken over the poses where they exist
-    speed = np.abs(m.tracer.velocity)
+    speed = np.abs(tracer.velocity)
     finite = np.isfinite(speed)
     st = straightness(th, xy, None)
     vv = None

@@ -19,13 +19,14 @@ from ..planar import to_xy
 class PointMotion:
     """Position (mm), velocity (mm/s), acceleration (mm/s^2), jerk (mm/s^3) of a plane point.
 
-    All complex arrays of the input-angle shape; nan where the pose does not exist.
+    All complex arrays of the input-angle shape; nan where the pose does not exist; None above
+    the ``order`` asked of :meth:`BodyMotion.point_at`.
     """
 
     position: np.ndarray
-    velocity: np.ndarray
-    acceleration: np.ndarray
-    jerk: np.ndarray
+    velocity: np.ndarray | None
+    acceleration: np.ndarray | None = None
+    jerk: np.ndarray | None = None
 
     @property
     def speed(self) -> np.ndarray:
@@ -80,17 +81,19 @@ class BodyMotion:
         """Plane-fixed offsets (complex, in the plane frame) -> world positions (complex)."""
         return self.ref + np.asarray(local, dtype=complex) * np.exp(1j * self.angle)
 
-    def point_at(self, x) -> PointMotion:
-        """Motion of the plane point that is at world position x (complex, broadcast) now."""
+    def point_at(self, x, *, order: int = 3) -> PointMotion:
+        """Motion of the plane point that is at world position x (complex, broadcast) now;
+        derivatives up to ``order`` (0..3), the others None."""
         r = np.asarray(x, dtype=complex) - self.ref
         w, al, ald = self.omega, self.alpha, self.alpha_dot
-        return PointMotion(
-            position=np.asarray(x, dtype=complex) + 0 * r,
-            velocity=self.v_ref + 1j * w * r,
-            acceleration=self.a_ref + (1j * al - w * w) * r,
-            jerk=self.j_ref + (1j * (ald - w**3) - 3.0 * w * al) * r,
-        )
+        if order not in (0, 1, 2, 3):
+            raise ValueError(f"order must be 0..3, got {order!r}")
+        velocity = self.v_ref + 1j * w * r if order >= 1 else None
+        acceleration = self.a_ref + (1j * al - w * w) * r if order >= 2 else None
+        jerk = self.j_ref + (1j * (ald - w**3) - 3.0 * w * al) * r if order >= 3 else None
+        return PointMotion(position=np.asarray(x, dtype=complex) + 0 * r, velocity=velocity,
+                           acceleration=acceleration, jerk=jerk)
 
-    def point(self, local) -> PointMotion:
+    def point(self, local, *, order: int = 3) -> PointMotion:
         """Motion of the plane point with the given plane-frame offset (complex) from ref."""
-        return self.point_at(self.local_to_world(local))
+        return self.point_at(self.local_to_world(local), order=order)

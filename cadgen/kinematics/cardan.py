@@ -69,15 +69,20 @@ class CardanPair:
         return {"semi_major": r + e, "semi_minor": abs(r - e), "major_angle": phi / 2.0,
                 "straight": math.isclose(e, r, rel_tol=0, abs_tol=1e-12 * self.ring_radius)}
 
-    def motion(self, theta, tracer=None) -> CardanMotion:
+    def plane_motion(self, theta, *, order: int = 3) -> BodyMotion:
+        """The planet plane over carrier angles theta (rad) (exact at every order: ``order`` is
+        accepted for symmetry with :meth:`FourBar.plane_motion`)."""
         th = np.atleast_1d(np.asarray(theta, dtype=float))
-        r = self.planet_radius
-        A = r * np.exp(1j * th)
+        A = self.planet_radius * np.exp(1j * th)
         one = np.ones_like(th)
-        body = BodyMotion(
+        return BodyMotion(
             input_angle=th, ref=A, v_ref=1j * A, a_ref=-A, j_ref=-1j * A,
             angle=-th, omega=-one, alpha=0 * one, alpha_dot=0 * one, ok=np.ones(th.shape, bool),
         )
+
+    def motion(self, theta, tracer=None) -> CardanMotion:
+        body = self.plane_motion(theta)
+        th, A = body.input_angle, body.ref
         xy = self.tracer if tracer is None else tracer
         tr = body.point(complex(xy[0], xy[1]))
         return CardanMotion(theta=th, A=A, planet_angle=-th, planet=body, tracer=tr, ok=body.ok)

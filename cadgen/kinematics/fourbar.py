@@ -175,6 +175,14 @@ class FourBar:
             transmission_angle=np.where(ok, mu, np.nan), coupler=body, tracer=tr,
         )
 
+    def plane_motion(self, theta, *, order: int = 3) -> BodyMotion:
+        """The coupler plane alone over crank angles theta (rad), rates up to ``order`` (0..3,
+        nan above it): the cheap route when the joint angles, the transmission angle and the
+        walker are not needed (the same numbers as ``motion(theta).coupler``)."""
+        a, b, c, d = self.lengths
+        th = np.atleast_1d(np.asarray(theta, dtype=float))
+        return solve_loop(a, b, c, d, th, self.sigma, order=order).coupler()
+
     def tracer_path(self, theta, tracer=None) -> np.ndarray:
         """Tracer positions only (complex), the cheap path for optimisers."""
         A, B, ok = self.positions(theta)
