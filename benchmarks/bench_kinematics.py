@@ -5,7 +5,12 @@ pylinkage 1.3.0 `Linkage.step()` (positions only) on the same Hoeken linkage, sa
 
 Prints the seconds of each route, the per-angle rate and the ratio. pylinkage steps one crank
 angle per Python call, so it is timed over --peer-n angles and compared per angle.
-Also times `cadgen analyze designs/hoeken.toml --json` end to end (interpreter start included).
+The numba kernel of cadgen.kinematics.fast is also compared, in the same run, with a plain
+fused kernel defined here that computes less (the tracer's position, velocity and acceleration
+only, six contiguous columns): the ratio plain / cadgen is the kernel's efficiency (1 = as fast
+as the minimal kernel), for all 14 columns and for the tracer's six.
+Also times `cadgen.analyze(hoeken, samples=10**6)` in process (the result object, then its
+to_dict) and `cadgen analyze designs/hoeken.toml --json` end to end (interpreter start included).
 """
 from __future__ import annotations
 
@@ -23,6 +28,35 @@ sys.path.insert(0, str(ROOT))
 
 from cadgen.kinematics import FourBar  # noqa: E402
 from cadgen.kinematics.fast import fourbar_arrays  # noqa: E402
+from numba import njit, prange  # noqa: E402
+
+
+@njit(parallel=True, fastmath=True, cache=True)
+def plain_kernel(theta, a, b, c, d, sigma, u, v, out):
+    """The least fused kernel: tracer position, velocity, acceleration into out (6, n)."""
+    for k in prange(theta.shape[0]):
+        ax, ay = a * math.cos(theta[k]), a * math.sin(theta[k])
+        gx, gy = d - ax, -ay
+        L = math.sqrt(gx * gx + gy * gy)
+        cg = (b * b + L * L - c * c) / (2.0 * b * L)
+        sg = math.sqrt(1.0 - cg * cg) * sigma
+        z3x = b * (cg * gx - sg * gy) / L
+        z3y = b * (cg * gy + sg * gx) / L
+        z4x, z4y = ax + z3x - d, ay + z3y
+        den = z3x * z4y - z3y * z4x
+        w3 = (-ax * z4y + ay * z4x) / den
+        w4 = (-ax * z3y + ay * z3x) / den
+        kx = ax + w3 * w3 * z3x - w4 * w4 * z4x
+        ky = ay + w3 * w3 * z3y - w4 * w4 * z4y
+        al3 = (ky * z4y + kx * z4x) / den
+        rx = (u * z3x - v * z3y) / b
+        ry = (u * z3y + v * z3x) / b
+        out[0, k] = ax + rx
+        out[1, k] = ay + ry
+        out[2, k] = -ay - w3 * ry
+        out[3, k] = ax + w3 * rx
+        out[4, k] = -ax - al3 * ry - w3 * w3 * rx
+        out[5, k] = -ay + al3 * rx - w3 * w3 * ry
 
 
 def best(f, repeat=5):
@@ -53,7 +87,19 @@ def main():
     th = np.linspace(0.0, 2 * math.pi, args.n, endpoint=False)
 
     fourbar_arrays(fb, th[:1000])                      # compile / load the cached kernel
-    t_fast = best(lambda: fourbar_arrays(fb, th))
+    six = ("Px", "Py", "vPx", "vPy", "aPx", "aPy")
+    out6 = np.empty((6, args.n))
+    def run_plain():
+        plain_kernel(th, fb.crank, fb.coupler, fb.walker, fb.ground, float(fb.sigma), 5.0, 0.0, out6)
+    run_plain()
+    ref6 = fourbar_arrays(fb, th, columns=six)
+    assert all(np.allclose(out6[j], ref6[c], rtol=1e-9, atol=1e-9) for j, c in enumerate(six))
+    t_plain, t_fast, t_fast6 = [], [], []
+    for _ in range(5):                                 # interleaved: the same machine load
+        t_plain.append(best(run_plain, repeat=1))
+        t_fast.append(best(lambda: fourbar_arrays(fb, th), repeat=1))
+        t_fast6.append(best(lambda: fourbar_arrays(fb, th, columns=six), repeat=1))
+    t_plain, t_fast, t_fast6 = min(t_plain), min(t_fast), min(t_fast6)
     t_np = best(lambda: fb.motion(th), repeat=3)       # reference numpy route (adds jerk)
 
     linkage, P = pylinkage_hoeken(args.peer_n)
@@ -65,11 +111,26 @@ def main():
     per_peer = t_peer / args.peer_n
     per_fast = t_fast / args.n
     print(f"cadgen fused kernel (numba, pos+vel+acc), {args.n} angles: {t_fast:.4f} s")
+    print(f"plain fused kernel (tracer pos+vel+acc only), {args.n} angles: {t_plain:.4f} s")
+    print(f"cadgen fused kernel, the tracer's 6 columns only, {args.n} angles: {t_fast6:.4f} s")
+    print(f"kernel efficiency plain / cadgen: all 14 columns {t_plain / t_fast:.2f}, "
+          f"6 columns {t_plain / t_fast6:.2f}")
     print(f"cadgen numpy FourBar.motion (pos+vel+acc+jerk), {args.n} angles: {t_np:.4f} s")
     print(f"pylinkage 1.3.0 Linkage.step() (positions only), {args.peer_n} angles: {t_peer:.4f} s "
           f"-> {per_peer * args.n:.2f} s per {args.n}")
     print(f"ratio per angle: fused kernel {per_peer / per_fast:.0f}x, numpy route "
           f"{per_peer / (t_np / args.n):.0f}x faster than pylinkage")
+    import cadgen
+    d = cadgen.load_design(ROOT / "designs/hoeken.toml")
+    cadgen.analyze(d, samples=1000)
+    res = None
+    def run_analyze():
+        nonlocal res
+        res = cadgen.analyze(d, samples=10**6)
+    t_an = best(run_analyze, repeat=3)
+    t_dict = best(res.to_dict, repeat=1)
+    print(f"cadgen.analyze(hoeken, samples=10**6): {t_an:.3f} s; .to_dict() (10^6-point JSON "
+          f"lists) {t_dict:.3f} s more")
     cli = ROOT / ".venv" / "bin" / "cadgen"
     if cli.exists():
         def run_cli():

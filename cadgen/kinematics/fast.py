@@ -11,73 +11,105 @@ the compiled kernel is cached on disk after the first call. Imports numpy and nu
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 from numba import njit, prange
 
 COLUMNS = ("Ax", "Ay", "Bx", "By", "Px", "Py", "vPx", "vPy", "aPx", "aPy",
            "omega3", "omega4", "alpha3", "alpha4")
-_INDEX = {name: i for i, name in enumerate(COLUMNS)}
 
 __all__ = ["COLUMNS", "fourbar_arrays"]
 
 
-@njit(inline="always")
-def _put(out, slot, k, value):
-    if slot >= 0:
-        out[slot, k] = value
+# fast-math without 'nnan' / 'ninf': an unassembled pose must stay nan, never be optimised away
+FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 
 
-@njit(parallel=True, cache=True, fastmath=True)
-def _kernel(theta, a, b, c, d, sigma, u, v, slots, out):
-    """out[slots[q], k] = quantity q (in COLUMNS order) at theta[k]; slots[q] < 0: not written."""
-    n = theta.shape[0]
-    m = out.shape[0]
-    for k in prange(n):
-        th = theta[k]
-        ca, sa = math.cos(th), math.sin(th)
-        ax, ay = a * ca, a * sa
-        gx, gy = d - ax, -ay
-        L = math.sqrt(gx * gx + gy * gy)
-        cg = (b * b + L * L - c * c) / (2.0 * b * L)
-        if not (L > 0.0) or cg > 1.0 or cg < -1.0:
-            for j in range(m):
-                out[j, k] = np.nan
-            continue
-        sg = math.sqrt(1.0 - cg * cg) * sigma
-        ex, ey = gx / L, gy / L
-        # z3 = B - A = b (cg e + sg i e)
-        z3x = b * (cg * ex - sg * ey)
-        z3y = b * (cg * ey + sg * ex)
-        bx, by = ax + z3x, ay + z3y
-        z4x, z4y = bx - d, by
-        den = z3x * z4y - z3y * z4x
-        # velocity: w3 z3 - w4 z4 = -z2
-        w3 = (-ax * z4y + ay * z4x) / den
-        w4 = (-ax * z3y + ay * z3x) / den
-        # acceleration: al3 z3 - al4 z4 = -i (z2 + w3^2 z3 - w4^2 z4)
-        kx = ax + w3 * w3 * z3x - w4 * w4 * z4x
-        ky = ay + w3 * w3 * z3y - w4 * w4 * z4y
-        al3 = (ky * z4y + kx * z4x) / den
-        al4 = (ky * z3y + kx * z3x) / den
-        # tracer r = (u + i v) e^{i t3} = (u z3 + v i z3) / b
-        rx = (u * z3x - v * z3y) / b
-        ry = (u * z3y + v * z3x) / b
-        # v_P = i z2 + i w3 r ; a_P = -z2 + (i al3 - w3^2) r
-        _put(out, slots[0], k, ax)
-        _put(out, slots[1], k, ay)
-        _put(out, slots[2], k, bx)
-        _put(out, slots[3], k, by)
-        _put(out, slots[4], k, ax + rx)
-        _put(out, slots[5], k, ay + ry)
-        _put(out, slots[6], k, -ay - w3 * ry)
-        _put(out, slots[7], k, ax + w3 * rx)
-        _put(out, slots[8], k, -ax - al3 * ry - w3 * w3 * rx)
-        _put(out, slots[9], k, -ay + al3 * rx - w3 * w3 * ry)
-        _put(out, slots[10], k, w3)
-        _put(out, slots[11], k, w4)
-        _put(out, slots[12], k, al3)
-        _put(out, slots[13], k, al4)
+@lru_cache(maxsize=None)
+def _kernel(want: tuple[bool, ...]):
+    """The kernel writing the quantities q with want[q] (COLUMNS order) to consecutive rows of
+    out (k, n). ``want`` is a compile-time constant of the closure (numba specialises on it and
+    caches each specialisation on disk), so the loop body has no branch: it vectorises."""
+    W = want
+
+    @njit(parallel=True, cache=True, fastmath=FASTMATH)
+    def kernel(theta, a, b, c, d, sigma, u, v, out):
+        for k in prange(theta.shape[0]):
+            th = theta[k]
+            ax, ay = a * math.cos(th), a * math.sin(th)
+            gx, gy = d - ax, -ay
+            L = math.sqrt(gx * gx + gy * gy)
+            cg = (b * b + L * L - c * c) / (2.0 * b * L)
+            s2 = 1.0 - cg * cg
+            # |cg| > 1 or L = 0 (cg inf / nan): unassembled, nan in every column (a select)
+            bad = not (s2 >= 0.0)
+            ax = np.nan if bad else ax
+            ay = np.nan if bad else ay
+            sg = math.sqrt(s2) * sigma if s2 >= 0.0 else np.nan
+            ex, ey = gx / L, gy / L
+            # z3 = B - A = b (cg e + sg i e)
+            z3x = b * (cg * ex - sg * ey)
+            z3y = b * (cg * ey + sg * ex)
+            bx, by = ax + z3x, ay + z3y
+            z4x, z4y = bx - d, by
+            den = z3x * z4y - z3y * z4x
+            # velocity: w3 z3 - w4 z4 = -z2
+            w3 = (-ax * z4y + ay * z4x) / den
+            w4 = (-ax * z3y + ay * z3x) / den
+            # acceleration: al3 z3 - al4 z4 = -i (z2 + w3^2 z3 - w4^2 z4)
+            kx = ax + w3 * w3 * z3x - w4 * w4 * z4x
+            ky = ay + w3 * w3 * z3y - w4 * w4 * z4y
+            al3 = (ky * z4y + kx * z4x) / den
+            al4 = (ky * z3y + kx * z3x) / den
+            # tracer r = (u + i v) e^{i t3} = (u z3 + v i z3) / b;
+            # v_P = i z2 + i w3 r ; a_P = -z2 + (i al3 - w3^2) r
+            rx = (u * z3x - v * z3y) / b
+            ry = (u * z3y + v * z3x) / b
+            j = 0
+            if W[0]:
+                out[j, k] = ax
+                j += 1
+            if W[1]:
+                out[j, k] = ay
+                j += 1
+            if W[2]:
+                out[j, k] = bx
+                j += 1
+            if W[3]:
+                out[j, k] = by
+                j += 1
+            if W[4]:
+                out[j, k] = ax + rx
+                j += 1
+            if W[5]:
+                out[j, k] = ay + ry
+                j += 1
+            if W[6]:
+                out[j, k] = -ay - w3 * ry
+                j += 1
+            if W[7]:
+                out[j, k] = ax + w3 * rx
+                j += 1
+            if W[8]:
+                out[j, k] = -ax - al3 * ry - w3 * w3 * rx
+                j += 1
+            if W[9]:
+                out[j, k] = -ay + al3 * rx - w3 * w3 * ry
+                j += 1
+            if W[10]:
+                out[j, k] = w3
+                j += 1
+            if W[11]:
+                out[j, k] = w4
+                j += 1
+            if W[12]:
+                out[j, k] = al3
+                j += 1
+            if W[13]:
+                out[j, k] = al4
+
+    return kernel
 
 
 def fourbar_arrays(fb, theta: np.ndarray, tracer=None,
@@ -88,16 +120,15 @@ def fourbar_arrays(fb, theta: np.ndarray, tracer=None,
     Unassembled poses are nan in every column; toggles give inf / nan rates.
     """
     th = np.ascontiguousarray(theta, dtype=np.float64).ravel()
-    unknown = [c for c in columns if c not in _INDEX]
+    unknown = [c for c in columns if c not in COLUMNS]
     if unknown:
         raise ValueError(f"unknown columns {unknown}; known: {', '.join(COLUMNS)}")
     if len(set(columns)) != len(columns):
         raise ValueError(f"columns repeat a name: {list(columns)}")
-    slots = np.full(len(COLUMNS), -1, dtype=np.int64)
-    for j, name in enumerate(columns):
-        slots[_INDEX[name]] = j
+    want = tuple(name in columns for name in COLUMNS)
     out = np.empty((len(columns), th.shape[0]))
     u, v = fb.tracer if tracer is None else tracer
-    _kernel(th, float(fb.crank), float(fb.coupler), float(fb.walker), float(fb.ground),
-            float(fb.sigma), float(u), float(v), slots, out)
-    return {name: out[j] for j, name in enumerate(columns)}
+    _kernel(want)(th, float(fb.crank), float(fb.coupler), float(fb.walker), float(fb.ground),
+                  float(fb.sigma), float(u), float(v), out)
+    rows = dict(zip([name for name in COLUMNS if name in columns], out))
+    return {name: rows[name] for name in columns}
