@@ -12,8 +12,12 @@ from .fourbar import Classification, Event, FourBar, FourBarMotion, branch_sign
 from .invariants import InstantGeometry, fourbar_poles, inflection_diameter, instant_geometry
 from .loop import LoopSolution, cos_transmission, solve_loop
 from .states import Branch, PoseState
+from .straightness import (Interval, StraightnessResult, Zone, longest_interval_within,
+                           minimum_zone, straightness, velocity_variation)
 
 __all__ = ["BodyMotion", "PointMotion", "CardanPair", "CardanMotion", "FourBar", "FourBarMotion",
            "Classification", "Event", "branch_sign", "Branch", "PoseState", "LoopSolution",
            "solve_loop", "cos_transmission", "InstantGeometry", "instant_geometry",
-           "inflection_diameter", "fourbar_poles", "Extremum", "extrema"]
+           "inflection_diameter", "fourbar_poles", "Extremum", "extrema", "Zone", "StraightnessResult",
+           "Interval", "minimum_zone", "straightness", "velocity_variation",
+           "longest_interval_within"]

@@ -42,7 +42,8 @@ def fourbar_tracer(theta, e, *, crank: float, coupler: float, walker: float, gro
     """Exact tracer (complex, mm) at crank angles theta (rad, shape S) with joint offsets
     e = {A0, B0, A, B, T} (complex mm, broadcast against S): each moves the second member of a
     joint relative to the first. ``tracer`` is the coupler-frame point u + i v (complex or a
-    (u, v) pair; an array broadcasts). Branch sigma = sign(cross(B0 - A, B - A)) (KINEMATICS.md).
+    (u, v) pair; an array broadcasts). Branch sigma = sign(cross(B0 - A, B - A))
+    (docs/kinematics.md).
     nan where the perturbed loop does not close."""
     a, b, c, d = crank, coupler, walker, ground
     theta = np.asarray(theta, float)

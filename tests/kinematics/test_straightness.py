@@ -3,7 +3,7 @@
 Truths come from other routes: an all-pairs brute-force width (the zone direction of a point set
 is the direction of some point pair, and no direction gives less than the minimum width),
 scipy's qhull for hull vertices, closed forms (strip width, arc sagitta, segment stroke, the
-Hoeken linkage of KINEMATICS.md) and an O(n^2) scan over all windows.
+Hoeken linkage of docs/kinematics.md) and an O(n^2) scan over all windows.
 """
 from __future__ import annotations
 
@@ -20,6 +20,7 @@ from cadgen.kinematics.straightness import (Interval, StraightnessResult, Zone,
                                             longest_interval_within, minimum_zone,
                                             straightness, velocity_variation)
 from cadgen.kinematics import straightness as S
+from cadgen.kinematics.hull import hull_indices
 
 
 # ---------------------------------------------------------------------------------------------
@@ -155,7 +156,7 @@ def test_large_sets_hull_matches_qhull(kind):
          "grid": lambda: rng.integers(0, 50, size=(n, 2)).astype(float)}[kind]()
     h = ConvexHull(p)
     ref = p[h.vertices]
-    mine = p[S._hull_xy(p[:, 0].copy(), p[:, 1].copy())]
+    mine = p[hull_indices(p[:, 0].copy(), p[:, 1].copy())]
     assert {tuple(v) for v in mine} == {tuple(v) for v in ref}
     # counter-clockwise: positive area, every turn to the left
     e = np.roll(mine, -1, axis=0) - mine
@@ -291,7 +292,7 @@ def test_velocity_variation_known_profiles():
 
 
 def test_straightness_hoeken_reference():
-    """KINEMATICS.md: crank 90..270 degrees, stroke 4.0; tracer (2, 4) at 180 degrees."""
+    """docs/kinematics.md: crank 90..270 degrees, stroke 4.0; tracer (2, 4) at 180 degrees."""
     assert hoeken(np.array([np.pi]))[0] == pytest.approx((2.0, 4.0), abs=1e-12)
     th = np.radians(np.linspace(90, 270, 361))
     xy = hoeken(th)
