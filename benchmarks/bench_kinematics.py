@@ -33,30 +33,26 @@ from numba import njit, prange  # noqa: E402
 
 @njit(parallel=True, fastmath=True, cache=True)
 def plain_kernel(theta, a, b, c, d, sigma, u, v, out):
-    """The least fused kernel: tracer position, velocity, acceleration into out (6, n)."""
+    """The least fused kernel, in complex numbers: tracer position, velocity and acceleration
+    into out (6, n); no assembly check, no joint columns."""
+    uv = complex(u, v)
     for k in prange(theta.shape[0]):
-        ax, ay = a * math.cos(theta[k]), a * math.sin(theta[k])
-        gx, gy = d - ax, -ay
-        L = math.sqrt(gx * gx + gy * gy)
+        z2 = a * complex(math.cos(theta[k]), math.sin(theta[k]))
+        g = d - z2
+        L = math.sqrt(g.real * g.real + g.imag * g.imag)
         cg = (b * b + L * L - c * c) / (2.0 * b * L)
-        sg = math.sqrt(1.0 - cg * cg) * sigma
-        z3x = b * (cg * gx - sg * gy) / L
-        z3y = b * (cg * gy + sg * gx) / L
-        z4x, z4y = ax + z3x - d, ay + z3y
-        den = z3x * z4y - z3y * z4x
-        w3 = (-ax * z4y + ay * z4x) / den
-        w4 = (-ax * z3y + ay * z3x) / den
-        kx = ax + w3 * w3 * z3x - w4 * w4 * z4x
-        ky = ay + w3 * w3 * z3y - w4 * w4 * z4y
-        al3 = (ky * z4y + kx * z4x) / den
-        rx = (u * z3x - v * z3y) / b
-        ry = (u * z3y + v * z3x) / b
-        out[0, k] = ax + rx
-        out[1, k] = ay + ry
-        out[2, k] = -ay - w3 * ry
-        out[3, k] = ax + w3 * rx
-        out[4, k] = -ax - al3 * ry - w3 * w3 * rx
-        out[5, k] = -ay + al3 * rx - w3 * w3 * ry
+        z3 = (b / L) * g * complex(cg, sigma * math.sqrt(1.0 - cg * cg))
+        z4 = z2 + z3 - d
+        den = (z3.conjugate() * z4).imag
+        w3 = -(z2.conjugate() * z4).imag / den
+        w4 = -(z2.conjugate() * z3).imag / den
+        q = -1j * (z2 + w3 * w3 * z3 - w4 * w4 * z4)
+        al3 = (q.conjugate() * z4).imag / den
+        r = uv * z3 / b
+        p, vp, ap = z2 + r, 1j * (z2 + w3 * r), (1j * al3 - w3 * w3) * r - z2
+        out[0, k], out[1, k] = p.real, p.imag
+        out[2, k], out[3, k] = vp.real, vp.imag
+        out[4, k], out[5, k] = ap.real, ap.imag
 
 
 def best(f, repeat=5):

@@ -66,48 +66,14 @@ def _kernel(want: tuple[bool, ...]):
             # v_P = i z2 + i w3 r ; a_P = -z2 + (i al3 - w3^2) r
             rx = (u * z3x - v * z3y) / b
             ry = (u * z3y + v * z3x) / b
+            vals = (ax, ay, bx, by, ax + rx, ay + ry, -ay - w3 * ry, ax + w3 * rx,
+                    -ax - al3 * ry - w3 * w3 * rx, -ay + al3 * rx - w3 * w3 * ry,
+                    w3, w4, al3, al4)
             j = 0
-            if W[0]:
-                out[j, k] = ax
-                j += 1
-            if W[1]:
-                out[j, k] = ay
-                j += 1
-            if W[2]:
-                out[j, k] = bx
-                j += 1
-            if W[3]:
-                out[j, k] = by
-                j += 1
-            if W[4]:
-                out[j, k] = ax + rx
-                j += 1
-            if W[5]:
-                out[j, k] = ay + ry
-                j += 1
-            if W[6]:
-                out[j, k] = -ay - w3 * ry
-                j += 1
-            if W[7]:
-                out[j, k] = ax + w3 * rx
-                j += 1
-            if W[8]:
-                out[j, k] = -ax - al3 * ry - w3 * w3 * rx
-                j += 1
-            if W[9]:
-                out[j, k] = -ay + al3 * rx - w3 * w3 * ry
-                j += 1
-            if W[10]:
-                out[j, k] = w3
-                j += 1
-            if W[11]:
-                out[j, k] = w4
-                j += 1
-            if W[12]:
-                out[j, k] = al3
-                j += 1
-            if W[13]:
-                out[j, k] = al4
+            for q in range(14):          # unrolled; W[q] folds to a constant
+                if W[q]:
+                    out[j, k] = vals[q]
+                    j += 1
 
     return kernel
 
