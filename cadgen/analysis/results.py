@@ -11,7 +11,9 @@ the :mod:`~cadgen.kinematics.states` enums); imports numpy and the kinematics on
 """
 from __future__ import annotations
 
+import gc
 import math
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -49,6 +51,20 @@ def num_list(a: np.ndarray) -> list[float | None]:
     for i in np.flatnonzero(~np.isfinite(a)).tolist():
         out[i] = None
     return out
+
+
+@contextmanager
+def _gc_paused():
+    """Pause the cyclic garbage collector while millions of small lists are built (it would
+    otherwise traverse them again and again: ten times the cost for a 10^6-point path); the
+    lists form no cycles, so nothing is left for it to collect."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
 
 
 def _deg_pairs(pairs) -> list[list[float]]:
@@ -296,11 +312,12 @@ class AnalysisResult:
         d.update(self.summary.to_dict())
         d["poses"] = [p.to_dict() for p in self.poses]
         crank_deg = None
-        if self.path is not None:
-            crank_deg = np.degrees(self.path.theta).tolist()
-            d["path"] = {"crank_deg": crank_deg, "xy": self.path.xy.tolist()}
-        d["straightness"] = self.straightness.to_dict()
-        d["turning_circle"] = self.turning_circle.to_dict(crank_deg)
+        with _gc_paused():
+            if self.path is not None:
+                crank_deg = np.degrees(self.path.theta).tolist()
+                d["path"] = {"crank_deg": crank_deg, "xy": self.path.xy.tolist()}
+            d["straightness"] = self.straightness.to_dict()
+            d["turning_circle"] = self.turning_circle.to_dict(crank_deg)
         if self.longest_within is not None:
             d["longest_within"] = self.longest_within
         return d
