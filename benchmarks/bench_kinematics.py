@@ -7,8 +7,9 @@ Prints the seconds of each route, the per-angle rate and the ratio. pylinkage st
 angle per Python call, so it is timed over --peer-n angles and compared per angle.
 The numba kernel of cadgen.kinematics.fast is also compared, in the same run, with a plain
 fused kernel defined here that computes less (the tracer's position, velocity and acceleration
-only, six contiguous columns): the ratio plain / cadgen is the kernel's efficiency (1 = as fast
-as the minimal kernel), for all 14 columns and for the tracer's six.
+only, six contiguous columns, written in complex numbers, into a fresh array per call): the
+ratio plain / cadgen is the kernel's efficiency (1 = as fast as the minimal kernel), for all 14
+columns (memory-bound: 14 columns written instead of 6) and for the tracer's six.
 Also times `cadgen.analyze(hoeken, samples=10**6)` in process (the result object, then its
 to_dict) and `cadgen analyze designs/hoeken.toml --json` end to end (interpreter start included).
 """
@@ -84,10 +85,11 @@ def main():
 
     fourbar_arrays(fb, th[:1000])                      # compile / load the cached kernel
     six = ("Px", "Py", "vPx", "vPy", "aPx", "aPy")
-    out6 = np.empty((6, args.n))
-    def run_plain():
-        plain_kernel(th, fb.crank, fb.coupler, fb.walker, fb.ground, float(fb.sigma), 5.0, 0.0, out6)
-    run_plain()
+    def run_plain():       # a fresh output per call, as fourbar_arrays returns fresh columns
+        out = np.empty((6, args.n))
+        plain_kernel(th, fb.crank, fb.coupler, fb.walker, fb.ground, float(fb.sigma), 5.0, 0.0, out)
+        return out
+    out6 = run_plain()
     ref6 = fourbar_arrays(fb, th, columns=six)
     assert all(np.allclose(out6[j], ref6[c], rtol=1e-9, atol=1e-9) for j, c in enumerate(six))
     t_plain, t_fast, t_fast6 = [], [], []
