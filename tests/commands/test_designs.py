@@ -114,3 +114,30 @@ def test_interval_ending_on_the_change_point_is_analysed():
     res = analyze(d2, samples=201).to_dict()
     vv = res["straightness"]["velocity_variation"]
     assert vv is not None and math.isfinite(vv)
+
+
+def test_typed_results_carry_what_the_json_says():
+    from cadgen.analysis import AnalysisResult, FourBarSummary, PoseRecord
+    from cadgen.design.schema import from_dict
+    from cadgen.kinematics import Branch, PoseState
+    d = load_design(next(p for p in DESIGNS if p.stem == "hoeken"))
+    res = analyze(d, at=[180.0], samples=101)
+    assert isinstance(res, AnalysisResult) and isinstance(res.summary, FourBarSummary)
+    js = json.loads(json.dumps(res.to_dict()))
+    pose = res.poses[0]
+    # at 180 degrees the Hoeken pole is the walker pivot B0 = (ground, 0)
+    assert isinstance(pose, PoseRecord) and pose.state is PoseState.POLE_AT_PIVOT_B0
+    assert js["poses"][0]["state"] == "pole_at_pivot_B0" and not pose.state.degenerate
+    assert abs(pose.velocity_pole - d.linkage.ground) < 1e-9
+    assert [pose.velocity_pole.real, pose.velocity_pole.imag] == js["poses"][0]["velocity_pole"]
+    assert pose.inflection_circle.diameter == js["poses"][0]["inflection_circle"]["diameter"]
+    assert res.summary.branch is Branch.OPEN and js["lengths"]["branch"] == "open"
+    assert res.path.xy.shape == (101, 2) and js["path"]["xy"] == res.path.xy.tolist()
+    assert [e.kind for e in res.turning_circle.extrema] == [e["kind"] for e in js["turning_circle"]["extrema"]]
+    # the degenerate states are enum members, their JSON text unchanged
+    base = {"schema": 1, "name": "x", "motion": {"start_deg": 10.0, "end_deg": 80.0}}
+    par = from_dict({**base, "linkage": {"kind": "fourbar", "ground": 40.0, "crank": 20.0, "coupler": 40.0,
+                                         "walker": 20.0, "branch": "crossed", "tracer": [10.0, 5.0]}})
+    r = analyze(par, at=[30.0])
+    assert r.summary.branch is Branch.CROSSED and r.to_dict()["lengths"]["branch"] == "crossed"
+    assert r.poses[0].state.degenerate == (r.poses[0].state is not PoseState.REGULAR)
