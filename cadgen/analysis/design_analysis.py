@@ -16,7 +16,7 @@ from ..design.schema import Design
 from ..errors import DesignError
 from ..kinematics.extrema import extrema
 from ..kinematics.invariants import fourbar_poles, inflection_diameter, instant_geometry
-from ..kinematics.states import Branch, PoseState
+from ..kinematics.states import PoseState
 from ..kinematics.straightness import longest_interval_within, straightness, velocity_variation
 from ..limits import MAX_SAMPLES
 from ..planar import to_xy, unit
@@ -159,7 +159,7 @@ def _summary(design: Design, mech) -> FourBarSummary | CardanSummary:
             crank_ranges=tuple(mech.crank_ranges()), limit_positions=mech.limit_positions(),
             events=tuple(mech.events()), events_in_interval=tuple(mech.events_in(mo.start, mo.end)),
             ground=mech.ground, crank=mech.crank, coupler=mech.coupler, walker=mech.walker,
-            branch=Branch.parse(design.linkage.branch), tracer=mech.tracer)
+            branch=mech.branch_kind, tracer=mech.tracer)
     lk = design.linkage
     el = mech.ellipse()
     return CardanSummary(ring_teeth=lk.ring_teeth, planet_teeth=lk.planet_teeth, module=lk.module,
