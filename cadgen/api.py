@@ -35,7 +35,7 @@ def analyze(design, at: Iterable[float] = (), samples: int | None = None,
             within: float | None = None):
     """Kinematic analysis: classification, transmission, events, the pole geometry at the crank
     angles ``at`` (deg), straightness over the interval, and with ``within`` (mm) the longest
-    crank interval inside that straightness. Returns :class:`cadgen.analysis.Analysis`."""
+    crank interval inside that straightness. Returns :class:`cadgen.analysis.AnalysisResult`."""
     from .analysis import analyze as _analyze
     return _analyze(design, at=at, samples=samples, within=within)
 

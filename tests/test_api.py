@@ -38,8 +38,11 @@ def test_api_doc_script_runs(tmp_path):
         # the printed figures are the analysis the CLI gives for the same overrides
         d = cadgen.load_design(ROOT / "designs" / "hoeken.toml",
                                overrides={"linkage.crank": crank})
-        st = cadgen.analyze(d).straightness
-        assert f"straightness {st['zone_width_mm']:.4f} mm over {st['stroke_mm']:.2f} mm" in line
+        st = json.loads(subprocess.run(
+            [sys.executable, "-m", "cadgen.cli", "analyze", str(ROOT / "designs" / "hoeken.toml"),
+             "--json", "--set", f"linkage.crank={crank}"], capture_output=True, text=True,
+            check=True).stdout)["straightness"]
+        assert f"straightness {st['zone_width']:.4f} mm over {st['stroke']:.2f} mm" in line
 
 
 def test_analyze_api_equals_cli(capsys):
