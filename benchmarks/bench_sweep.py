@@ -72,7 +72,7 @@ def bench_analyze(tmp: Path) -> None:
 
 
 def bench_build(tmp: Path, n: int) -> None:
-    from cadgen.sweep import run_sweep
+    from cadgen.sweeps import run_sweep
     nc = max(1, round(math.sqrt(n * 5 / 4)))
     nw = max(1, math.ceil(n / nc))
     vary = [f"linkage.crank=19:21:{nc}", f"hardware.link_width=7:8:{nw}"]

@@ -141,16 +141,16 @@ def report(design, out: str | Path = "out", *, at_deg: float | None = None,
            animation: bool = True, log=None):
     """Build and check (unless told not to), then write ``out/<name>/report.html`` and
     ``animation.svg``. Returns ``(ReportResult, CheckReport or None)``."""
-    from .report import write_report
+    from .reporting import write_report
     return write_report(design, out, run_build=build, run_check=check, cache=cache,
                         at_deg=at_deg, poses=poses, animation=animation, log=log)
 
 
 def sweep(design_path: str | Path, vary: Iterable[str], **options):
     """Run (or resume) a sweep of design variants (``vary``: ``"KEY=LO:HI:N"`` strings) through
-    analyze, build and check; options as :func:`cadgen.sweep.run_sweep`. Returns
-    :class:`cadgen.sweep.SweepResult`."""
-    from .sweep import run_sweep
+    analyze, build and check; options as :func:`cadgen.sweeps.run_sweep`. Returns
+    :class:`cadgen.sweeps.SweepResult`."""
+    from .sweeps import run_sweep
     return run_sweep(design_path, vary, **options)
 
 

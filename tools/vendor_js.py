@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Vendor three.js into cadgen/report/assets/ from the npm registry (standard library + npm).
+"""Vendor three.js into cadgen/reporting/assets/ from the npm registry (standard library + npm).
 
     python3 tools/vendor_js.py            fetch, verify, write the files and three.json
     python3 tools/vendor_js.py --check    fetch and verify, then compare with the vendored files
@@ -9,7 +9,7 @@ What it does: ``npm pack three@VERSION`` in a temporary folder; the tarball's sh
 the registry's ``dist.integrity`` (``npm view three@VERSION dist.integrity``); then the one file
 the report needs (``package/build/three.module.min.js``, a self-contained ES module in 0.170:
 later releases split it into three.module.min.js + three.core.min.js) and ``package/LICENSE``
-are copied into ``cadgen/report/assets/`` and their hashes recorded in ``three.json``.
+are copied into ``cadgen/reporting/assets/`` and their hashes recorded in ``three.json``.
 ``tests/test_report.py`` checks the vendored file against that record. Only this script needs
 node/npm; making a report needs neither.
 """
@@ -31,7 +31,7 @@ VERSION = "0.170.0"
 MEMBER = "package/build/three.module.min.js"
 LICENSE = "package/LICENSE"
 ROOT = Path(__file__).resolve().parents[1]
-ASSETS = ROOT / "cadgen" / "report" / "assets"
+ASSETS = ROOT / "cadgen" / "reporting" / "assets"
 
 
 def sri(data: bytes) -> str:

@@ -23,7 +23,7 @@ import cadgen
 from cadgen.cli import main
 from cadgen.design import apply_overrides, from_dict
 from cadgen.errors import DesignError
-from cadgen.sweep import (COLUMNS, analysis_row, analyze_batch, make_plan, parse_vary, read_records,
+from cadgen.sweeps import (COLUMNS, analysis_row, analyze_batch, make_plan, parse_vary, read_records,
                           resolve_vary, run_sweep, variant_key)
 
 from conftest import ROOT
@@ -331,7 +331,7 @@ def test_build_and_check_sweep(tmp_path):
     # mass follows the crank length; the check threshold does not change the parts
     assert rows[(19.0, 0.0)]["mass_g"] == rows[(19.0, 30.0)]["mass_g"] < rows[(21.0, 0.0)]["mass_g"]
     # a build + check record stands in for analyze only; an analyze-only one not for build
-    from cadgen.sweep import covers
+    from cadgen.sweeps import covers
     assert covers({"steps": ["analyze", "build", "check"]}, ("analyze",))
     assert not covers({"steps": ["analyze"]}, ("analyze", "build"))
     again = run_sweep(HOEKEN, vary, steps="analyze", out=tmp_path, progress=False)
@@ -339,7 +339,7 @@ def test_build_and_check_sweep(tmp_path):
 
 
 def test_later_part_file_wins_within_one_second(tmp_path):
-    from cadgen.sweep import RECORD_VERSION, read_records, write_records
+    from cadgen.sweeps import RECORD_VERSION, read_records, write_records
     parts = tmp_path / "parts"
     for i in range(20):    # many writes inside one second: the last record of a key must win
         write_records(parts, [{"v": RECORD_VERSION, "key": "k", "i": i,

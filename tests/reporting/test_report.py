@@ -29,7 +29,7 @@ ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-f
         # WebGL without a GPU: ANGLE on SwiftShader (plain --disable-gpu also gives WebGL 2 on
         # this Chromium, with GPU-stall warnings on read-back; SwiftShader is deterministic)
         "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
-ASSETS = ROOT / "cadgen" / "report" / "assets"
+ASSETS = ROOT / "cadgen" / "reporting" / "assets"
 HOSTILE = "</script><script>alert(1)</script><img src=x onerror=alert(2)> <!-- & \u2028 ]]>"
 
 
@@ -47,7 +47,7 @@ def test_vendored_three_matches_record():
 
 
 def test_three_becomes_a_classic_script():
-    from cadgen.report import three_classic_script
+    from cadgen.reporting import three_classic_script
     js = three_classic_script()
     assert js.startswith("var CADGEN_THREE=(function(){") and js.endswith("};})();")
     assert "export{" not in js[-200000:] and "WebGLRenderer:" in js
@@ -55,7 +55,7 @@ def test_three_becomes_a_classic_script():
 
 
 def test_json_for_script_escapes():
-    from cadgen.report import json_for_script
+    from cadgen.reporting import json_for_script
     s = json_for_script({"d": HOSTILE})
     assert "</" not in s and "<!--" not in s and "]]>" not in s and "<" not in s
     assert "\u2028" not in s
@@ -84,7 +84,7 @@ def test_report_without_build_and_check(tmp_path):
 
 
 def test_hostile_text_is_escaped(tmp_path):
-    from cadgen.report import write_report
+    from cadgen.reporting import write_report
     d = _hostile_design()
     res, _ = write_report(d, tmp_path, run_build=False, run_check=False)
     doc = res.path.read_text()
@@ -100,7 +100,7 @@ def test_hostile_text_is_escaped(tmp_path):
 
 def test_stl_reader_and_decimation(tmp_path):
     import trimesh
-    from cadgen.report import decimate, read_stl
+    from cadgen.reporting import decimate, read_stl
     m = trimesh.creation.annulus(r_min=10, r_max=20, height=5, sections=400)
     path = tmp_path / "a.stl"
     path.write_bytes(m.export(file_type="stl"))
@@ -113,7 +113,7 @@ def test_stl_reader_and_decimation(tmp_path):
 
 
 def test_animation_svg_is_smil(tmp_path):
-    from cadgen.report import animation_svg
+    from cadgen.reporting import animation_svg
     for stem in ("hoeken", "cardan"):
         svg = animation_svg(load_design(ROOT / "designs" / f"{stem}.toml"), frames=60)
         root = ET.fromstring(svg)
@@ -186,7 +186,7 @@ def _wait_pose(page, i):
 @pytest.fixture(scope="module")
 def hoeken_report():
     """cadgen report designs/hoeken.toml into the repository's out/ (build and check included)."""
-    from cadgen.report import write_report
+    from cadgen.reporting import write_report
     d = load_design(ROOT / "designs" / "hoeken.toml")
     res, crep = write_report(d, ROOT / "out")
     return d, res, crep
@@ -265,7 +265,7 @@ def test_report_in_browser(browser, hoeken_report):
 
 
 def test_hostile_report_in_browser(browser, tmp_path):
-    from cadgen.report import write_report
+    from cadgen.reporting import write_report
     res, _ = write_report(_hostile_design(), tmp_path, run_build=False, run_check=False)
     pg = Page(browser, res.path.resolve().as_uri())
     try:
@@ -299,7 +299,7 @@ def test_animation_plays_in_browser(browser, hoeken_report):
 def test_cardan_report_in_browser(browser, tmp_path):
     """The Cardan pair (gears, no relative pole): built here, check skipped."""
     from cadgen.analysis.design_analysis import analyze
-    from cadgen.report import write_report
+    from cadgen.reporting import write_report
     d = load_design(ROOT / "designs" / "cardan.toml")
     res, crep = write_report(d, ROOT / "out", run_check=False, at_deg=30.0)
     assert crep is None

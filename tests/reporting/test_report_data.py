@@ -20,7 +20,7 @@ import pytest
 from cadgen.design.schema import load_design
 from conftest import ROOT
 
-ASSETS = ROOT / "cadgen" / "report" / "assets"
+ASSETS = ROOT / "cadgen" / "reporting" / "assets"
 
 
 def _matrix(x, y, a, z):
@@ -31,7 +31,7 @@ def _matrix(x, y, a, z):
 @pytest.mark.parametrize("stem", ["hoeken", "cardan"])
 def test_body_motions_rebuild_part_transforms(stem):
     from cadgen.hardware.layout import layout, part_transforms
-    from cadgen.report import body_motions, slider_poses
+    from cadgen.reporting import body_motions, slider_poses
     d = load_design(ROOT / "designs" / f"{stem}.toml")
     theta = slider_poses(d)
     T = part_transforms(d, theta)
@@ -63,7 +63,7 @@ def _annulus_distance(p, r_min, r_max, h):
 
 def test_simplified_mesh_within_tolerance(tmp_path):
     import trimesh
-    from cadgen.report import read_stl, simplify
+    from cadgen.reporting import read_stl, simplify
     r_min, r_max, h, n, tol = 10.0, 20.0, 5.0, 400, 0.02
     m = trimesh.creation.annulus(r_min=r_min, r_max=r_max, height=h, sections=n)
     path = tmp_path / "a.stl"
@@ -89,7 +89,7 @@ def test_simplified_mesh_within_tolerance(tmp_path):
 
 def test_mesh_item_encoding(tmp_path):
     import trimesh
-    from cadgen.report.data import mesh_item
+    from cadgen.reporting.data import mesh_item
     m = trimesh.creation.cylinder(radius=3, height=10, sections=64)
     path = tmp_path / "pin.stl"
     path.write_bytes(m.export(file_type="stl"))
@@ -104,7 +104,7 @@ def test_mesh_item_encoding(tmp_path):
 
 
 def test_page_inlines_the_asset_files_and_hashes_them(tmp_path):
-    from cadgen.report import write_report
+    from cadgen.reporting import write_report
     res, _ = write_report(load_design(ROOT / "designs" / "chebyshev.toml"), tmp_path,
                           run_build=False, run_check=False, animation=False)
     doc = res.path.read_text(encoding="utf-8")

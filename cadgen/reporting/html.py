@@ -4,7 +4,7 @@ Knows the page's markup: the section builders (summary, charts, verdicts, build,
 mechanism drawing's skeleton), the assets inlined into it (``assets/report.css``,
 ``assets/app.js``, ``assets/view3d.js`` and the vendored three.js, read through
 :mod:`importlib.resources`) and the Content-Security-Policy hashes of exactly the inlined text.
-Works on the dict :func:`cadgen.report.data.collect` returns; imports numpy, :mod:`.charts`,
+Works on the dict :func:`cadgen.reporting.data.collect` returns; imports numpy, :mod:`.charts`,
 :mod:`.escape` and the ground floor (version).
 """
 from __future__ import annotations
@@ -25,8 +25,8 @@ from .escape import esc, json_for_script
 
 # ----------------------------------------------------------------------------- assets
 def asset_text(name: str) -> str:
-    """A file of ``cadgen/report/assets/`` (shipped in the wheel) as text."""
-    return resources.files("cadgen.report").joinpath("assets", name).read_text(encoding="utf-8")
+    """A file of ``cadgen/reporting/assets/`` (shipped in the wheel) as text."""
+    return resources.files("cadgen.reporting").joinpath("assets", name).read_text(encoding="utf-8")
 
 
 def inline_script(name: str) -> str:

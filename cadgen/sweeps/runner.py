@@ -4,7 +4,7 @@ Design sweeps: many variants of one design, each run through analyze / build / c
 
 A variant is the design file with ``--set`` overrides and then the swept values applied
 (:func:`cadgen.design.apply_overrides`); it is identified by its variant key
-(:func:`cadgen.sweep.plan.variant_key`), the hash of the base design's digest and the variant's
+(:func:`cadgen.sweeps.plan.variant_key`), the hash of the base design's digest and the variant's
 override set, so a sweep that is run again (or extended, or run with another sampling that hits
 the same points) redoes nothing already done.
 

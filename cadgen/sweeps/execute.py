@@ -2,7 +2,7 @@
 fork server, single-threaded numeric libraries) or on a Dask distributed cluster.
 
 Knows the pool, the fork server's preload, the workers' environment and Dask addresses; not
-what a batch does (:func:`cadgen.sweep.batch.run_batch`) nor what is done with its records.
+what a batch does (:func:`cadgen.sweeps.batch.run_batch`) nor what is done with its records.
 
 Imports: the sweep's batch and records, the ground floor (errors); ``distributed`` only with a
 scheduler.
@@ -87,7 +87,7 @@ def local_executor(jobs: int, heavy: bool = False):
         missing = missing_modules(preload)
         if missing:
             raise ModuleNotFoundError(f"fork-server preload: no module named {', '.join(missing)} "
-                                      f"(update cadgen.sweep.execute.HEAVY_PRELOAD)")
+                                      f"(update cadgen.sweeps.execute.HEAVY_PRELOAD)")
         ctx = mp.get_context("forkserver")
         ctx.set_forkserver_preload(preload)
     else:   # pragma: no cover - Windows, macOS without fork server
