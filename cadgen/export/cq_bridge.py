@@ -2,22 +2,24 @@
 
 Each part is built by cadgen's builders (or read from a build cache), wrapped as a
 ``cq.Shape`` without copying, and placed at the design's start pose with its name and colour.
+Knows: CadQuery's assembly API. May import the export stage's cache and items,
+:mod:`cadgen.hardware.layout`, and lazily cadquery and OCP.
 """
 from __future__ import annotations
 
 from pathlib import Path
 
 from ..hardware.layout import layout, start_transforms
+from .cache import PartCache
+from .formats import matrix_to_location
+from .pipeline import items
 
 __all__ = ["to_cadquery"]
 
 
 def _location(M):
     import cadquery as cq
-    from OCP.gp import gp_Trsf
-    t = gp_Trsf()
-    t.SetValues(*(float(M[i, j]) for i in range(3) for j in range(4)))
-    return cq.Location(t)
+    return cq.Location(matrix_to_location(M).wrapped)
 
 
 def to_cadquery(design, *, cache_dir: str | Path | None = None, theta: float | None = None):
@@ -27,16 +29,14 @@ def to_cadquery(design, *, cache_dir: str | Path | None = None, theta: float | N
     (rad) of the pose, default the design's start.
     """
     import cadquery as cq
-    from .pipeline import PartCache, _code_hash, _items
     lay = layout(design)
     if theta is None:
         T = start_transforms(design)
     else:
         from ..hardware.layout import part_transforms
         T = {k: v[0] for k, v in part_transforms(design, [theta]).items()}
-    items = _items(lay, _code_hash())
     pc = PartCache(Path(cache_dir) if cache_dir else Path("."), enabled=cache_dir is not None)
-    item_of = {n: it for it in items for n in it.instances}
+    item_of = {n: it for it in items(lay) for n in it.instances}
     asm = cq.Assembly(name=design.name)
     for name, p in lay.parts.items():
         part = pc.shape(item_of[name])

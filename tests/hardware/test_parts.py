@@ -116,12 +116,12 @@ def test_cardan_gears_as_designed():
 def test_planet_meshes_at_start_pose():
     """At the start pose the placed planet sits in the placed ring without touching it."""
     from _builds import built
-    from cadgen.export.pipeline import _matrix_to_location
+    from cadgen.export.formats import matrix_to_location
     from cadgen.hardware.layout import start_transforms
     design = built("cardan")[0]
     S = shapes("cardan")
     T = start_transforms(design)
-    ring = S["ring"][1].moved(_matrix_to_location(T["ring"]))
-    planet = S["planet"][1].moved(_matrix_to_location(T["planet"]))
+    ring = S["ring"][1].moved(matrix_to_location(T["ring"]))
+    planet = S["planet"][1].moved(matrix_to_location(T["planet"]))
     gap = ring.distance_to(planet)
     assert 0 < gap < design.table("gears")["backlash"]
