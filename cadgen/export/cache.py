@@ -8,7 +8,7 @@ BREP, its measured properties and every exported file). May import the ground fl
 from __future__ import annotations
 
 import hashlib
-import importlib
+import importlib.util
 import json
 import os
 import pkgutil
@@ -30,19 +30,23 @@ PART_CODE = ("cadgen.hardware.parts", "cadgen.hardware.specs", "cadgen.standards
 
 def module_sources(names) -> list[tuple[str, bytes]]:
     """(module name, source bytes) of the named modules and of every module below a named
-    package, in name order."""
+    package, in name order.
+
+    Found by the import system (``importlib.util.find_spec``) but not executed: a moved or
+    renamed module fails loudly, and keying the cache imports no CAD library."""
     found: dict[str, bytes] = {}
-    for name in names:
-        mod = importlib.import_module(name)
-        mods = [mod]
-        if hasattr(mod, "__path__"):
-            mods += [importlib.import_module(m.name)
-                     for m in pkgutil.walk_packages(mod.__path__, name + ".")]
-        for m in mods:
-            src = m.__spec__.loader.get_source(m.__name__)
-            if src is None:
-                raise RuntimeError(f"no source for {m.__name__}: the part cache cannot be keyed")
-            found[m.__name__] = src.encode()
+    todo = list(names)
+    while todo:
+        name = todo.pop()
+        spec = importlib.util.find_spec(name)
+        if spec is None or spec.loader is None:
+            raise ModuleNotFoundError(f"{name}: not found, the part cache cannot be keyed")
+        src = spec.loader.get_source(name)
+        if src is None:
+            raise RuntimeError(f"no source for {name}: the part cache cannot be keyed")
+        found[name] = src.encode()
+        if spec.submodule_search_locations is not None:
+            todo += [f"{name}.{m.name}" for m in pkgutil.iter_modules(spec.submodule_search_locations)]
     return sorted(found.items())
 
 
