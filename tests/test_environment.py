@@ -35,3 +35,15 @@ def test_analyze_imports_no_cad_library():
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=60)
     assert r.returncode == 0, r.stderr
     assert "HEAVY []" in r.stderr
+
+
+def test_py_gearworks_is_a_dev_dependency_of_the_benchmarks_only():
+    import re
+    import tomllib
+    py = tomllib.loads((ROOT / "pyproject.toml").read_text())
+
+    def names(reqs):
+        return {re.split(r"[=<>!~\[ ;]", r, maxsplit=1)[0].lower().replace("_", "-") for r in reqs}
+    assert "py-gearworks" not in names(py["project"]["dependencies"])
+    assert "py-gearworks" in names(py["dependency-groups"]["dev"])
+    assert not [p for p in (ROOT / "cadgen").rglob("*.py") if "import py_gearworks" in p.read_text()]
