@@ -19,7 +19,7 @@ import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from build123d import Edge, Face, Part, Pos, Vector, Wire, extrude
+from build123d import Edge, Face, Part, Solid, Vector, Wire, extrude
 
 from ...standards.involute import GearPairSpec, ToothGeometry, roll_angle_at, split_backlash
 
@@ -325,25 +325,75 @@ def make_planet_gear(spec: PlanetGearSpec, *, check: bool = True) -> Part:
     return _check_solid(part, "planet gear") if check else part
 
 
+def _circle_wire(r: float, x: float = 0.0, y: float = 0.0, z: float = 0.0):
+    """A CCW (about +z) circle of radius r centred at (x, y, z) as a ``TopoDS_Wire``."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeWire
+    from OCP.gp import gp_Ax2, gp_Circ, gp_Dir, gp_Pnt
+    edge = BRepBuilderAPI_MakeEdge(gp_Circ(gp_Ax2(gp_Pnt(x, y, z), gp_Dir(0, 0, 1)), r)).Edge()
+    return BRepBuilderAPI_MakeWire(edge).Wire()
+
+
+def _wall(wire, dz: float):
+    """(side faces, bottom wire, top wire) of a wire swept by dz along +z; the walls share the
+    wires' edges with the caps built on them."""
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
+    from OCP.gp import gp_Vec
+    from OCP.TopAbs import TopAbs_FACE
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopoDS import TopoDS
+    mk = BRepPrimAPI_MakePrism(wire, gp_Vec(0, 0, dz))
+    faces, exp = [], TopExp_Explorer(mk.Shape(), TopAbs_FACE)
+    while exp.More():
+        faces.append(exp.Current())
+        exp.Next()
+    return faces, TopoDS.Wire_s(mk.FirstShape()), TopoDS.Wire_s(mk.LastShape())
+
+
+def _cap(z: float, outer, inner):
+    """A planar face at height z (normal +z): CCW ``outer`` wire minus the CCW ``inner`` wires."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
+    from OCP.gp import gp_Dir, gp_Pln, gp_Pnt
+    from OCP.TopoDS import TopoDS
+    mk = BRepBuilderAPI_MakeFace(gp_Pln(gp_Pnt(0, 0, z), gp_Dir(0, 0, 1)), outer, True)
+    for w in inner:
+        mk.Add(TopoDS.Wire_s(w.Reversed()))
+    return mk.Face()
+
+
 def make_ring_gear(spec: RingGearSpec, *, check: bool = True) -> Part:
     """Internal involute ring gear, rim and bottom bolt flange; teeth on ``0..face_width``.
 
-    ``check=True`` runs OCCT's BRepCheck and a volume > 0 test."""
-    body = extrude(ring_profile_face(spec), amount=spec.face_width, clean=False)
-    holes = []
+    The stepped solid is assembled face by face (no boolean): tooth walls over the full face
+    width, the rim wall above the flange, the flange and bolt-hole walls, and three caps (bottom
+    at z = 0, flange top, top) built on the very edges of the walls, so the shell is closed by
+    construction (same faces, edges, volume and bounding box as the former fuse of a flange
+    prism to the toothed rim). A wall swept from a CCW wire faces away from the region the wire
+    encloses: right for the tooth and bolt-hole walls (that region is a hole), reversed for the
+    rim and flange walls; the bottom cap is reversed to face -z. ``check=True`` runs OCCT's
+    BRepCheck and a volume > 0 test."""
+    from OCP.BRep import BRep_Builder
+    from OCP.TopoDS import TopoDS_Shell, TopoDS_Solid
+    fw, ft = spec.face_width, spec.flange_thickness
+    teeth, t0, t1 = _wall(ring_profile_wire(spec.tooth).wrapped, fw)
+    rim, r0, r1 = _wall(_circle_wire(spec.rim_outer_radius, z=ft), fw - ft)
+    flange, f0, f1 = _wall(_circle_wire(spec.flange_outer_diameter / 2), ft)
+    holes, h0, h1 = [], [], []
     for i in range(spec.bolt_count):
         a = math.radians(spec.bolt_phase_deg) + 2 * math.pi * i / spec.bolt_count
         c = _polar(spec.bolt_circle_diameter / 2, a)
-        holes.append(Wire.make_circle(spec.bolt_hole_diameter / 2).moved(Pos(c.X, c.Y, 0)))
-    flange_face = Face(Wire.make_circle(spec.flange_outer_diameter / 2),
-                       [Wire.make_circle(spec.rim_outer_radius), *holes])
-    flange = extrude(flange_face, amount=spec.flange_thickness)
-    # the flange only touches the rim's outer cylinder: OCCT's glue mode is exact here and
-    # about 3x faster than a general fuse
-    fused = body.fuse(flange, glue=True).clean()
-    solids = fused.solids()
-    if len(solids) != 1:
-        raise RuntimeError("ring gear: rim and flange did not fuse into one solid")
-    part = Part([solids[0]])
+        walls, w0, w1 = _wall(_circle_wire(spec.bolt_hole_diameter / 2, c.X, c.Y), ft)
+        holes += walls
+        h0.append(w0)
+        h1.append(w1)
+    faces = [*teeth, *holes, *(f.Reversed() for f in (*rim, *flange)),
+             _cap(0.0, f0, [t0, *h0]).Reversed(), _cap(ft, f1, [r0, *h1]), _cap(fw, r1, [t1])]
+    b = BRep_Builder()
+    shell, solid = TopoDS_Shell(), TopoDS_Solid()
+    b.MakeShell(shell)
+    for f in faces:
+        b.Add(shell, f)
+    shell.Closed(True)
+    b.MakeSolid(solid)
+    b.Add(solid, shell)
+    part = Part([Solid(solid)])
     return _check_solid(part, "ring gear") if check else part
-
