@@ -19,7 +19,13 @@ import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from build123d import Edge, Face, Part, Solid, Vector, Wire, extrude
+from build123d import Edge, Face, Part, Solid, Wire, extrude
+from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge
+from OCP.GC import GC_MakeArcOfCircle
+from OCP.GeomAPI import GeomAPI_Interpolate
+from OCP.gp import gp_Pnt
+from OCP.TColgp import TColgp_HArray1OfPnt
+from OCP.TColStd import TColStd_HArray1OfReal
 
 from ...standards.involute import GearPairSpec, ToothGeometry, roll_angle_at, split_backlash
 
@@ -186,17 +192,53 @@ def gear_specs_from_pair(pair: GearPairSpec, *, face_width: float, bore_diameter
 # --------------------------------------------------------------------------- 2-D profiles
 
 
-def _v(x: float, y: float) -> Vector:
-    return Vector(float(x), float(y), 0.0)
+def _pnt(x: float, y: float) -> gp_Pnt:
+    return gp_Pnt(float(x), float(y), 0.0)
 
 
-def _polar(r: float, a: float) -> Vector:
-    return _v(r * math.cos(a), r * math.sin(a))
+def _polar(r: float, a: float) -> gp_Pnt:
+    return _pnt(r * math.cos(a), r * math.sin(a))
+
+
+def _arc3(p1: gp_Pnt, p2: gp_Pnt, p3: gp_Pnt) -> Edge:
+    """Circular arc through three points (what ``Edge.make_three_point_arc`` builds)."""
+    return Edge(BRepBuilderAPI_MakeEdge(GC_MakeArcOfCircle(p1, p2, p3).Value()).Edge())
+
+
+def _line(p1: gp_Pnt, p2: gp_Pnt) -> Edge:
+    return Edge(BRepBuilderAPI_MakeEdge(p1, p2).Edge())
 
 
 def _arc(r: float, a0: float, a1: float) -> Edge:
     """Circular arc about the origin, radius r, from angle a0 to a1 (rad, a1 > a0)."""
-    return Edge.make_three_point_arc(_polar(r, a0), _polar(r, 0.5 * (a0 + a1)), _polar(r, a1))
+    return _arc3(_polar(r, a0), _polar(r, 0.5 * (a0 + a1)), _polar(r, a1))
+
+
+def _spline(pts, parameters) -> Edge:
+    """B-spline interpolating ``pts`` at ``parameters`` (what ``Edge.make_spline`` builds,
+    tolerance 1e-6, without build123d's per-point Vector conversions)."""
+    arr = TColgp_HArray1OfPnt(1, len(pts))
+    for i, p in enumerate(pts):
+        arr.SetValue(i + 1, p)
+    par = TColStd_HArray1OfReal(1, len(parameters))
+    for i, u in enumerate(parameters):
+        par.SetValue(i + 1, float(u))
+    builder = GeomAPI_Interpolate(arr, par, False, 1e-6)
+    builder.Perform()
+    if not builder.IsDone():
+        raise ValueError("B-spline interpolation failed")
+    return Edge(BRepBuilderAPI_MakeEdge(builder.Curve()).Edge())
+
+
+def _fillet_arc(p0: gp_Pnt, cc: gp_Pnt, p1: gp_Pnt, rho: float) -> Edge:
+    """Arc of radius rho about cc from p0 to p1 (through the bisector of the two radii)."""
+    def unit(x, y):
+        m = math.sqrt(x * x + y * y + 0.0)
+        return x / m, y / m
+    u0 = unit(p0.X() - cc.X(), p0.Y() - cc.Y())
+    u1 = unit(p1.X() - cc.X(), p1.Y() - cc.Y())
+    mx, my = unit(u0[0] + u1[0], u0[1] + u1[1])
+    return _arc3(p0, _pnt(cc.X() + mx * rho, cc.Y() + my * rho), p1)
 
 
 def _flank_edge(g: ToothGeometry, side: int, centre: float, r_from: float, r_to: float,
@@ -206,13 +248,13 @@ def _flank_edge(g: ToothGeometry, side: int, centre: float, r_from: float, r_to:
     t = np.linspace(roll_angle_at(r_from, rb), roll_angle_at(r_to, rb), n)
     r = rb * np.sqrt(1.0 + t * t)
     a = centre + side * g.lobe_half_angle(r)
-    pts = [_v(ri * math.cos(ai), ri * math.sin(ai)) for ri, ai in zip(r, a)]
+    pts = [_pnt(ri * math.cos(ai), ri * math.sin(ai)) for ri, ai in zip(r, a)]
     # interpolate at parameters proportional to arc length (rb t^2 / 2 from the base circle):
     # the roll angle itself has zero speed at the base circle, which leaves a degenerate spline
     # end that OCCT's mesher folds (non-manifold STL edges)
     s = 0.5 * t * t
     par = list(s) if s[-1] > s[0] else list(-s)
-    return Edge.make_spline(pts, parameters=par)
+    return _spline(pts, par)
 
 
 def _fillet_radius(g: ToothGeometry) -> float:
@@ -248,11 +290,9 @@ def planet_profile_edges(g: ToothGeometry) -> list[Edge]:
         # right side, going up
         if below:
             if rho > 0:
-                cc = _polar(rf + rho, b_r - d)
-                p0, p1 = _polar(rf, b_r - d), _polar(r_foot, b_r)
-                mid = (p0 - cc).normalized() + (p1 - cc).normalized()
-                edges.append(Edge.make_three_point_arc(p0, cc + mid.normalized() * rho, p1))
-            edges.append(Edge.make_line(_polar(r_foot, b_r), _polar(rb, b_r)))
+                edges.append(_fillet_arc(_polar(rf, b_r - d), _polar(rf + rho, b_r - d),
+                                         _polar(r_foot, b_r), rho))
+            edges.append(_line(_polar(r_foot, b_r), _polar(rb, b_r)))
             edges.append(_flank_edge(g, -1, c, rb, ra))
         else:
             edges.append(_flank_edge(g, -1, c, rf, ra))
@@ -260,12 +300,10 @@ def planet_profile_edges(g: ToothGeometry) -> list[Edge]:
         # left side, going down
         if below:
             edges.append(_flank_edge(g, +1, c, ra, rb))
-            edges.append(Edge.make_line(_polar(rb, b_l), _polar(r_foot, b_l)))
+            edges.append(_line(_polar(rb, b_l), _polar(r_foot, b_l)))
             if rho > 0:
-                cc = _polar(rf + rho, b_l + d)
-                p0, p1 = _polar(r_foot, b_l), _polar(rf, b_l + d)
-                mid = (p0 - cc).normalized() + (p1 - cc).normalized()
-                edges.append(Edge.make_three_point_arc(p0, cc + mid.normalized() * rho, p1))
+                edges.append(_fillet_arc(_polar(r_foot, b_l), _polar(rf + rho, b_l + d),
+                                         _polar(rf, b_l + d), rho))
         else:
             edges.append(_flank_edge(g, +1, c, ra, rf))
         edges.append(_arc(rf, b_l + d, c + p - psi_root - d))
@@ -381,7 +419,7 @@ def make_ring_gear(spec: RingGearSpec, *, check: bool = True) -> Part:
     for i in range(spec.bolt_count):
         a = math.radians(spec.bolt_phase_deg) + 2 * math.pi * i / spec.bolt_count
         c = _polar(spec.bolt_circle_diameter / 2, a)
-        walls, w0, w1 = _wall(_circle_wire(spec.bolt_hole_diameter / 2, c.X, c.Y), ft)
+        walls, w0, w1 = _wall(_circle_wire(spec.bolt_hole_diameter / 2, c.X(), c.Y()), ft)
         holes += walls
         h0.append(w0)
         h1.append(w1)
