@@ -94,6 +94,7 @@ class PartCache:
         self.root = Path(root)
         self.enabled = enabled
         self._shapes: dict[str, object] = {}
+        self._checked: set[str] = set()     # built here: make_part ran BRepCheck already
 
     def dir(self, h: str) -> Path:
         return self.root / "parts" / h
@@ -116,6 +117,7 @@ class PartCache:
         else:
             from ..hardware.parts.factory import make_part
             part = make_part(item.spec)
+            self._checked.add(item.hash)
             if self.enabled:
                 from build123d import export_brep
                 brep.parent.mkdir(parents=True, exist_ok=True)
@@ -131,7 +133,8 @@ class PartCache:
             return json.loads(pf.read_text())
         part = self.shape(item)
         bb = part.bounding_box()
-        props = {"volume": part.volume, "area": part.area, "valid": bool(part.is_valid),
+        valid = item.hash in self._checked or bool(part.is_valid)
+        props = {"volume": part.volume, "area": part.area, "valid": valid,
                  "solids": len(part.solids()),
                  "bbox": [bb.min.X, bb.min.Y, bb.min.Z, bb.max.X, bb.max.Y, bb.max.Z]}
         if not props["valid"] or props["solids"] != 1 or props["volume"] <= 0:

@@ -12,6 +12,8 @@ import zipfile
 from pathlib import Path
 from xml.sax.saxutils import escape
 
+import numpy as np
+
 from ..fileio import atomic_write
 from .cache import tmp_name
 
@@ -20,6 +22,8 @@ __all__ = ["FORMATS", "STEP_TIMESTAMP", "matrix_to_location", "write_3mf", "writ
 
 FORMATS = ("step", "stl", "3mf", "dxf", "svg")
 STEP_TIMESTAMP = "2000-01-01T00:00:00"
+_VERTEX = '<vertex x="%.6f" y="%.6f" z="%.6f"/>\n'
+_TRIANGLE = '<triangle v1="%d" v2="%d" v3="%d"/>\n'
 
 
 def matrix_to_location(M):
@@ -73,9 +77,10 @@ def write_3mf(path: Path, objects: list[dict]) -> None:
         oid = k + 2
         out.write(f'<object id="{oid}" name="{escape(o["name"])}" type="model" pid="1" pindex="{k}">'
                   '<mesh><vertices>\n')
-        out.write("".join(f'<vertex x="{x:.6f}" y="{y:.6f}" z="{z:.6f}"/>\n' for x, y, z in o["vertices"]))
+        # one %-format over all coordinates: the same text as per-vertex f-strings, ~3x faster
+        out.write(_VERTEX * len(o["vertices"]) % tuple(np.asarray(o["vertices"], float).ravel().tolist()))
         out.write('</vertices><triangles>\n')
-        out.write("".join(f'<triangle v1="{a}" v2="{b}" v3="{c}"/>\n' for a, b, c in o["faces"]))
+        out.write(_TRIANGLE * len(o["faces"]) % tuple(np.asarray(o["faces"], np.int64).ravel().tolist()))
         out.write('</triangles></mesh></object>\n')
     out.write('</resources>\n<build>\n')
     for k, o in enumerate(objects):
@@ -85,7 +90,8 @@ def write_3mf(path: Path, objects: list[dict]) -> None:
         out.write(f'<item objectid="{k + 2}" transform="{" ".join(f"{v:.9g}" for v in vals)}"/>\n')
     out.write('</build>\n</model>\n')
     buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as z:
+    # deflate level 1: the same XML, ~5x faster to compress than the default 6, a little larger
+    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED, compresslevel=1) as z:
         z.writestr("[Content_Types].xml",
                    '<?xml version="1.0" encoding="UTF-8"?>\n<Types xmlns="http://schemas.openxmlformats.org/'
                    'package/2006/content-types"><Default Extension="rels" ContentType="application/'

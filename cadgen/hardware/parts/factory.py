@@ -17,7 +17,7 @@ def make_planet(spec: GearSpec) -> Part:
     """The planet gear with the extra through holes (plate screws) of the layout."""
     from .gears import PlanetGearSpec, make_planet_gear
     gs = PlanetGearSpec(**spec.kwargs())
-    part = make_planet_gear(gs)
+    part = make_planet_gear(gs, check=not spec.holes)   # with holes: one check, after the cut
     if spec.holes:
         fw = gs.face_width
         cut = None
@@ -31,6 +31,7 @@ def make_planet(spec: GearSpec) -> Part:
 
 
 def make_part(spec) -> Part:
+    """The solid of a plain spec; every builder checks it (BRepCheck) and raises when invalid."""
     if isinstance(spec, PlateSpec):
         from .links import make_plate
         return make_plate(spec)
