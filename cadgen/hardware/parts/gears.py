@@ -404,8 +404,9 @@ def make_ring_gear(spec: RingGearSpec, *, check: bool = True) -> Part:
     The stepped solid is assembled face by face (no boolean): tooth walls over the full face
     width, the rim wall above the flange, the flange and bolt-hole walls, and three caps (bottom
     at z = 0, flange top, top) built on the very edges of the walls, so the shell is closed by
-    construction (same faces, edges, volume and bounding box as the former fuse of a flange
-    prism to the toothed rim). A wall swept from a CCW wire faces away from the region the wire
+    construction (the same faces, edges, volume and bounding box as the former fuse of a
+    flange prism to the toothed rim; the caps and the rim wall are meshed with the same nodes
+    in another order). A wall swept from a CCW wire faces away from the region the wire
     encloses: right for the tooth and bolt-hole walls (that region is a hole), reversed for the
     rim and flange walls; the bottom cap is reversed to face -z. ``check=True`` runs OCCT's
     BRepCheck and a volume > 0 test."""
