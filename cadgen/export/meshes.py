@@ -64,9 +64,9 @@ def face_triangles(face_w):
 def _mesh_clean(w, linear: float, angular_rad: float, *, planar: bool = False) -> None:
     """Mesh ``w`` afresh (stored triangulations cleared) in parallel at this absolute tolerance.
 
-    ``planar``: the shape is one planar face, which never needs nodes inside it; BRepMesh's
-    search for them (InternalVerticesMode) then only costs time (about 4x the whole mesh of a
-    gear section) and reorders the same nodes into another triangulation of the same polygon.
+    ``planar``: the shape is one planar face, which needs no nodes inside it (the boundary
+    nodes are the same either way, so is the triangulated area); BRepMesh's search for them
+    (InternalVerticesMode) costs about 4x the rest of the mesh of a gear section.
     """
     from OCP.BRepMesh import BRepMesh_IncrementalMesh
     from OCP.BRepTools import BRepTools

@@ -1,7 +1,7 @@
 """Dispatch a plain part spec from :mod:`cadgen.hardware.layout` to its builder: ``make_part(spec)``."""
 from __future__ import annotations
 
-from build123d import Part, Pos, Wire, Face, extrude
+from build123d import Part
 
 from ..specs import GearSpec, PinSpec, PlateSpec, SpacerSpec
 
@@ -14,19 +14,12 @@ def make_ring(spec: GearSpec) -> Part:
 
 
 def make_planet(spec: GearSpec) -> Part:
-    """The planet gear with the extra through holes (plate screws) of the layout."""
+    """The planet gear with the extra through holes (plate screws) of the layout, cut in its
+    section before the one extrusion."""
     from .gears import PlanetGearSpec, make_planet_gear
-    gs = PlanetGearSpec(**spec.kwargs())
-    part = make_planet_gear(gs, check=not spec.holes)   # with holes: one check, after the cut
-    if spec.holes:
-        fw = gs.face_width
-        cut = None
-        for h in spec.holes:
-            c = extrude(Face(Wire.make_circle(h.d / 2)), amount=fw + 2).moved(Pos(h.x, h.y, -1))
-            cut = c if cut is None else cut + c
-        part = part - cut
-        if not part.is_valid or len(part.solids()) != 1:
-            raise RuntimeError("planet gear: screw holes broke the solid")
+    part = make_planet_gear(PlanetGearSpec(**spec.kwargs()), holes=[(h.x, h.y, h.d) for h in spec.holes])
+    if len(part.solids()) != 1:
+        raise RuntimeError("planet gear: screw holes broke the solid")
     return part
 
 

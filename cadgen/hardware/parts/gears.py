@@ -19,7 +19,7 @@ import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from build123d import Edge, Face, Part, Solid, Wire, extrude
+from build123d import Edge, Face, Location, Part, Solid, Wire, extrude
 from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge
 from OCP.GC import GC_MakeArcOfCircle
 from OCP.GeomAPI import GeomAPI_Interpolate
@@ -335,10 +335,12 @@ def ring_profile_wire(g: ToothGeometry) -> Wire:
     return Wire(ring_profile_edges(g))
 
 
-def planet_profile_face(spec: PlanetGearSpec) -> Face:
-    """The planet's 2-D section (tooth outline minus the bore) in the z=0 plane."""
+def planet_profile_face(spec: PlanetGearSpec, holes=()) -> Face:
+    """The planet's 2-D section (tooth outline minus the bore and the extra through ``holes``,
+    ``(x, y, diameter)`` triples) in the z=0 plane."""
     bore = Wire.make_circle(spec.bore_diameter / 2)
-    return Face(planet_profile_wire(spec.tooth), [bore])
+    extra = [Wire.make_circle(d / 2).moved(Location((x, y, 0))) for x, y, d in holes]
+    return Face(planet_profile_wire(spec.tooth), [bore, *extra])
 
 
 def ring_profile_face(spec: RingGearSpec) -> Face:
@@ -355,11 +357,11 @@ def _check_solid(part: Part, what: str) -> Part:
     return part
 
 
-def make_planet_gear(spec: PlanetGearSpec, *, check: bool = True) -> Part:
-    """External involute planet gear with a central bore; teeth on ``0 <= z <= face_width``.
-
-    ``check=True`` runs OCCT's BRepCheck and a volume > 0 test (about 0.1 s here)."""
-    part = extrude(planet_profile_face(spec), amount=spec.face_width)
+def make_planet_gear(spec: PlanetGearSpec, *, holes=(), check: bool = True) -> Part:
+    """External involute planet gear with a central bore and extra through ``holes`` (``(x, y,
+    diameter)`` triples, in the section before the one extrusion); teeth on ``0 <= z <=
+    face_width``. ``check=True`` runs OCCT's BRepCheck and a volume > 0 test."""
+    part = extrude(planet_profile_face(spec, holes), amount=spec.face_width)
     return _check_solid(part, "planet gear") if check else part
 
 
