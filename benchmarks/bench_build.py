@@ -1,7 +1,7 @@
 """`cadgen build` speed: cold build, cached rebuild, and the gear solids against py_gearworks.
 
-Targets (issue 4): designs/cardan.toml with all formats in <= 15 s, an unchanged rebuild in
-<= 3 s. Cold and cached runs are timed as whole `cadgen build` processes (imports included);
+Targets: designs/cardan.toml with all formats in <= 3 s (issue 9; it was 15 s in issue 4),
+an unchanged rebuild in <= 3 s. Cold and cached runs are timed as whole `cadgen build` processes (imports included);
 the gear rows time cadgen's builders for the design's own ring/planet specs beside building
 the same gears with py_gearworks directly (ratio = py_gearworks time / cadgen time).
 
@@ -47,10 +47,11 @@ def main() -> None:
     try:
         cold = [run_build(design, tmp / f"cold{i}") for i in range(args.repeat)]
         warm = [run_build(design, tmp / "cold0") for _ in range(args.repeat)]
-    finally:
-        pass
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
     print(f"{'cadgen build ' + design.name:34s} {'best [s]':>9s} {'target [s]':>11s}")
-    print(f"{'  cold, all formats':34s} {min(cold):9.2f} {15.0:11.1f}")
+    print(f"{'  cold, all formats':34s} {min(cold):9.2f} {3.0:11.1f}")
     print(f"{'  rebuild, unchanged (cached)':34s} {min(warm):9.2f} {3.0:11.1f}")
 
     from cadgen.design.schema import load_design
