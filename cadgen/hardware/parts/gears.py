@@ -407,8 +407,8 @@ def make_ring_gear(spec: RingGearSpec, *, check: bool = True) -> Part:
     width, the rim wall above the flange, the flange and bolt-hole walls, and three caps (bottom
     at z = 0, flange top, top) built on the very edges of the walls, so the shell is closed by
     construction (the same faces, edges, volume and bounding box as the former fuse of a
-    flange prism to the toothed rim; the caps and the rim wall are meshed with the same nodes
-    in another order). A wall swept from a CCW wire faces away from the region the wire
+    flange prism to the toothed rim; only the caps and the rim wall mesh in another node
+    order, the STL volume agrees to 1e-6 mm^3). A wall swept from a CCW wire faces away from the region the wire
     encloses: right for the tooth and bolt-hole walls (that region is a hole), reversed for the
     rim and flange walls; the bottom cap is reversed to face -z. ``check=True`` runs OCCT's
     BRepCheck and a volume > 0 test."""
