@@ -390,14 +390,24 @@ def _wall(wire, dz: float):
 
 
 def _cap(z: float, outer, inner):
-    """A planar face at height z (normal +z): CCW ``outer`` wire minus the CCW ``inner`` wires."""
+    """A planar face at height z (normal +z): CCW ``outer`` wire minus the CCW ``inner`` wires,
+    with its edges' curves on the plane stored (BRepCheck and the mass properties then read
+    them instead of projecting every edge again; meshes are unchanged)."""
     from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
+    from OCP.BRepLib import BRepLib
     from OCP.gp import gp_Dir, gp_Pln, gp_Pnt
+    from OCP.TopAbs import TopAbs_EDGE
+    from OCP.TopExp import TopExp_Explorer
     from OCP.TopoDS import TopoDS
     mk = BRepBuilderAPI_MakeFace(gp_Pln(gp_Pnt(0, 0, z), gp_Dir(0, 0, 1)), outer, True)
     for w in inner:
         mk.Add(TopoDS.Wire_s(w.Reversed()))
-    return mk.Face()
+    face = mk.Face()
+    exp = TopExp_Explorer(face, TopAbs_EDGE)
+    while exp.More():
+        BRepLib.BuildPCurveForEdgeOnPlane_s(TopoDS.Edge_s(exp.Current()), face)
+        exp.Next()
+    return face
 
 
 def make_ring_gear(spec: RingGearSpec, *, check: bool = True) -> Part:
