@@ -19,7 +19,13 @@ import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from build123d import Edge, Face, Part, Pos, Vector, Wire, extrude
+from build123d import Edge, Face, Location, Part, Solid, Wire, extrude
+from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge
+from OCP.GC import GC_MakeArcOfCircle
+from OCP.GeomAPI import GeomAPI_Interpolate
+from OCP.gp import gp_Pnt
+from OCP.TColgp import TColgp_HArray1OfPnt
+from OCP.TColStd import TColStd_HArray1OfReal
 
 from ...standards.gear_pair import GearPairSpec
 from ...standards.involute import ToothGeometry, roll_angle_at, split_backlash
@@ -187,17 +193,53 @@ def gear_specs_from_pair(pair: GearPairSpec, *, face_width: float, bore_diameter
 # --------------------------------------------------------------------------- 2-D profiles
 
 
-def _v(x: float, y: float) -> Vector:
-    return Vector(float(x), float(y), 0.0)
+def _pnt(x: float, y: float) -> gp_Pnt:
+    return gp_Pnt(float(x), float(y), 0.0)
 
 
-def _polar(r: float, a: float) -> Vector:
-    return _v(r * math.cos(a), r * math.sin(a))
+def _polar(r: float, a: float) -> gp_Pnt:
+    return _pnt(r * math.cos(a), r * math.sin(a))
+
+
+def _arc3(p1: gp_Pnt, p2: gp_Pnt, p3: gp_Pnt) -> Edge:
+    """Circular arc through three points (what ``Edge.make_three_point_arc`` builds)."""
+    return Edge(BRepBuilderAPI_MakeEdge(GC_MakeArcOfCircle(p1, p2, p3).Value()).Edge())
+
+
+def _line(p1: gp_Pnt, p2: gp_Pnt) -> Edge:
+    return Edge(BRepBuilderAPI_MakeEdge(p1, p2).Edge())
 
 
 def _arc(r: float, a0: float, a1: float) -> Edge:
     """Circular arc about the origin, radius r, from angle a0 to a1 (rad, a1 > a0)."""
-    return Edge.make_three_point_arc(_polar(r, a0), _polar(r, 0.5 * (a0 + a1)), _polar(r, a1))
+    return _arc3(_polar(r, a0), _polar(r, 0.5 * (a0 + a1)), _polar(r, a1))
+
+
+def _spline(pts, parameters) -> Edge:
+    """B-spline interpolating ``pts`` at ``parameters`` (what ``Edge.make_spline`` builds,
+    tolerance 1e-6, without build123d's per-point Vector conversions)."""
+    arr = TColgp_HArray1OfPnt(1, len(pts))
+    for i, p in enumerate(pts):
+        arr.SetValue(i + 1, p)
+    par = TColStd_HArray1OfReal(1, len(parameters))
+    for i, u in enumerate(parameters):
+        par.SetValue(i + 1, float(u))
+    builder = GeomAPI_Interpolate(arr, par, False, 1e-6)
+    builder.Perform()
+    if not builder.IsDone():
+        raise ValueError("B-spline interpolation failed")
+    return Edge(BRepBuilderAPI_MakeEdge(builder.Curve()).Edge())
+
+
+def _fillet_arc(p0: gp_Pnt, cc: gp_Pnt, p1: gp_Pnt, rho: float) -> Edge:
+    """Arc of radius rho about cc from p0 to p1 (through the bisector of the two radii)."""
+    def unit(x, y):
+        m = math.sqrt(x * x + y * y + 0.0)
+        return x / m, y / m
+    u0 = unit(p0.X() - cc.X(), p0.Y() - cc.Y())
+    u1 = unit(p1.X() - cc.X(), p1.Y() - cc.Y())
+    mx, my = unit(u0[0] + u1[0], u0[1] + u1[1])
+    return _arc3(p0, _pnt(cc.X() + mx * rho, cc.Y() + my * rho), p1)
 
 
 def _flank_edge(g: ToothGeometry, side: int, centre: float, r_from: float, r_to: float,
@@ -207,13 +249,13 @@ def _flank_edge(g: ToothGeometry, side: int, centre: float, r_from: float, r_to:
     t = np.linspace(roll_angle_at(r_from, rb), roll_angle_at(r_to, rb), n)
     r = rb * np.sqrt(1.0 + t * t)
     a = centre + side * g.lobe_half_angle(r)
-    pts = [_v(ri * math.cos(ai), ri * math.sin(ai)) for ri, ai in zip(r, a)]
+    pts = [_pnt(ri * math.cos(ai), ri * math.sin(ai)) for ri, ai in zip(r, a)]
     # interpolate at parameters proportional to arc length (rb t^2 / 2 from the base circle):
     # the roll angle itself has zero speed at the base circle, which leaves a degenerate spline
     # end that OCCT's mesher folds (non-manifold STL edges)
     s = 0.5 * t * t
     par = list(s) if s[-1] > s[0] else list(-s)
-    return Edge.make_spline(pts, parameters=par)
+    return _spline(pts, par)
 
 
 def _fillet_radius(g: ToothGeometry) -> float:
@@ -249,11 +291,9 @@ def planet_profile_edges(g: ToothGeometry) -> list[Edge]:
         # right side, going up
         if below:
             if rho > 0:
-                cc = _polar(rf + rho, b_r - d)
-                p0, p1 = _polar(rf, b_r - d), _polar(r_foot, b_r)
-                mid = (p0 - cc).normalized() + (p1 - cc).normalized()
-                edges.append(Edge.make_three_point_arc(p0, cc + mid.normalized() * rho, p1))
-            edges.append(Edge.make_line(_polar(r_foot, b_r), _polar(rb, b_r)))
+                edges.append(_fillet_arc(_polar(rf, b_r - d), _polar(rf + rho, b_r - d),
+                                         _polar(r_foot, b_r), rho))
+            edges.append(_line(_polar(r_foot, b_r), _polar(rb, b_r)))
             edges.append(_flank_edge(g, -1, c, rb, ra))
         else:
             edges.append(_flank_edge(g, -1, c, rf, ra))
@@ -261,12 +301,10 @@ def planet_profile_edges(g: ToothGeometry) -> list[Edge]:
         # left side, going down
         if below:
             edges.append(_flank_edge(g, +1, c, ra, rb))
-            edges.append(Edge.make_line(_polar(rb, b_l), _polar(r_foot, b_l)))
+            edges.append(_line(_polar(rb, b_l), _polar(r_foot, b_l)))
             if rho > 0:
-                cc = _polar(rf + rho, b_l + d)
-                p0, p1 = _polar(r_foot, b_l), _polar(rf, b_l + d)
-                mid = (p0 - cc).normalized() + (p1 - cc).normalized()
-                edges.append(Edge.make_three_point_arc(p0, cc + mid.normalized() * rho, p1))
+                edges.append(_fillet_arc(_polar(r_foot, b_l), _polar(rf + rho, b_l + d),
+                                         _polar(rf, b_l + d), rho))
         else:
             edges.append(_flank_edge(g, +1, c, ra, rf))
         edges.append(_arc(rf, b_l + d, c + p - psi_root - d))
@@ -298,10 +336,12 @@ def ring_profile_wire(g: ToothGeometry) -> Wire:
     return Wire(ring_profile_edges(g))
 
 
-def planet_profile_face(spec: PlanetGearSpec) -> Face:
-    """The planet's 2-D section (tooth outline minus the bore) in the z=0 plane."""
+def planet_profile_face(spec: PlanetGearSpec, holes=()) -> Face:
+    """The planet's 2-D section (tooth outline minus the bore and the extra through ``holes``,
+    ``(x, y, diameter)`` triples) in the z=0 plane."""
     bore = Wire.make_circle(spec.bore_diameter / 2)
-    return Face(planet_profile_wire(spec.tooth), [bore])
+    extra = [Wire.make_circle(d / 2).moved(Location((x, y, 0))) for x, y, d in holes]
+    return Face(planet_profile_wire(spec.tooth), [bore, *extra])
 
 
 def ring_profile_face(spec: RingGearSpec) -> Face:
@@ -318,33 +358,94 @@ def _check_solid(part: Part, what: str) -> Part:
     return part
 
 
-def make_planet_gear(spec: PlanetGearSpec, *, check: bool = True) -> Part:
-    """External involute planet gear with a central bore; teeth on ``0 <= z <= face_width``.
-
-    ``check=True`` runs OCCT's BRepCheck and a volume > 0 test (about 0.1 s here)."""
-    part = extrude(planet_profile_face(spec), amount=spec.face_width)
+def make_planet_gear(spec: PlanetGearSpec, *, holes=(), check: bool = True) -> Part:
+    """External involute planet gear with a central bore and extra through ``holes`` (``(x, y,
+    diameter)`` triples, in the section before the one extrusion); teeth on ``0 <= z <=
+    face_width``. ``check=True`` runs OCCT's BRepCheck and a volume > 0 test."""
+    part = extrude(planet_profile_face(spec, holes), amount=spec.face_width)
     return _check_solid(part, "planet gear") if check else part
+
+
+def _circle_wire(r: float, x: float = 0.0, y: float = 0.0, z: float = 0.0):
+    """A CCW (about +z) circle of radius r centred at (x, y, z) as a ``TopoDS_Wire``."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeWire
+    from OCP.gp import gp_Ax2, gp_Circ, gp_Dir, gp_Pnt
+    edge = BRepBuilderAPI_MakeEdge(gp_Circ(gp_Ax2(gp_Pnt(x, y, z), gp_Dir(0, 0, 1)), r)).Edge()
+    return BRepBuilderAPI_MakeWire(edge).Wire()
+
+
+def _wall(wire, dz: float):
+    """(side faces, bottom wire, top wire) of a wire swept by dz along +z; the walls share the
+    wires' edges with the caps built on them."""
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
+    from OCP.gp import gp_Vec
+    from OCP.TopAbs import TopAbs_FACE
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopoDS import TopoDS
+    mk = BRepPrimAPI_MakePrism(wire, gp_Vec(0, 0, dz))
+    faces, exp = [], TopExp_Explorer(mk.Shape(), TopAbs_FACE)
+    while exp.More():
+        faces.append(exp.Current())
+        exp.Next()
+    return faces, TopoDS.Wire_s(mk.FirstShape()), TopoDS.Wire_s(mk.LastShape())
+
+
+def _cap(z: float, outer, inner):
+    """A planar face at height z (normal +z): CCW ``outer`` wire minus the CCW ``inner`` wires,
+    with its edges' curves on the plane stored (BRepCheck and the mass properties then read
+    them instead of projecting every edge again; meshes are unchanged)."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
+    from OCP.BRepLib import BRepLib
+    from OCP.gp import gp_Dir, gp_Pln, gp_Pnt
+    from OCP.TopAbs import TopAbs_EDGE
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopoDS import TopoDS
+    mk = BRepBuilderAPI_MakeFace(gp_Pln(gp_Pnt(0, 0, z), gp_Dir(0, 0, 1)), outer, True)
+    for w in inner:
+        mk.Add(TopoDS.Wire_s(w.Reversed()))
+    face = mk.Face()
+    exp = TopExp_Explorer(face, TopAbs_EDGE)
+    while exp.More():
+        BRepLib.BuildPCurveForEdgeOnPlane_s(TopoDS.Edge_s(exp.Current()), face)
+        exp.Next()
+    return face
 
 
 def make_ring_gear(spec: RingGearSpec, *, check: bool = True) -> Part:
     """Internal involute ring gear, rim and bottom bolt flange; teeth on ``0..face_width``.
 
-    ``check=True`` runs OCCT's BRepCheck and a volume > 0 test."""
-    body = extrude(ring_profile_face(spec), amount=spec.face_width, clean=False)
-    holes = []
+    The stepped solid is assembled face by face (no boolean): tooth walls over the full face
+    width, the rim wall above the flange, the flange and bolt-hole walls, and three caps (bottom
+    at z = 0, flange top, top) built on the very edges of the walls, so the shell is closed by
+    construction (the same faces, edges, volume and bounding box as the former fuse of a
+    flange prism to the toothed rim; only the caps and the rim wall mesh in another node
+    order, the STL volume agrees to 1e-6 mm^3). A wall swept from a CCW wire faces away from the region the wire
+    encloses: right for the tooth and bolt-hole walls (that region is a hole), reversed for the
+    rim and flange walls; the bottom cap is reversed to face -z. ``check=True`` runs OCCT's
+    BRepCheck and a volume > 0 test."""
+    from OCP.BRep import BRep_Builder
+    from OCP.TopoDS import TopoDS_Shell, TopoDS_Solid
+    fw, ft = spec.face_width, spec.flange_thickness
+    teeth, t0, t1 = _wall(ring_profile_wire(spec.tooth).wrapped, fw)
+    rim, r0, r1 = _wall(_circle_wire(spec.rim_outer_radius, z=ft), fw - ft)
+    flange, f0, f1 = _wall(_circle_wire(spec.flange_outer_diameter / 2), ft)
+    holes, h0, h1 = [], [], []
     for i in range(spec.bolt_count):
         a = math.radians(spec.bolt_phase_deg) + 2 * math.pi * i / spec.bolt_count
         c = _polar(spec.bolt_circle_diameter / 2, a)
-        holes.append(Wire.make_circle(spec.bolt_hole_diameter / 2).moved(Pos(c.X, c.Y, 0)))
-    flange_face = Face(Wire.make_circle(spec.flange_outer_diameter / 2),
-                       [Wire.make_circle(spec.rim_outer_radius), *holes])
-    flange = extrude(flange_face, amount=spec.flange_thickness)
-    # the flange only touches the rim's outer cylinder: OCCT's glue mode is exact here and
-    # about 3x faster than a general fuse
-    fused = body.fuse(flange, glue=True).clean()
-    solids = fused.solids()
-    if len(solids) != 1:
-        raise RuntimeError("ring gear: rim and flange did not fuse into one solid")
-    part = Part([solids[0]])
+        walls, w0, w1 = _wall(_circle_wire(spec.bolt_hole_diameter / 2, c.X(), c.Y()), ft)
+        holes += walls
+        h0.append(w0)
+        h1.append(w1)
+    faces = [*teeth, *holes, *(f.Reversed() for f in (*rim, *flange)),
+             _cap(0.0, f0, [t0, *h0]).Reversed(), _cap(ft, f1, [r0, *h1]), _cap(fw, r1, [t1])]
+    b = BRep_Builder()
+    shell, solid = TopoDS_Shell(), TopoDS_Solid()
+    b.MakeShell(shell)
+    for f in faces:
+        b.Add(shell, f)
+    shell.Closed(True)
+    b.MakeSolid(solid)
+    b.Add(solid, shell)
+    part = Part([Solid(solid)])
     return _check_solid(part, "ring gear") if check else part
-
