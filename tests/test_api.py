@@ -34,7 +34,7 @@ def test_api_doc_script_runs(tmp_path):
         folder = tmp_path / "out" / "variants" / f"hoeken-c{crank}"
         check = json.loads((folder / "check.json").read_text())
         assert line.endswith("PASS" if check["passed"] else "FAIL")
-        assert (folder / "bom.json").is_file() and any(folder.glob("*.stl"))
+        assert (folder / "bom.json").is_file() and any(folder.glob("stl/*.stl"))
         # the printed figures are the analysis the CLI gives for the same overrides
         d = cadgen.load_design(ROOT / "designs" / "hoeken.toml",
                                overrides={"linkage.crank": crank})

@@ -24,7 +24,7 @@ CACHE_VERSION = "1"
 #: the code that makes a cached part's files: the part builders, their specs and the gear
 #: calculator they call, and the export stage (meshing, STEP/STL writers). Found by import, so a
 #: moved or renamed module is still hashed (or fails loudly), never silently skipped.
-PART_CODE = ("cadgen.hardware.parts", "cadgen.hardware.specs", "cadgen.standards",
+PART_CODE = ("cadgen.hardware.parts", "cadgen.hardware.specs", "cadgen.standards", "cadgen.errors",
              "cadgen.export")
 
 
