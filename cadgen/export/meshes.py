@@ -61,21 +61,12 @@ def face_triangles(face_w):
     return v, t
 
 
-def _mesh_clean(w, linear: float, angular_rad: float, *, planar: bool = False) -> None:
-    """Mesh ``w`` afresh (stored triangulations cleared) in parallel at this absolute tolerance.
-
-    ``planar``: the shape is one planar face, which needs no nodes inside it (the boundary
-    nodes are the same either way, so is the triangulated area); BRepMesh's search for them
-    (InternalVerticesMode) costs about 4x the rest of the mesh of a gear section.
-    """
+def _mesh_clean(w, linear: float, angular_rad: float) -> None:
+    """Mesh ``w`` afresh (stored triangulations cleared) in parallel at this absolute tolerance."""
     from OCP.BRepMesh import BRepMesh_IncrementalMesh
     from OCP.BRepTools import BRepTools
-    from OCP.IMeshTools import IMeshTools_Parameters
     BRepTools.Clean_s(w)
-    p = IMeshTools_Parameters()
-    p.Deflection, p.Angle, p.Relative, p.InParallel = linear, angular_rad, False, True
-    p.InternalVerticesMode = not planar
-    BRepMesh_IncrementalMesh(w, p)
+    BRepMesh_IncrementalMesh(w, linear, False, angular_rad, True)
 
 
 def mesh_shape(shape, linear: float, angular_rad: float):
@@ -114,7 +105,7 @@ def mesh_prism(part, linear: float, angular_rad: float):
     h = bb.max.Z - bb.min.Z
     face = part.faces().sort_by(Axis.Z)[0]
     w = face.wrapped
-    _mesh_clean(w, linear, angular_rad, planar=True)
+    _mesh_clean(w, linear, angular_rad)
     v, t = face_triangles(w)
     # orient the cap CCW seen from +z
     n = np.cross(v[t[:, 1]] - v[t[:, 0]], v[t[:, 2]] - v[t[:, 0]])[:, 2]
