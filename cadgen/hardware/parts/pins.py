@@ -1,7 +1,7 @@
 """Turned parts: joint pins, the input shaft, the tracer pin (stylus), spacers and washers."""
 from __future__ import annotations
 
-from build123d import Axis, Cylinder, Face, Part, Pos, Wire, chamfer, extrude
+from build123d import Axis, Cylinder, Part, Pos, chamfer
 
 from ..specs import PinSpec, SpacerSpec
 
@@ -23,9 +23,9 @@ def make_pin(spec: PinSpec) -> Part:
 
 def make_spacer(spec: SpacerSpec) -> Part:
     """A tube on the z axis, ``0 <= z <= length``."""
-    # one extrusion of the annulus (no boolean): the same four faces as a cylinder minus a bore
-    part = extrude(Face(Wire.make_circle(spec.outer_diameter / 2),
-                        [Wire.make_circle(spec.inner_diameter / 2)]), amount=spec.length)
+    outer = Pos(0, 0, spec.length / 2) * Cylinder(spec.outer_diameter / 2, spec.length)
+    inner = Pos(0, 0, spec.length / 2) * Cylinder(spec.inner_diameter / 2, spec.length * 1.5)
+    part = outer - inner
     if not part.is_valid or part.volume <= 0:
         raise RuntimeError("spacer: OCCT produced an invalid solid")
     return part
