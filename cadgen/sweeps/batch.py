@@ -144,7 +144,7 @@ def build_step(design, vdir: Path, out: Path, formats) -> dict:
 
 def check_step(design, vdir: Path, out: Path, poses) -> tuple[dict, str | None]:
     """Check a variant (vdir/<name>/check.json); its check columns and the failures' text."""
-    from ..validation.design_check import check_design, write_json   # only when a check runs
+    from ..validation import check_design, write_json   # only when a check runs
     _link_cache(vdir, out)
     r = _retry(lambda: check_design(design, vdir, poses=poses, cache=True))
     folder = vdir / design.name
