@@ -31,7 +31,7 @@ LIGHT_PRELOAD = [run_batch.__module__]
 #: starts in milliseconds instead of seconds (no bytecode is cached on this machine). The fork
 #: server skips a name it cannot import without a word, so :func:`local_executor` refuses a name
 #: that names no module (a module renamed by a refactoring)
-HEAVY_PRELOAD = [run_batch.__module__, "cadgen.export.pipeline", "cadgen.validation.design_check",
+HEAVY_PRELOAD = [run_batch.__module__, "cadgen.export.pipeline", "cadgen.validation",
                  "build123d", "trimesh", "manifold3d", "fcl"]
 
 #: thread-count variables set to 1 for pool workers
