@@ -22,7 +22,7 @@ from .specs import GearSpec, Hole, PlateSpec, SpacerSpec
 
 def planet_phase(design) -> float:
     """Rotation (rad) of the planet's frame at carrier angle 0: the phase that meshes with the
-    ring (:func:`cadgen.standards.involute.planet_phase_for_mesh`) plus ``gears.planet_phase_teeth``
+    ring (:func:`cadgen.standards.gear_pair.planet_phase_for_mesh`) plus ``gears.planet_phase_teeth``
     planet tooth pitches (0 for a sound design; 0.5 puts the planet's teeth on the ring's)."""
     z = design.linkage.ring_teeth
     extra = design.gears.planet_phase_teeth

@@ -2,7 +2,7 @@
 
 Frames (see :mod:`cadgen.standards.involute`): each gear's axis is the z axis, its teeth occupy
 ``0 <= z <= face_width``. The ring has a tooth SPACE centred on +x, the planet a TOOTH
-centred on +x; :func:`cadgen.standards.involute.planet_phase_for_mesh` gives the planet rotation that
+centred on +x; :func:`cadgen.standards.gear_pair.planet_phase_for_mesh` gives the planet rotation that
 meshes them (0 for these frames).
 
 Flanks are true involutes: each flank is one B-spline edge interpolating exact involute
