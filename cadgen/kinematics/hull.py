@@ -114,9 +114,21 @@ def hull_indices(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return _hull_xy_sorted(x, y)
 
 
+def _lex_order(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """The lexicographic (x, then y) order of the points. A sampled path is often strictly
+    monotone in x (a straight-line stroke): then the order is the sample order, or its reverse,
+    exactly what the sort gives, found in one comparison pass instead of a sort."""
+    if x.size > 1:
+        if bool(np.all(x[1:] > x[:-1])):
+            return np.arange(x.size)
+        if bool(np.all(x[1:] < x[:-1])):
+            return np.arange(x.size - 1, -1, -1)
+    return np.lexsort((y, x))
+
+
 def _hull_xy_sorted(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """:func:`hull_indices` without the prefilter."""
-    order = np.lexsort((y, x))
+    order = _lex_order(x, y)
     xs, ys = x[order], y[order]
     keep = np.empty(xs.size, dtype=bool)
     keep[0] = True

@@ -143,14 +143,16 @@ def test_float_sets_match_brute_force(pts):
     assert minimum_zone(p).width == pytest.approx(brute_width(p), rel=1e-9, abs=1e-9)
 
 
-@pytest.mark.parametrize("kind", ["normal", "arc", "sine", "scurve", "grid"])
+@pytest.mark.parametrize("kind", ["normal", "arc", "arc_reversed", "sine", "scurve", "grid"])
 def test_large_sets_hull_matches_qhull(kind):
-    """Exercises the quadrilateral prefilter, the parallel passes and the bridging of chains."""
+    """Exercises the quadrilateral prefilter, the parallel passes and the bridging of chains,
+    and the sort skipped for paths strictly monotone in x (rising and falling)."""
     rng = np.random.default_rng(7)
     n = 20000
     s = np.linspace(-1, 1, n)
     p = {"normal": lambda: rng.normal(size=(n, 2)),
          "arc": lambda: np.c_[np.sin(s), np.cos(s)],
+         "arc_reversed": lambda: np.c_[np.sin(s), np.cos(s)][::-1],
          "sine": lambda: np.c_[100 * s, np.sin(150 * s)],
          "scurve": lambda: np.c_[50 * s, 0.01 * (s**3 - s)],
          "grid": lambda: rng.integers(0, 50, size=(n, 2)).astype(float)}[kind]()
