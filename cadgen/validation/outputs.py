@@ -3,17 +3,17 @@ clearance, and backlash or transmission angle, against crank angle: :func:`write
 XML (:func:`write_junit`).
 
 Knows :class:`~cadgen.validation.verdicts.CheckReport`. May import the ground floor
-(:mod:`cadgen.fileio`), :mod:`cadgen.validation.verdicts` and matplotlib (only when an SVG is
-written).
+(:mod:`cadgen.fileio`), :mod:`cadgen.validation.verdicts` and :mod:`cadgen.validation.svgplot`
+(the chart as plain SVG text: no plotting library).
 """
 from __future__ import annotations
 
-import io
 import json
 from pathlib import Path
 from xml.sax.saxutils import escape, quoteattr
 
 from ..fileio import atomic_write
+from .svgplot import Panel, chart_svg
 from .verdicts import CheckReport
 
 __all__ = ["write_json", "write_svg", "write_junit"]
@@ -25,40 +25,23 @@ def write_json(report: CheckReport, path: Path) -> None:
 
 
 def write_svg(report: CheckReport, path: Path) -> None:
-    """Least free clearance (and backlash) against crank angle (matplotlib, Agg)."""
-    import matplotlib
-    matplotlib.use("Agg", force=False)
-    from matplotlib.figure import Figure
+    """Least free clearance (and backlash, or the transmission angle) against crank angle, as
+    plain SVG text (:func:`cadgen.validation.svgplot.chart_svg`)."""
     s = report.series
-    rows = 2 if "backlash_mm" in s or "transmission_angle_deg" in s else 1
-    fig = Figure(figsize=(8, 3 * rows))
-    ax = fig.add_subplot(rows, 1, 1)
-    x = report.poses_deg
-    ax.plot(x, s["min_clearance_free"], lw=1, label="least clearance, free pairs")
     thr = next((v.threshold for v in report.verdicts if v.check == "clearance"), None)
-    if thr is not None:
-        ax.axhline(thr, color="r", lw=0.8, ls="--", label="checks.min_clearance")
-    ax.set_xlabel("crank angle (deg)")
-    ax.set_ylabel("mm")
-    ax.legend(fontsize=8)
-    ax.set_title(f"{report.name}: {'PASS' if report.passed else 'FAIL'}")
-    if rows == 2:
-        ax2 = fig.add_subplot(2, 1, 2)
-        if "backlash_mm" in s:
-            ax2.plot(x, s["backlash_mm"], lw=1, label="circumferential backlash (mm)")
-            v = report.verdict("backlash", "ring|planet")
-            for lim in v.threshold:
-                ax2.axhline(lim, color="r", lw=0.8, ls="--")
-            ax2.set_ylabel("mm")
-        else:
-            ax2.plot(x, s["transmission_angle_deg"], lw=1, label="transmission angle (deg)")
-            ax2.set_ylabel("deg")
-        ax2.set_xlabel("crank angle (deg)")
-        ax2.legend(fontsize=8)
-    fig.tight_layout()
-    buf = io.StringIO()
-    fig.savefig(buf, format="svg", metadata={"Date": None})
-    atomic_write(Path(path), buf.getvalue())
+    panels = [Panel(curves=[("least clearance, free pairs", s["min_clearance_free"])],
+                    limits=[] if thr is None else [("checks.min_clearance", float(thr))],
+                    xlabel="crank angle (deg)", ylabel="mm",
+                    title=f"{report.name}: {'PASS' if report.passed else 'FAIL'}")]
+    if "backlash_mm" in s:
+        lims = report.verdict("backlash", "ring|planet").threshold
+        panels.append(Panel(curves=[("circumferential backlash (mm)", s["backlash_mm"])],
+                            limits=[("", float(v)) for v in lims],
+                            xlabel="crank angle (deg)", ylabel="mm"))
+    elif "transmission_angle_deg" in s:
+        panels.append(Panel(curves=[("transmission angle (deg)", s["transmission_angle_deg"])],
+                            xlabel="crank angle (deg)", ylabel="deg"))
+    atomic_write(Path(path), chart_svg(report.poses_deg, panels))
 
 
 def write_junit(reports: list[CheckReport], path: Path) -> None:
