@@ -16,10 +16,10 @@ import fcl
 import numpy as np
 
 from .bodies import Body
-from .meshes import fcl_transform
+from .meshes import bvh_of, fcl_transform
 from .reports import json_float
 
-__all__ = ["Backlash", "rotational_backlash", "circumferential_backlash"]
+__all__ = ["Backlash", "rotational_backlash", "circumferential_backlash", "near_axis"]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -67,6 +67,28 @@ def _axis_rotation(point: np.ndarray, axis: np.ndarray, angle: float) -> np.ndar
     return T
 
 
+def near_axis(body: Body, T: np.ndarray, point: np.ndarray, axis: np.ndarray, radius: float):
+    """An fcl BVH of the triangles of ``body`` (placed by ``T``, 4x4) that come within
+    ``radius`` (mm) of the axis line through ``point`` along the unit vector ``axis`` (world), or
+    None when that is nearly all of them. A dropped triangle lies wholly farther than
+    ``radius`` from the axis (each of its points is within its longest edge of a vertex), and
+    the kept triangles carry the body's own vertices in their own order, so a query that finds
+    a contact or a distance below ``radius - r`` against a body within ``r`` of the axis gets
+    the very answer the whole mesh gives."""
+    Rt = np.asarray(T[:3, :3]).T
+    kb = Rt @ axis                           # the axis in the body's frame
+    pb = Rt @ (point - T[:3, 3])
+    tri = body.triangles - pb                # (F, 3, 3)
+    radial = np.linalg.norm(tri - (tri @ kb)[..., None] * kb, axis=2)
+    edge = np.linalg.norm(tri - np.roll(tri, 1, axis=1), axis=2).max(axis=1)
+    keep = np.flatnonzero(radial.min(axis=1) - edge <= radius)
+    if len(keep) > 0.8 * len(tri):
+        return None
+    faces = np.asarray(body.mesh.faces)[keep]
+    used, local = np.unique(faces, return_inverse=True)
+    return bvh_of(np.asarray(body.mesh.vertices)[used], local.reshape(faces.shape))
+
+
 def rotational_backlash(
     gear_a: Body,
     T_a: np.ndarray,
@@ -102,12 +124,16 @@ def rotational_backlash(
         raise ValueError("max_angle_rad and tol_rad must be > 0")
     k = k / np.linalg.norm(k)
     cap = max_step_rad if max_step_rad is not None else max_angle_rad / 16
-    oa = fcl.CollisionObject(gear_a.bvh, fcl_transform(T_a))
-    ob = fcl.CollisionObject(gear_b.bvh, fcl.Transform())
     counts = {"c": 0, "d": 0}
     wv = np.asarray(gear_b.mesh.vertices) @ T_b[:3, :3].T + T_b[:3, 3] - p
     r_max = float(np.linalg.norm(wv - np.outer(wv @ k, k), axis=1).max())
     r_max = max(r_max, 1e-12)
+    # b, turned about the axis, stays within r_max of it: a's triangles farther than
+    # r_max + 2 r_max cap from the axis can neither touch it nor come nearer than 2 r_max cap,
+    # and from r_max cap on a step is the full cap whatever the distance (the scan is unchanged)
+    near = near_axis(gear_a, T_a, p, k, r_max * (1 + 2 * cap))
+    oa = fcl.CollisionObject(gear_a.bvh if near is None else near, fcl_transform(T_a))
+    ob = fcl.CollisionObject(gear_b.bvh, fcl.Transform())
 
     def place(theta: float) -> None:
         ob.setTransform(fcl_transform(_axis_rotation(p, k, theta) @ T_b))
@@ -118,6 +144,7 @@ def rotational_backlash(
         return fcl.collide(oa, ob, fcl.CollisionRequest(), fcl.CollisionResult()) > 0
 
     def dist(theta: float) -> float:
+        """The least distance: exact below 2 r_max cap, above it at least that (the same step)."""
         place(theta)
         counts["d"] += 1
         return max(float(fcl.distance(oa, ob, fcl.DistanceRequest(), fcl.DistanceResult())), 0.0)

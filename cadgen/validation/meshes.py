@@ -25,6 +25,7 @@ __all__ = [
     "manifold_to_trimesh",
     "measurable_manifold",
     "bvh_model",
+    "bvh_of",
     "fcl_transform",
     "rigid_inverse",
     "watertight",
@@ -64,9 +65,14 @@ def measurable_manifold(mesh: trimesh.Trimesh) -> tuple[manifold3d.Manifold | No
 
 def bvh_model(mesh: trimesh.Trimesh) -> fcl.BVHModel:
     """An fcl bounding-volume hierarchy of the mesh (its own frame)."""
+    return bvh_of(mesh.vertices, mesh.faces)
+
+
+def bvh_of(vertices: np.ndarray, faces: np.ndarray) -> fcl.BVHModel:
+    """An fcl bounding-volume hierarchy of triangles ``faces`` (m, 3) over ``vertices`` (n, 3)."""
     model = fcl.BVHModel()
-    verts = np.ascontiguousarray(mesh.vertices, dtype=np.float64)
-    faces = np.ascontiguousarray(mesh.faces, dtype=np.int64)
+    verts = np.ascontiguousarray(vertices, dtype=np.float64)
+    faces = np.ascontiguousarray(faces, dtype=np.int64)
     model.beginModel(len(verts), len(faces))
     model.addSubModel(verts, faces)
     model.endModel()
