@@ -19,7 +19,7 @@ from .bodies import Body
 from .meshes import bvh_of, fcl_transform
 from .reports import json_float
 
-__all__ = ["Backlash", "rotational_backlash", "circumferential_backlash", "near_axis"]
+__all__ = ["Backlash", "rotational_backlash", "circumferential_backlash", "Reach"]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -67,26 +67,51 @@ def _axis_rotation(point: np.ndarray, axis: np.ndarray, angle: float) -> np.ndar
     return T
 
 
-def near_axis(body: Body, T: np.ndarray, point: np.ndarray, axis: np.ndarray, radius: float):
-    """An fcl BVH of the triangles of ``body`` (placed by ``T``, 4x4) that come within
-    ``radius`` (mm) of the axis line through ``point`` along the unit vector ``axis`` (world), or
-    None when that is nearly all of them. A dropped triangle lies wholly farther than
-    ``radius`` from the axis (each of its points is within its longest edge of a vertex), and
-    the kept triangles carry the body's own vertices in their own order, so a query that finds
-    a contact or a distance below ``radius - r`` against a body within ``r`` of the axis gets
-    the very answer the whole mesh gives."""
+def _in_frame(T: np.ndarray, point: np.ndarray, axis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     Rt = np.asarray(T[:3, :3]).T
-    kb = Rt @ axis                           # the axis in the body's frame
-    pb = Rt @ (point - T[:3, 3])
-    tri = body.triangles - pb                # (F, 3, 3)
-    radial = np.linalg.norm(tri - (tri @ kb)[..., None] * kb, axis=2)
-    edge = np.linalg.norm(tri - np.roll(tri, 1, axis=1), axis=2).max(axis=1)
-    keep = np.flatnonzero(radial.min(axis=1) - edge <= radius)
-    if len(keep) > 0.8 * len(tri):
-        return None
-    faces = np.asarray(body.mesh.faces)[keep]
-    used, local = np.unique(faces, return_inverse=True)
-    return bvh_of(np.asarray(body.mesh.vertices)[used], local.reshape(faces.shape))
+    return Rt @ (point - T[:3, 3]), Rt @ axis
+
+
+@dataclass(frozen=True)
+class Reach:
+    """The triangles of body ``name`` that come within ``radius`` (mm) of any of several axis
+    lines (``points``, ``axes``: (m, 3) each, in the body's frame), as one fcl BVH, or None
+    when that is nearly all of them (:meth:`of`). A dropped triangle lies wholly farther than
+    ``radius`` from every axis (each of its points is within its longest edge of a vertex); the
+    kept ones carry the body's own vertices in their own order, so a query against a body
+    within r of one of the axes that finds a contact, or a distance below ``radius - r``, gets
+    the very answer of the whole mesh."""
+
+    name: str
+    points: np.ndarray
+    axes: np.ndarray
+    radius: float
+    bvh: object
+
+    @classmethod
+    def of(cls, body: Body, T: np.ndarray, points: np.ndarray, axis: np.ndarray, radius: float) -> "Reach":
+        """``T`` (m, 4, 4) places the body, ``points`` (m, 3) and the unit ``axis`` (3,) are in
+        world coordinates: one axis per placement."""
+        pb, kb = map(np.array, zip(*(_in_frame(Ti, pi, axis) for Ti, pi in zip(T, points))))
+        tri = body.triangles
+        edge = np.linalg.norm(tri - np.roll(tri, 1, axis=1), axis=2).max(axis=1)
+        keep = np.zeros(len(tri), bool)
+        for p, k in zip(pb, kb):
+            t = tri - p
+            radial = np.linalg.norm(t - (t @ k)[..., None] * k, axis=2)
+            keep |= radial.min(axis=1) - edge <= radius
+        bvh = None
+        if keep.sum() <= 0.8 * len(tri):
+            faces = np.asarray(body.mesh.faces)[keep]
+            used, local = np.unique(faces, return_inverse=True)
+            bvh = bvh_of(np.asarray(body.mesh.vertices)[used], local.reshape(faces.shape))
+        return cls(body.name, pb, kb, float(radius), bvh)
+
+    def covers(self, body: Body, T: np.ndarray, point: np.ndarray, axis: np.ndarray, radius: float) -> bool:
+        """Whether it holds every triangle of ``body`` within ``radius`` of that axis (world)."""
+        pb, kb = _in_frame(T, point, axis)
+        return (body.name == self.name and radius <= self.radius
+                and bool(np.any(np.all(self.points == pb, axis=1) & np.all(self.axes == kb, axis=1))))
 
 
 def rotational_backlash(
@@ -100,6 +125,7 @@ def rotational_backlash(
     max_angle_rad: float,
     tol_rad: float,
     max_step_rad: float | None = None,
+    reach: Reach | None = None,
 ) -> Backlash:
     """Free rotation of ``gear_b`` about its own axis, each way, until it touches ``gear_a``.
 
@@ -109,7 +135,9 @@ def rotational_backlash(
     (r_max: b's farthest vertex from the axis), so a step of ``d / r_max`` cannot reach
     contact and no tooth can be jumped over, whatever the tooth-angle scale; steps are capped
     by ``max_step_rad`` (default ``max_angle_rad / 16``). When the step falls below ``tol_rad``
-    the contact is bracketed with fcl collide and bisected to ``tol_rad``.
+    the contact is bracketed with fcl collide and bisected to ``tol_rad``. Only a's triangles
+    within reach of b are queried (:class:`Reach`; one built for several poses of a sweep may be
+    passed as ``reach``, and is used where it covers this pose): the same answers, sooner.
     Returns a :class:`Backlash`; ``ccw, cw = rotational_backlash(...)`` works.
     """
     T_a = np.asarray(T_a, dtype=np.float64)
@@ -131,8 +159,10 @@ def rotational_backlash(
     # b, turned about the axis, stays within r_max of it: a's triangles farther than
     # r_max + 2 r_max cap from the axis can neither touch it nor come nearer than 2 r_max cap,
     # and from r_max cap on a step is the full cap whatever the distance (the scan is unchanged)
-    near = near_axis(gear_a, T_a, p, k, r_max * (1 + 2 * cap))
-    oa = fcl.CollisionObject(gear_a.bvh if near is None else near, fcl_transform(T_a))
+    radius = r_max * (1 + 2 * cap)
+    if reach is None or not reach.covers(gear_a, T_a, p, k, radius):
+        reach = Reach.of(gear_a, T_a[None], p[None], k, radius)
+    oa = fcl.CollisionObject(gear_a.bvh if reach.bvh is None else reach.bvh, fcl_transform(T_a))
     ob = fcl.CollisionObject(gear_b.bvh, fcl.Transform())
 
     def place(theta: float) -> None:

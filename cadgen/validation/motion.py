@@ -28,7 +28,7 @@ from dataclasses import replace
 import numpy as np
 
 from .assembly import Assembly, alias_body, assembly_transforms, motion_pairs
-from .backlash import rotational_backlash
+from .backlash import Reach, rotational_backlash
 from .engine import check_motion
 
 __all__ = ["run_motion", "backlash_sweep", "fold_gear", "rz", "z_angle"]
@@ -120,11 +120,17 @@ def backlash_sweep(asm: Assembly, theta: np.ndarray) -> dict | None:
     cw = np.empty(len(uniq))
     tol = 2e-4 / rp          # 0.2 um on the pitch circle
     n_q = 0
+    z = np.array([0.0, 0.0, 1.0])
+    planet = asm.bodies["planet"]
+    # the ring's triangles within reach of the planet at any of these poses, cropped once
+    r_planet = float(np.linalg.norm(np.asarray(planet.mesh.vertices)[:, :2], axis=1).max())
+    reach = Reach.of(asm.bodies["ring"], Tf["ring"], Tf["planet"][:, :3, 3], z,
+                     (r_planet + 1e-6) * (1 + 2 * (math.pi / zp) / 16) + 1e-6)
     for k in range(len(uniq)):
         Tp = Tf["planet"][k]
-        bl = rotational_backlash(asm.bodies["ring"], Tf["ring"][k], asm.bodies["planet"], Tp,
-                                 axis_point=Tp[:3, 3], axis_dir=np.array([0.0, 0.0, 1.0]),
-                                 max_angle_rad=math.pi / zp, tol_rad=tol)
+        bl = rotational_backlash(asm.bodies["ring"], Tf["ring"][k], planet, Tp,
+                                 axis_point=Tp[:3, 3], axis_dir=z,
+                                 max_angle_rad=math.pi / zp, tol_rad=tol, reach=reach)
         ccw[k], cw[k] = bl.ccw_rad, bl.cw_rad
         n_q += bl.n_collide + bl.n_distance
     alpha = math.radians(asm.design.gears.pressure_angle_deg)
