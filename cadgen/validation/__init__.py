@@ -11,7 +11,7 @@ may import export, hardware, analysis, design, kinematics, standards and the gro
 Nothing below the commands, report and sweep stages imports validation.
 """
 from .assembly import Assembly, assemble, assembly_transforms, poses_of
-from .backlash import Backlash, circumferential_backlash, rotational_backlash
+from .backlash import Backlash, Reach, circumferential_backlash, rotational_backlash
 from .bodies import Body, Pair
 from .budget import tracer_budget
 from .design_check import check_design
@@ -27,6 +27,6 @@ __all__ = [
     "Assembly", "assemble", "assembly_transforms", "poses_of", "run_motion", "backlash_sweep",
     "tracer_budget",
     "Body", "Pair", "check_motion", "check_motion_plain", "Check", "PairReport", "MotionReport",
-    "Backlash", "rotational_backlash", "circumferential_backlash",
+    "Backlash", "Reach", "rotational_backlash", "circumferential_backlash",
     "watertight", "trimesh_to_manifold", "manifold_to_trimesh",
 ]

@@ -35,7 +35,7 @@ class Panel:
 
 
 def nice_ticks(lo: float, hi: float, n: int = 6) -> list[float]:
-    """About ``n`` round tick values (1, 2 or 5 times a power of ten apart) covering [lo, hi]."""
+    """About ``n`` round tick values (1, 2 or 5 times a power of ten apart) within [lo, hi]."""
     if not (math.isfinite(lo) and math.isfinite(hi)):
         return []
     if hi <= lo:
@@ -43,7 +43,7 @@ def nice_ticks(lo: float, hi: float, n: int = 6) -> list[float]:
     raw = (hi - lo) / max(n - 1, 1)
     mag = 10.0 ** math.floor(math.log10(raw))
     step = next(m * mag for m in (1, 2, 5, 10) if m * mag >= raw)
-    first = math.floor(lo / step + 1e-9) * step
+    first = math.ceil(lo / step - 1e-9) * step
     ticks = []
     k = 0
     while first + k * step <= hi + 1e-9 * step:

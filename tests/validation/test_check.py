@@ -343,3 +343,24 @@ def test_tracer_tolerance_key(out):
     rep = check_design(d, out, poses=8)
     v = rep.verdict("tracer_tolerance", "tracer")
     assert not v.passed and v.value > 0.2     # straightness 0.195 + joint play > 0.2 mm
+
+
+def test_check_svg_chart_is_plain_svg_with_curves_limits_and_gaps():
+    """check.svg is drawn as SVG text: a polyline per run of finite values (a gap where the
+    value is not finite), dashed limit lines, labels, round ticks."""
+    from cadgen.validation.svgplot import Panel, chart_svg, nice_ticks
+    x = np.arange(0.0, 360.0, 1.0)
+    y = 0.5 + 0.1 * np.sin(np.radians(x))
+    y[100:110] = np.inf
+    text = chart_svg(x, [Panel(curves=[("least clearance", y)], limits=[("min", 0.2)],
+                               xlabel="crank angle (deg)", ylabel="mm", title="demo: PASS"),
+                         Panel(curves=[("backlash", np.full(len(x), 0.09))],
+                               limits=[("", 0.01), ("", 0.5)])])
+    root = ET.fromstring(text.split("?>", 1)[1])
+    ns = "{http://www.w3.org/2000/svg}"
+    assert text.startswith("<?xml") and len(root.findall(f"{ns}polyline")) == 3
+    assert len([e for e in root.iter(f"{ns}line") if e.get("stroke-dasharray")]) >= 3
+    words = "".join(t.text or "" for t in root.iter(f"{ns}text"))
+    assert all(w in words for w in ("demo: PASS", "crank angle (deg)", "least clearance", "min"))
+    assert nice_ticks(0.0, 359.0, 9) == [0.0, 50.0, 100.0, 150.0, 200.0, 250.0, 300.0, 350.0]
+    assert nice_ticks(0.18, 0.52, 6) == pytest.approx([0.2, 0.3, 0.4, 0.5])

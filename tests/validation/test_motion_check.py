@@ -12,6 +12,7 @@ import trimesh
 from cadgen.validation import (
     Body,
     Pair,
+    Reach,
     check_motion,
     check_motion_plain,
     circumferential_backlash,
@@ -399,3 +400,29 @@ def test_bad_input_is_named():
         Pair(a="a", b="b", kind="rigid", min_clearance=0.1)
     with pytest.raises(ValueError, match="outside its layer_z"):
         Body(name="z", mesh=box((1, 1, 4)), layer_z=(-1.0, 1.0))
+
+
+def test_rotational_backlash_on_the_cropped_gear_equals_the_whole_mesh():
+    """Reach: the fixed body's triangles out of reach of the turning one are left out of its
+    BVH; every answer, and the scan itself (query counts), is the whole mesh's."""
+    k, w, x0 = 2.0, 2.6, 7.0
+    shaft, _ = keyed_shaft_and_hub(k, w, x0)
+    flange = boolean("-", cylinder(40.0, 4.0, 1024), cylinder(5.3, 10.0, 128),
+                     box((8.0, w, 10.0), centre=(4.0, 0, 0)),
+                     *[cylinder(1.5, 10.0, 64, centre=(30.0 * math.cos(a), 30.0 * math.sin(a), 0))
+                       for a in np.linspace(0, 2 * math.pi, 12, endpoint=False)])
+    hub = Body(name="hub", mesh=flange)
+    T = planar([0.7], x=3.0, y=-2.0, z=1.0)[0]
+    p, z = T[:3, 3], np.array([0.0, 0.0, 1.0])
+    Tb = T @ planar([0.02])[0]
+    cropped = Reach.of(hub, T[None], p[None], z, 8.0)
+    assert cropped.bvh is not None                       # most of the flange is out of reach
+    whole = Reach.of(hub, T[None], p[None], z, 1e9)
+    assert whole.bvh is None and whole.covers(hub, T, p, z, 8.0)
+    assert not cropped.covers(hub, T, p + 0.1, z, 8.0) and not cropped.covers(hub, T, p, z, 9.0)
+    kw = dict(max_angle_rad=0.5, tol_rad=1e-4)
+    res = rotational_backlash(hub, T, shaft, Tb, p, z, **kw)             # crops by itself
+    assert res == rotational_backlash(hub, T, shaft, Tb, p, z, reach=whole, **kw)
+    assert res == rotational_backlash(hub, T, shaft, Tb, p, z, reach=cropped, **kw)
+    truth = math.asin((w / 2) / math.hypot(x0, k / 2)) - math.atan2(k / 2, x0)
+    assert res.ccw_rad == pytest.approx(truth - 0.02, abs=1e-4)
