@@ -16,10 +16,10 @@ import fcl
 import numpy as np
 
 from .bodies import Body
-from .meshes import fcl_transform
+from .meshes import bvh_of, fcl_transform
 from .reports import json_float
 
-__all__ = ["Backlash", "rotational_backlash", "circumferential_backlash"]
+__all__ = ["Backlash", "rotational_backlash", "circumferential_backlash", "Reach"]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -67,6 +67,53 @@ def _axis_rotation(point: np.ndarray, axis: np.ndarray, angle: float) -> np.ndar
     return T
 
 
+def _in_frame(T: np.ndarray, point: np.ndarray, axis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    Rt = np.asarray(T[:3, :3]).T
+    return Rt @ (point - T[:3, 3]), Rt @ axis
+
+
+@dataclass(frozen=True)
+class Reach:
+    """The triangles of body ``name`` that come within ``radius`` (mm) of any of several axis
+    lines (``points``, ``axes``: (m, 3) each, in the body's frame), as one fcl BVH, or None
+    when that is nearly all of them (:meth:`of`). A dropped triangle lies wholly farther than
+    ``radius`` from every axis (each of its points is within its longest edge of a vertex); the
+    kept ones carry the body's own vertices in their own order, so a query against a body
+    within r of one of the axes that finds a contact, or a distance below ``radius - r``, gets
+    the very answer of the whole mesh."""
+
+    name: str
+    points: np.ndarray
+    axes: np.ndarray
+    radius: float
+    bvh: object
+
+    @classmethod
+    def of(cls, body: Body, T: np.ndarray, points: np.ndarray, axis: np.ndarray, radius: float) -> "Reach":
+        """``T`` (m, 4, 4) places the body, ``points`` (m, 3) and the unit ``axis`` (3,) are in
+        world coordinates: one axis per placement."""
+        pb, kb = map(np.array, zip(*(_in_frame(Ti, pi, axis) for Ti, pi in zip(T, points))))
+        tri = body.triangles
+        edge = np.linalg.norm(tri - np.roll(tri, 1, axis=1), axis=2).max(axis=1)
+        keep = np.zeros(len(tri), bool)
+        for p, k in zip(pb, kb):
+            t = tri - p
+            radial = np.linalg.norm(t - (t @ k)[..., None] * k, axis=2)
+            keep |= radial.min(axis=1) - edge <= radius
+        bvh = None
+        if keep.sum() <= 0.8 * len(tri):
+            faces = np.asarray(body.mesh.faces)[keep]
+            used, local = np.unique(faces, return_inverse=True)
+            bvh = bvh_of(np.asarray(body.mesh.vertices)[used], local.reshape(faces.shape))
+        return cls(body.name, pb, kb, float(radius), bvh)
+
+    def covers(self, body: Body, T: np.ndarray, point: np.ndarray, axis: np.ndarray, radius: float) -> bool:
+        """Whether it holds every triangle of ``body`` within ``radius`` of that axis (world)."""
+        pb, kb = _in_frame(T, point, axis)
+        return (body.name == self.name and radius <= self.radius
+                and bool(np.any(np.all(self.points == pb, axis=1) & np.all(self.axes == kb, axis=1))))
+
+
 def rotational_backlash(
     gear_a: Body,
     T_a: np.ndarray,
@@ -78,6 +125,7 @@ def rotational_backlash(
     max_angle_rad: float,
     tol_rad: float,
     max_step_rad: float | None = None,
+    reach: Reach | None = None,
 ) -> Backlash:
     """Free rotation of ``gear_b`` about its own axis, each way, until it touches ``gear_a``.
 
@@ -87,7 +135,9 @@ def rotational_backlash(
     (r_max: b's farthest vertex from the axis), so a step of ``d / r_max`` cannot reach
     contact and no tooth can be jumped over, whatever the tooth-angle scale; steps are capped
     by ``max_step_rad`` (default ``max_angle_rad / 16``). When the step falls below ``tol_rad``
-    the contact is bracketed with fcl collide and bisected to ``tol_rad``.
+    the contact is bracketed with fcl collide and bisected to ``tol_rad``. Only a's triangles
+    within reach of b are queried (:class:`Reach`; one built for several poses of a sweep may be
+    passed as ``reach``, and is used where it covers this pose): the same answers, sooner.
     Returns a :class:`Backlash`; ``ccw, cw = rotational_backlash(...)`` works.
     """
     T_a = np.asarray(T_a, dtype=np.float64)
@@ -102,12 +152,18 @@ def rotational_backlash(
         raise ValueError("max_angle_rad and tol_rad must be > 0")
     k = k / np.linalg.norm(k)
     cap = max_step_rad if max_step_rad is not None else max_angle_rad / 16
-    oa = fcl.CollisionObject(gear_a.bvh, fcl_transform(T_a))
-    ob = fcl.CollisionObject(gear_b.bvh, fcl.Transform())
     counts = {"c": 0, "d": 0}
     wv = np.asarray(gear_b.mesh.vertices) @ T_b[:3, :3].T + T_b[:3, 3] - p
     r_max = float(np.linalg.norm(wv - np.outer(wv @ k, k), axis=1).max())
     r_max = max(r_max, 1e-12)
+    # b, turned about the axis, stays within r_max of it: a's triangles farther than
+    # r_max + 2 r_max cap from the axis can neither touch it nor come nearer than 2 r_max cap,
+    # and from r_max cap on a step is the full cap whatever the distance (the scan is unchanged)
+    radius = r_max * (1 + 2 * cap)
+    if reach is None or not reach.covers(gear_a, T_a, p, k, radius):
+        reach = Reach.of(gear_a, T_a[None], p[None], k, radius)
+    oa = fcl.CollisionObject(gear_a.bvh if reach.bvh is None else reach.bvh, fcl_transform(T_a))
+    ob = fcl.CollisionObject(gear_b.bvh, fcl.Transform())
 
     def place(theta: float) -> None:
         ob.setTransform(fcl_transform(_axis_rotation(p, k, theta) @ T_b))
@@ -118,6 +174,7 @@ def rotational_backlash(
         return fcl.collide(oa, ob, fcl.CollisionRequest(), fcl.CollisionResult()) > 0
 
     def dist(theta: float) -> float:
+        """The least distance: exact below 2 r_max cap, above it at least that (the same step)."""
         place(theta)
         counts["d"] += 1
         return max(float(fcl.distance(oa, ob, fcl.DistanceRequest(), fcl.DistanceResult())), 0.0)
