@@ -17,7 +17,7 @@ it touches another (rotational backlash of a gear mesh).
 Units: lengths in mm, volumes in mm^3, angles in rad unless a name ends in ``_deg``
 (pose labels, usually the crank angle, are only labels: nothing is computed from them).
 
-How it stays fast (see ARCHITECTURE.md, "Mesh checks"):
+How it stays fast (docs/check.md says more):
 
 * every collision structure is built ONCE per body (:class:`Body`): an fcl BVH, a manifold3d
   ``Manifold``, a bounding sphere and the convex-hull vertices; later only transforms move;
