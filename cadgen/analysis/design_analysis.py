@@ -9,6 +9,7 @@ turning-circle diameter against crank angle with its extrema. Results are the ty
 from __future__ import annotations
 
 import math
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -22,6 +23,10 @@ from ..limits import MAX_SAMPLES
 from ..planar import to_xy, unit
 from .results import (AnalysisResult, Axis, CardanSummary, Circle, FourBarSummary, PoseRecord,
                       SampledPath, StraightnessSummary, TracerRecord, TurningCircle)
+
+#: from this many path samples on, the minimum zone runs in a second thread (below it the
+#: thread costs more than it saves)
+PARALLEL_SAMPLES = 100_000
 
 CNAN = complex(math.nan, math.nan)
 
@@ -185,7 +190,11 @@ def analyze(design: Design, at=(), samples: int | None = None,
     # velocity variation is taken over the poses where they exist
     speed = np.abs(tracer.velocity)
     finite = np.isfinite(speed)
-    st = straightness(th, xy, None)
+    # the minimum zone (its convex hull) is the largest single cost of a dense sample; numpy
+    # releases the GIL in its array operations, so a second thread overlaps it with the
+    # turning-circle curve on the second core (the same computations either way)
+    pool = ThreadPoolExecutor(1) if n >= PARALLEL_SAMPLES else None
+    zone = pool.submit(straightness, th, xy, None) if pool else None
     vv = None
     if finite.sum() >= 2 and np.nanmean(speed) > 0:
         vv = velocity_variation(speed[finite])
@@ -196,6 +205,11 @@ def analyze(design: Design, at=(), samples: int | None = None,
                             max=float(np.nanmax(d_w)) if defined else math.nan,
                             theta=None if samples is None else th,
                             d_w=None if samples is None else d_w)
+    if pool:
+        st = zone.result()
+        pool.shutdown()
+    else:
+        st = straightness(th, xy, None)
     return AnalysisResult(
         name=design.name, kind=design.kind, summary=_summary(design, mech),
         poses=tuple(pose_records(design, at)),
