@@ -119,14 +119,20 @@ def check(design, out: str | Path = "out", *, poses: int | None = None, cache: b
     return report
 
 
-def check_inputs(design, *, poses: int | None = None) -> None:
-    """Raise the input errors a check of ``design`` would meet (the pose count, the layout's
-    stacking rules) before any part is built, so a multi-design run fails before it starts."""
+def check_poses(poses: int | None) -> None:
+    """A DesignError naming ``--poses`` unless it is None (the design's checks.samples) or in
+    1..MAX_POSES."""
     from .errors import DesignError
-    from .hardware import layout
     from .limits import MAX_POSES
     if poses is not None and not 1 <= poses <= MAX_POSES:
         raise DesignError("--poses", f"must be in 1..{MAX_POSES}, got {poses}")
+
+
+def check_inputs(design, *, poses: int | None = None) -> None:
+    """Raise the input errors a check of ``design`` would meet (the pose count, the layout's
+    stacking rules) before any part is built, so a multi-design run fails before it starts."""
+    from .hardware import layout
+    check_poses(poses)
     layout(design)
 
 
@@ -161,5 +167,5 @@ def to_cadquery(design):
 
 
 __all__ = ["parse_set_args", "load_design", "analyze", "load_spec", "synthesize",
-           "synthesize_from_nomogram", "build", "check", "check_inputs",
+           "synthesize_from_nomogram", "build", "check", "check_poses", "check_inputs",
            "write_junit", "parse_formats", "nomogram", "report", "sweep", "to_cadquery", "FORMATS"]

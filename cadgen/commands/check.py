@@ -25,8 +25,9 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     from pathlib import Path
 
-    from ..api import check, check_inputs, load_design, write_junit
+    from ..api import check, check_inputs, check_poses, load_design, write_junit
     from ..errors import CheckFailed
+    check_poses(args.poses)
     designs = [load_design(p, args.overrides) for p in args.design]  # all inputs first: exit 2
     for d in designs:        # layout errors (hardware.pin_protrusion, spacer_diameter) too
         check_inputs(d, poses=args.poses)

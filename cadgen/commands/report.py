@@ -28,11 +28,9 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     import sys
 
-    from ..api import load_design, report
+    from ..api import check_poses, load_design, report
     from ..errors import CheckFailed, DesignError
-    from ..limits import MAX_POSES
-    if args.poses is not None and not 1 <= args.poses <= MAX_POSES:
-        raise DesignError("--poses", f"must be in 1..{MAX_POSES}, got {args.poses}")
+    check_poses(args.poses)
     if args.at is not None and not (-1e6 < args.at < 1e6):
         raise DesignError("--at", f"must be a crank angle in degrees, got {args.at}")
     design = load_design(args.design, args.overrides)
