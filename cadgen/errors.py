@@ -8,13 +8,25 @@ class CadgenError(Exception):
     exit_code = 2
 
 
+#: longest key or message a DesignError shows (a 1 MB value must not make a 1 MB "line")
+MAX_SHOWN = 300
+
+
+def _one_line(text: str) -> str:
+    """``text`` on one line (line breaks shown as \\n) and at most MAX_SHOWN characters."""
+    text = str(text).replace("\r", "\\r").replace("\n", "\\n")
+    return text if len(text) <= MAX_SHOWN else text[:MAX_SHOWN - 3] + "..."
+
+
 class DesignError(CadgenError, ValueError):
-    """Bad design or spec value; the message names the key: ``linkage.crank: must be > 0, got -3``."""
+    """Bad design or spec value; the message names the key: ``linkage.crank: must be > 0, got -3``.
+
+    Key and message are kept on one line and cut to :data:`MAX_SHOWN` characters each."""
 
     def __init__(self, key: str, message: str):
-        self.key = key
-        self.message = message
-        super().__init__(f"{key}: {message}" if key else message)
+        self.key = _one_line(key)
+        self.message = _one_line(message)
+        super().__init__(f"{self.key}: {self.message}" if self.key else self.message)
 
 
 class ParameterError(ValueError):

@@ -27,7 +27,8 @@ from .tables import TABLE_KEYS, Checks, Gears, Hardware, check_tables
 from .values import REQUIRED, fmt, integer, number, one_of, pair, positive, read_table, string
 
 SCHEMA = 1
-SLUG = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_-]{0,63}$")
+#: \A and \Z: "$" would also match before a trailing newline ("hoeken\n" is no slug)
+SLUG = re.compile(r"\A[A-Za-z0-9][A-Za-z0-9_-]{0,63}\Z")
 
 
 # ----------------------------------------------------------------------------- the schema

@@ -248,3 +248,25 @@ def test_gear_pair_errors_name_the_same_key_as_the_message_did(z, x, ha, hf, und
             assert exc.key == _word_key(str(perr)), (exc, getattr(perr, "param", None))
         return
     assert perr is None
+
+
+def test_name_with_trailing_newline_is_no_slug(tmp_path, capsys):
+    """'$' matched before a trailing newline, so "hoeken\\n" passed and made out/hoeken\\n/."""
+    text = HOEKEN.read_text().replace('name = "hoeken"', 'name = "hoeken\\n"')
+    assert 'name = "hoeken\\n"' in text
+    f = tmp_path / "d.toml"
+    f.write_text(text)
+    rc = main(["build", str(f), "-o", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert rc == 2 and "name: must be a plain slug" in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_huge_value_gives_one_short_line(capsys):
+    """A 1 MB value with a line break: the error is still one line of a few hundred characters."""
+    big = "x" * 1_000_000 + "\nsecond line"
+    rc = main(["analyze", str(HOEKEN), "--set", f"linkage.branch={big}"])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert err.count("\n") == 1 and len(err) < 800, len(err)
+    assert err.startswith("cadgen analyze: linkage.branch: must be one of 'open', 'crossed'")
