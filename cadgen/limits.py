@@ -11,5 +11,8 @@ MAX_SAMPLES = 1_000_000
 MAX_POSES = 36_000
 #: poses on the report's crank slider (a page, not a proof: the check keeps its own count)
 MAX_REPORT_POSES = 361
+#: teeth of a Cardan ring gear (linkage.ring_teeth): 8..MAX_RING_TEETH; beyond it the tooth
+#: geometry is lost in floating point long before any real gear (module 0.5: a 1 m ring)
+MAX_RING_TEETH = 2000
 #: variants of one sweep plan (grid size or --samples of a Latin hypercube)
 MAX_VARIANTS = 10_000_000

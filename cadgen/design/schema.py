@@ -21,7 +21,7 @@ from typing import Any
 
 from ..errors import DesignError
 from ..kinematics import CardanPair, FourBar
-from ..limits import MAX_SAMPLES
+from ..limits import MAX_RING_TEETH, MAX_SAMPLES
 from .overrides import apply_overrides
 from .tables import TABLE_KEYS, Checks, Gears, Hardware, check_tables
 from .values import REQUIRED, fmt, integer, number, one_of, pair, positive, read_table, string
@@ -177,8 +177,8 @@ def from_dict(data: dict, *, source: str | None = None) -> Design:
     lk = read_table(data, "linkage", keys)
     if kind == "cardan":
         z = lk["ring_teeth"]
-        if z < 8:
-            raise DesignError("linkage.ring_teeth", f"must be >= 8, got {z}")
+        if not 8 <= z <= MAX_RING_TEETH:
+            raise DesignError("linkage.ring_teeth", f"must be in 8..{MAX_RING_TEETH}, got {z}")
         if z % 2:
             raise DesignError("linkage.ring_teeth", f"must be even (planet teeth = ring_teeth / 2), got {z}")
         linkage: FourBarSpec | CardanSpec = CardanSpec(**lk)

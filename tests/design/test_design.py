@@ -270,3 +270,11 @@ def test_huge_value_gives_one_short_line(capsys):
     assert rc == 2
     assert err.count("\n") == 1 and len(err) < 800, len(err)
     assert err.startswith("cadgen analyze: linkage.branch: must be one of 'open', 'crossed'")
+
+
+@pytest.mark.parametrize("z", [6, 2001, 2**63])
+def test_ring_teeth_out_of_range_names_ring_teeth(z, capsys):
+    """2**63 teeth used to be blamed on gears.profile_shift (a pointed tooth)."""
+    rc = main(["analyze", str(CARDAN), "--set", f"linkage.ring_teeth={z}"])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.startswith(f"cadgen analyze: linkage.ring_teeth: must be in 8..2000, got {z}")
