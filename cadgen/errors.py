@@ -9,7 +9,7 @@ class CadgenError(Exception):
 
 
 #: longest key or message a DesignError shows (a 1 MB value must not make a 1 MB "line")
-MAX_SHOWN = 300
+MAX_SHOWN = 1000
 
 
 def _one_line(text: str) -> str:
