@@ -5,7 +5,7 @@ Imports the ground floor only (:mod:`cadgen.errors`); validation is :mod:`cadgen
 """
 from __future__ import annotations
 
-import json
+import copy
 import tomllib
 from typing import Any
 
@@ -22,7 +22,7 @@ def parse_value(text: str) -> Any:
 
 def apply_overrides(data: dict, overrides: dict[str, Any] | None) -> dict:
     """Apply {"linkage.crank": 21, ...} to the raw data (a deep copy is returned)."""
-    data = json.loads(json.dumps(data))
+    data = copy.deepcopy(data)   # not a JSON round trip: TOML dates and times are no JSON
     for dotted, value in (overrides or {}).items():
         parts = dotted.split(".")
         if not all(parts):

@@ -237,8 +237,12 @@ def variant_overrides(values: dict, varies: list[Vary], raw: dict) -> dict:
 
 
 def base_digest(raw: dict) -> str:
-    """SHA-256 of the base design data (--set overrides applied), as :attr:`Design.digest`."""
-    return hashlib.sha256(json.dumps(raw, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
+    """SHA-256 of the base design data (--set overrides applied), as :attr:`Design.digest`.
+
+    A value JSON cannot hold (a TOML date) is hashed as its text: such a design fails its own
+    validation in every variant, which the table records; it must not stop the sweep here."""
+    blob = json.dumps(raw, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(blob.encode()).hexdigest()
 
 
 def variant_key(digest: str, overrides: dict) -> str:

@@ -278,3 +278,21 @@ def test_ring_teeth_out_of_range_names_ring_teeth(z, capsys):
     rc = main(["analyze", str(CARDAN), "--set", f"linkage.ring_teeth={z}"])
     err = capsys.readouterr().err
     assert rc == 2 and err.startswith(f"cadgen analyze: linkage.ring_teeth: must be in 8..2000, got {z}")
+
+
+@pytest.mark.parametrize("where, key", [
+    ('description = 1979-05-27', "description: must be a string, got datetime.date(1979, 5, 27)"),
+    ('\n[hardware]\nmaterial = 1979-05-27T07:32:00Z', "hardware.material: must be a string, got datetime"),
+    ('\n[extra]\nwhen = 07:32:00', "extra: unknown key"),
+])
+def test_toml_dates_and_times_are_named_not_a_traceback(tmp_path, capsys, where, key):
+    """Overrides were applied through a JSON round trip, which TOML dates and times do not survive."""
+    text = HOEKEN.read_text()
+    text = (text.replace('description = "Hoeken straight-line linkage, crank 20 mm"', where)
+            if where.startswith("description") else text + where + "\n")
+    f = tmp_path / "d.toml"
+    f.write_text(text)
+    for cmd in ("analyze", "build"):
+        rc = main([cmd, str(f), "-o", str(tmp_path / "out")] if cmd == "build" else [cmd, str(f)])
+        err = capsys.readouterr().err
+        assert rc == 2 and err.startswith(f"cadgen {cmd}: {key}"), err

@@ -345,3 +345,17 @@ def test_later_part_file_wins_within_one_second(tmp_path):
         write_records(parts, [{"v": RECORD_VERSION, "key": "k", "i": i,
                                "steps": ["build"] if i < 19 else ["analyze", "build"]}])
     assert read_records(parts)["k"]["i"] == 19
+
+
+def test_a_toml_date_in_the_base_design_is_recorded_not_a_traceback(tmp_path, capsys):
+    """The base digest was a plain JSON dump, which a TOML date broke with a TypeError."""
+    f = tmp_path / "d.toml"
+    f.write_text(HOEKEN.read_text() + "\n[hardware]\nmaterial = 1979-05-27\n")
+    rc = main(["sweep", str(f), "--vary", "linkage.crank=19:21:2", "-o", str(tmp_path / "out"),
+               "--no-progress", "-q"])
+    err = capsys.readouterr().err
+    assert rc == 1 and "no variant passes" in err and "Traceback" not in err
+    with open(tmp_path / "out" / "hoeken" / "sweep" / "sweep.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [r["status"] for r in rows] == ["error", "error"]
+    assert all("hardware.material: must be a string" in r["error"] for r in rows)
