@@ -13,7 +13,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Iterable
 
-#: the file formats ``build`` writes by default
+#: the file formats ``build`` writes by default; the same tuple as ``cadgen.export.FORMATS``
+#: (kept here so the command line's help needs no export import; a test keeps them equal)
 FORMATS = ("step", "stl", "3mf", "dxf", "svg")
 
 

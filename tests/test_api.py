@@ -36,8 +36,6 @@ def test_api_doc_script_runs(tmp_path):
         assert line.endswith("PASS" if check["passed"] else "FAIL")
         assert (folder / "bom.json").is_file() and any(folder.glob("stl/*.stl"))
         # the printed figures are the analysis the CLI gives for the same overrides
-        d = cadgen.load_design(ROOT / "designs" / "hoeken.toml",
-                               overrides={"linkage.crank": crank})
         st = json.loads(subprocess.run(
             [sys.executable, "-m", "cadgen.cli", "analyze", str(ROOT / "designs" / "hoeken.toml"),
              "--json", "--set", f"linkage.crank={crank}"], capture_output=True, text=True,
@@ -64,3 +62,8 @@ def test_public_names():
     for name in ("load_design", "analyze", "load_spec", "synthesize", "build", "check", "report",
                  "sweep", "to_cadquery"):
         assert callable(getattr(cadgen, name)), name
+
+
+def test_api_formats_are_the_export_formats():
+    from cadgen.export import FORMATS
+    assert cadgen.FORMATS == FORMATS

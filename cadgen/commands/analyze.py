@@ -70,7 +70,7 @@ def format_table(d: dict) -> str:
         g, e = d["gears"], d["ellipse"]
         lines.append(f"  gears   ring {g['ring_teeth']} / planet {g['planet_teeth']} teeth, module "
                      f"{g['module']}, pitch radii R {g['ring_pitch_radius']} r {g['planet_pitch_radius']} mm")
-        lines.append(f"  tracer path  " + ("straight diameter" if e["straight"] else "ellipse") +
+        lines.append("  tracer path  " + ("straight diameter" if e["straight"] else "ellipse") +
                      f", semi-axes {e['semi_major']:.4f} / {e['semi_minor']:.4f} mm, "
                      f"major axis at {e['major_angle_deg']:.2f} deg")
     s = d["straightness"]

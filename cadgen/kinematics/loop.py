@@ -56,8 +56,9 @@ class LoopSolution:
         """The coupler plane (reference point A) as a :class:`BodyMotion`; rates not solved
         (below ``order``) are nan."""
         z2 = self.A
-        nan = np.full(np.shape(z2), np.nan)
-        rate = lambda x: nan if x is None else x   # noqa: E731
+
+        def rate(x):
+            return np.full(np.shape(z2), np.nan) if x is None else x
         return BodyMotion(
             input_angle=self.theta, ref=z2, v_ref=1j * z2, a_ref=-z2, j_ref=-1j * z2,
             angle=np.where(self.ok, np.angle(self.z3), np.nan), omega=rate(self.omega3),

@@ -1,7 +1,6 @@
 """`cadgen build`: every design builds; files are sound; rebuilds are cached; failures are atomic."""
 import csv
 import json
-import math
 import shutil
 import zipfile
 
@@ -11,9 +10,8 @@ import pytest
 pytest.importorskip("build123d")
 
 from cadgen.cli import main
-from cadgen.design.schema import load_design
 
-from _builds import BY_NAME, built, shapes
+from _builds import BY_NAME, built
 from conftest import ROOT
 
 STEMS = sorted(BY_NAME)

@@ -7,7 +7,7 @@ import pytest
 pytest.importorskip("build123d")
 
 from cadgen.design.tables import fitted
-from cadgen.hardware.layout import GearSpec, PinSpec, PlateSpec, SpacerSpec, outline_polygon
+from cadgen.hardware.layout import PinSpec, PlateSpec, SpacerSpec, outline_polygon
 
 from _builds import BY_NAME, shapes
 

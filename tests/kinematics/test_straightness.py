@@ -19,7 +19,6 @@ from scipy.spatial import ConvexHull
 from cadgen.kinematics.straightness import (Interval, StraightnessResult, Zone,
                                             longest_interval_within, minimum_zone,
                                             straightness, velocity_variation)
-from cadgen.kinematics import straightness as S
 from cadgen.kinematics.hull import hull_indices
 
 

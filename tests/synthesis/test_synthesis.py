@@ -11,7 +11,7 @@ from cadgen import analyze, load_design
 from cadgen.cli import main
 from cadgen.errors import DesignError
 from cadgen.kinematics import CardanPair, FourBar
-from cadgen.synthesis import LineProblem, load_spec, optimize_line, rau, spec_from_dict
+from cadgen.synthesis import load_spec, rau, spec_from_dict
 from cadgen.synthesis.kernels import batch_pose, best_tracer_lp
 
 ROOT = Path(__file__).resolve().parents[2]

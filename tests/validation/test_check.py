@@ -20,7 +20,7 @@ from cadgen.validation import (assemble, assembly_transforms, check_design, pose
                                tracer_budget)
 from cadgen.cli import main
 from cadgen.design.schema import load_design
-from cadgen.hardware.layout import PinSpec, layout
+from cadgen.hardware.layout import layout
 
 from conftest import DESIGNS, ROOT
 
