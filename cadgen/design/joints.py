@@ -1,0 +1,114 @@
+"""The joints of a design and the fitted interfaces each is made of (pure numbers; no CAD).
+
+A joint (four-bar ``A0 B0 A B T``, Cardan ``O A T``) is a pin or shaft and the bores of the
+members it joins; each bore on it is an :class:`Interface` with its own ISO 286 fit (or the
+``"clearance"`` option) and a *role*:
+
+- ``"turning"``: the member rotates on the pin. At maximum material (smallest bore, largest pin)
+  it must still clear; a transition or interference fit there is a design error.
+- ``"fixed"``: the pin is held in the member (pressed, keyed, screwed). Any fit is allowed.
+
+Either role contributes play: the member may sit anywhere within its radial clearance, half of
+the diametral clearance ``hole - pin`` when positive. The offset of a joint's last member from
+its first is at most the sum of its interfaces' radial clearances (:func:`joint_play`); with two
+equal running fits that is the bore minus the pin diameter, the model the error budget used
+before the interfaces had names.
+
+This module is the one place that says which interfaces a joint has and which fit each gets;
+the layout (bore and pin sizes), the validation (fits at both extremes, the error budget) and
+the drawings read it. Knows the [hardware] table and the ISO 286 tables; imports
+:mod:`cadgen.standards.fits`, :mod:`cadgen.design.tables` and the ground floor.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..standards import fits
+from .tables import Hardware
+
+__all__ = ["Interface", "interfaces", "joint_play", "ROLES", "BASES"]
+
+ROLES = ("turning", "fixed")
+#: what a joint's play is taken at: least material (every clearance at its largest, the worst
+#: case), the middle of the zones, or maximum material (every clearance at its smallest)
+BASES = ("least_material", "mean", "maximum_material")
+
+
+@dataclass(frozen=True, kw_only=True)
+class Interface:
+    """One bore of ``member`` on the pin or shaft of ``joint``, with its fit (mm, diametral)."""
+
+    joint: str
+    member: str           # the member whose bore this is: "base", "crank", "planet", ...
+    role: str             # "turning" or "fixed"
+    fit: str              # ISO 286 "H7/g6", or "clearance" (hardware.hole_clearance)
+    nominal: float        # nominal diameter of pin and bore
+    min_clearance: float  # at maximum material; negative = interference
+    max_clearance: float  # at least material
+    mean_clearance: float  # both at the middle of their zones
+
+    def clearance(self, basis: str = "least_material") -> float:
+        """Diametral clearance (mm) at a basis of :data:`BASES`."""
+        return {"least_material": self.max_clearance, "mean": self.mean_clearance,
+                "maximum_material": self.min_clearance}[basis]
+
+    @property
+    def interferes(self) -> bool:
+        """True when the bore can be smaller than the pin within tolerance."""
+        return self.min_clearance < 0
+
+    def to_dict(self) -> dict:
+        return {"joint": self.joint, "member": self.member, "role": self.role, "fit": self.fit,
+                "nominal": self.nominal, "min_clearance": self.min_clearance,
+                "max_clearance": self.max_clearance, "mean_clearance": self.mean_clearance}
+
+
+def _interface(hw: Hardware, joint: str, member: str, role: str, fit_text: str,
+               nominal: float) -> Interface:
+    if fit_text == "clearance":
+        c = hw.hole_clearance
+        lo = hi = mean = c
+    else:
+        f = fits.fit(fit_text, nominal)
+        lo, hi, mean = f.min_clearance, f.max_clearance, f.mean_clearance
+    return Interface(joint=joint, member=member, role=role, fit=fit_text, nominal=nominal,
+                     min_clearance=lo, max_clearance=hi, mean_clearance=mean)
+
+
+#: joint -> (pin or shaft, the members with a bore on it, first to last); the stylus T has
+#: one bore (the tracer's part) and no second member
+FOURBAR_MEMBERS = {"A0": ("shaft", ("base", "crank")), "B0": ("pin", ("base", "walker")),
+                   "A": ("pin", ("crank", "coupler")), "B": ("pin", ("walker", "coupler")),
+                   "T": ("pin", ("coupler",))}
+CARDAN_MEMBERS = {"O": ("shaft", ("base", "carrier")), "A": ("pin", ("carrier", "planet")),
+                  "T": ("pin", ("tracer_plate",))}
+
+
+def interfaces(design) -> list[Interface]:
+    """Every fitted interface of the design, joint by joint (in the joint order of the kind).
+
+    Today every bore gets ``hardware.fit``; the stylus is held in its bore (``"fixed"``) and
+    every other member turns on its pin or shaft. The machine-element work assigns fits per
+    role here (a pin pressed into the base, a hub keyed to its shaft).
+    """
+    hw = design.hardware
+    members = FOURBAR_MEMBERS if design.kind == "fourbar" else CARDAN_MEMBERS
+    out = []
+    for joint, (what, ms) in members.items():
+        nominal = hw.shaft_diameter if what == "shaft" else hw.pin_diameter
+        for m in ms:
+            role = "fixed" if joint == "T" else "turning"
+            out.append(_interface(hw, joint, m, role, hw.fit, nominal))
+    return out
+
+
+def joint_play(design, basis: str = "least_material") -> dict[str, float]:
+    """{joint: the largest offset (mm) of its last member from its first}: the sum of its
+    interfaces' radial clearances (half the diametral clearance, none where it interferes)
+    at ``basis`` (:data:`BASES`)."""
+    if basis not in BASES:
+        raise ValueError(f"basis must be one of {BASES}, got {basis!r}")
+    out: dict[str, float] = {}
+    for itf in interfaces(design):
+        out[itf.joint] = out.get(itf.joint, 0.0) + max(itf.clearance(basis), 0.0) / 2
+    return out
