@@ -108,6 +108,7 @@ class Hardware(_Table):
     shaft_diameter: float = key(positive, 6.0)           # nominal input shaft diameter
     fit: str = key(fit_text, "H7/g6")                    # ISO 286 running fit, or "clearance"
     hole_clearance: float = key(nonneg, 0.2)             # diametral clearance when fit = "clearance"
+    center_distance_tol: float = key(nonneg, 0.02)       # +- on every link's bore centre distance
     min_wall: float = key(positive, 1.5)                 # least material around a bore
     layer_gap: float = key(positive, 1.0)                # axial gap between stacked parts
     fillet_radius: float = key(nonneg, 3.0)              # fillets between link web and bosses
