@@ -60,10 +60,21 @@ class Arc:
 
 @dataclass(frozen=True)
 class Hole:
+    """A hole through a plate at (x, y), modelled at diameter ``d`` (mm).
+
+    ``role`` says what it is for ("pin A", "mount", ...). ``kind`` says how a shop makes it:
+    "through" (cut or drilled at ``d``), "ream" (a fitted bore: ``d`` is the finished size at the
+    middle of the ISO 286 zone ``fit``, e.g. "H7"; cut undersize and reamed), "tap" (a threaded
+    hole: ``d`` is the tap drill, ``thread`` the designation, e.g. "M2.5").
+    """
+
     x: float
     y: float
     d: float
     role: str = ""
+    kind: str = "through"
+    fit: str = ""
+    thread: str = ""
 
 
 @dataclass(frozen=True, kw_only=True)
