@@ -10,13 +10,13 @@ from .overrides import apply_overrides, parse_set_args, parse_value
 from .schema import (CARDAN_KEYS, EXTRA_TABLES, FOURBAR_KEYS, LINKAGE_COMMON, MOTION_KEYS, SCHEMA,
                      SLUG, CardanSpec, Design, FourBarSpec, Motion, from_dict, load_design,
                      read_toml)
-from .tables import (TABLE_KEYS, Checks, Gears, Hardware, bore, fitted, gear_pair, shaft_bore)
+from .tables import (TABLE_KEYS, Checks, Gears, Hardware, Load, bore, fitted, gear_pair, shaft_bore)
 from .values import (REQUIRED, boolean, count, integer, nonneg, number, one_of, pair, pos_int,
                      positive, read_table, string)
 
 __all__ = ["apply_overrides", "parse_set_args", "parse_value", "CARDAN_KEYS", "EXTRA_TABLES",
            "FOURBAR_KEYS", "LINKAGE_COMMON", "MOTION_KEYS", "SCHEMA", "SLUG", "CardanSpec",
            "Design", "FourBarSpec", "Motion", "from_dict", "load_design", "read_toml",
-           "TABLE_KEYS", "Checks", "Gears", "Hardware", "bore", "fitted", "gear_pair",
+           "TABLE_KEYS", "Checks", "Gears", "Hardware", "Load", "bore", "fitted", "gear_pair",
            "shaft_bore", "REQUIRED", "boolean", "count", "integer", "nonneg", "number", "one_of",
            "pair", "pos_int", "positive", "read_table", "string"]

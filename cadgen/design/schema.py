@@ -23,7 +23,7 @@ from ..errors import DesignError
 from ..kinematics import CardanPair, FourBar
 from ..limits import MAX_RING_TEETH, MAX_SAMPLES
 from .overrides import apply_overrides
-from .tables import TABLE_KEYS, Checks, Gears, Hardware, check_tables
+from .tables import TABLE_KEYS, Checks, Gears, Hardware, Load, check_tables
 from .values import REQUIRED, fmt, integer, number, one_of, pair, positive, read_table, string
 
 SCHEMA = 1
@@ -127,6 +127,7 @@ class Design:
     hardware: Hardware = field(default_factory=Hardware)
     gears: Gears = field(default_factory=Gears)
     checks: Checks = field(default_factory=Checks)
+    load: Load = field(default_factory=Load)
     source: str | None = None
     data: dict = field(default_factory=dict, repr=False)   # the merged raw TOML data
 
@@ -201,8 +202,10 @@ def from_dict(data: dict, *, source: str | None = None) -> Design:
     hw, gears, checks = (Hardware(**read_table(data, "hardware", TABLE_KEYS["hardware"])),
                          Gears(**read_table(data, "gears", TABLE_KEYS["gears"])),
                          Checks(**read_table(data, "checks", TABLE_KEYS["checks"])))
+    load = Load(**read_table(data, "load", TABLE_KEYS["load"]))
     design = Design(schema=schema, name=name, description=description, linkage=linkage,
-                    motion=motion, hardware=hw, gears=gears, checks=checks, source=source, data=data)
+                    motion=motion, hardware=hw, gears=gears, checks=checks, load=load,
+                    source=source, data=data)
     _check_motion(design)
     check_tables(kind, linkage, hw, gears, checks)
     return design

@@ -1,4 +1,4 @@
-"""The optional design tables beyond [linkage] and [motion]: [hardware], [gears], [checks].
+"""The optional design tables beyond [linkage] and [motion]: [hardware], [gears], [checks], [load].
 
 Each table is a frozen, keyword-only dataclass (:class:`Hardware`, :class:`Gears`,
 :class:`Checks`) whose fields declare, once, their type, default and value check (the field's
@@ -155,10 +155,54 @@ class Checks(_Table):
     tracer_tolerance: float = key(nonneg, 0.0)           # straightness + joint play budget (mm)
     mesh_linear: float = key(positive, 0.01)             # STL/3MF chordal tolerance (mm)
     mesh_angular_deg: float = key(positive, 5.0)         # STL/3MF angular tolerance (deg)
+    min_safety: float = key(nonneg, 0.0)                 # least static and fatigue safety (0: off)
+
+
+def window(key: str, v: Any):
+    """"motion" (the design's crank interval) or [start, end] crank angles (deg), start < end."""
+    if v == "motion":
+        return v
+    lo, hi = pair(key, v)
+    if not lo < hi <= lo + 360.0:
+        raise DesignError(key, f'must be "motion" or [start, end] deg with start < end <= start + 360, '
+                               f"got [{_f(lo)}, {_f(hi)}]")
+    return (lo, hi)
+
+
+def gravity(key: str, v: Any):
+    """"off", or the acceleration of gravity [gx, gy, gz] (m/s^2) in the design's world frame
+    (z up from the base plate)."""
+    if v == "off":
+        return v
+    if not isinstance(v, list) or len(v) != 3:
+        raise DesignError(key, f'must be "off" or [gx, gy, gz] in m/s^2, e.g. [0, 0, -9.81], got {v!r}')
+    return tuple(number(f"{key}[{i}]", x) for i, x in enumerate(v))
+
+
+def fraction(key: str, v: Any) -> float:
+    x = nonneg(key, v)
+    if x >= 1:
+        raise DesignError(key, f"must be in [0, 1), got {_f(x)}")
+    return x
+
+
+@dataclass(frozen=True, kw_only=True)
+class Load(_Table):
+    """The [load] table: speed, process force, gravity, friction, duty (docs/loads.md)."""
+
+    crank_speed_rpm: float = key(nonneg, 540.0)          # constant input speed (ISO 500: 540, 1000)
+    force: tuple[float, float] = key(pair, (0.0, 0.0))   # constant force on the tracer [Fx, Fy] (N)
+    work_force: float = key(nonneg, 0.0)                 # force against the tracer's velocity (N)
+    work_window_deg: Any = key(window, "motion")         # crank interval of the work stroke
+    gravity: Any = key(gravity, (0.0, 0.0, -9.81))       # [gx, gy, gz] m/s^2, or "off"
+    friction: float = key(fraction, 0.0)                 # joint friction coefficient (Coulomb)
+    duty_cycles: float = key(positive, 1e7)              # load cycles over the life (fatigue)
+    flywheel_coefficient: float = key(positive, 0.02)    # speed fluctuation (w_max - w_min) / w_mean
 
 
 #: table name -> its dataclass, in file order
-TABLE_TYPES: dict[str, type[_Table]] = {"hardware": Hardware, "gears": Gears, "checks": Checks}
+TABLE_TYPES: dict[str, type[_Table]] = {"hardware": Hardware, "gears": Gears, "checks": Checks,
+                                        "load": Load}
 #: table name -> {key: (check, default)}
 TABLE_KEYS: dict[str, dict[str, tuple[Callable, Any]]] = {n: t.keys() for n, t in TABLE_TYPES.items()}
 

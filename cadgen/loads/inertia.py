@@ -1,0 +1,191 @@
+"""Mass properties of the moving parts and of the bodies they ride on.
+
+Knows: a part's mass, centroid and polar moment of inertia in its own frame
+(:class:`PartMass`), either read from the built solid's recorded properties (OCCT's volume,
+centre of mass and matrix of inertia, which the export stage writes into each cached part's
+props.json) or estimated without CAD from the plain part spec:
+
+- plate (link, carrier, tracer plate): the outline's polygon (arcs sampled at 0.02 mm chords)
+  by the shoelace moments, minus every hole as a full disc, times the thickness;
+- pin, spacer: a full cylinder / tube (end chamfers ignored);
+- planet gear: a disc to the root circle plus the tooth band (root to tip) half filled, minus
+  the bore and the plate screws (the tooth band's true area differs by a few per cent of the
+  band: a documented estimate).
+
+A body (crank, coupler, walker; carrier, planet) collects the parts riding on it and the pins
+and spacers at its joints: the shaft and spacers at A0 / O and the pin at A ride on the crank /
+carrier, the pin at B on the walker, the tracer pin on the coupler / planet; parts at a fixed
+joint (B0) and fixed parts do not move. Units out: kg, mm (centroid, in the body frame),
+kg mm^2 (about the centroid). Imports numpy, the hardware specs and layout (plain data).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..hardware.specs import GearSpec, PinSpec, PlateSpec, SpacerSpec, outline_polygon
+
+#: which body a part at a joint rides on, per linkage kind (None: fixed)
+JOINT_BODY = {"fourbar": {"A0": "crank", "A": "crank", "B": "walker", "T": "coupler", "B0": None},
+              "cardan": {"O": "carrier", "A": "carrier", "T": "planet"}}
+BODIES = {"fourbar": ("crank", "coupler", "walker"), "cardan": ("carrier", "planet")}
+
+
+@dataclass(frozen=True)
+class PartMass:
+    """mass (kg), centroid (x, y) in the part frame (mm), Izz about the centroid (kg mm^2),
+    source "solid" (the built solid's properties) or "estimate" (from the spec)."""
+
+    mass: float
+    cx: float
+    cy: float
+    izz: float
+    source: str = "estimate"
+
+
+@dataclass(frozen=True)
+class BodyMass:
+    """A moving body: mass (kg), centroid (complex, body frame, mm), Izz about it (kg mm^2),
+    and the parts it collects."""
+
+    mass: float
+    centroid: complex
+    izz: float
+    parts: tuple[str, ...]
+
+    def to_dict(self) -> dict:
+        return {"mass_kg": self.mass, "centroid_mm": [self.centroid.real, self.centroid.imag],
+                "izz_kg_mm2": self.izz, "parts": list(self.parts)}
+
+
+def _polygon_moments(P: np.ndarray) -> tuple[float, float, float, float]:
+    """(area, Sx = integral x dA, Sy, J0 = integral (x^2 + y^2) dA) of a closed CCW polygon."""
+    x, y = P[:, 0], P[:, 1]
+    x1, y1 = np.roll(x, -1), np.roll(y, -1)
+    cr = x * y1 - x1 * y
+    A = cr.sum() / 2
+    Sx = ((x + x1) * cr).sum() / 6
+    Sy = ((y + y1) * cr).sum() / 6
+    Ixx = ((y * y + y * y1 + y1 * y1) * cr).sum() / 12     # integral y^2
+    Iyy = ((x * x + x * x1 + x1 * x1) * cr).sum() / 12     # integral x^2
+    return A, Sx, Sy, Ixx + Iyy
+
+
+def _disc(x, y, d):
+    r = d / 2
+    A = math.pi * r * r
+    return A, A * x, A * y, A * r * r / 2 + A * (x * x + y * y)
+
+
+def _from_area(m_per_area, A, Sx, Sy, J0) -> PartMass:
+    cx, cy = Sx / A, Sy / A
+    mass = m_per_area * A
+    return PartMass(mass, cx, cy, m_per_area * (J0 - A * (cx * cx + cy * cy)))
+
+
+def estimate(spec, density: float) -> PartMass:
+    """CAD-free mass properties of a part spec at ``density`` (g/cm^3)."""
+    rho = density * 1e-6                        # kg / mm^3
+    if isinstance(spec, PlateSpec):
+        A, Sx, Sy, J0 = _polygon_moments(outline_polygon(spec.outline(), step=0.02))
+        for h in spec.holes:
+            a, sx, sy, j = _disc(h.x, h.y, h.d)
+            A, Sx, Sy, J0 = A - a, Sx - sx, Sy - sy, J0 - j
+        return _from_area(rho * spec.thickness, A, Sx, Sy, J0)
+    if isinstance(spec, PinSpec):
+        m = rho * math.pi * spec.diameter ** 2 / 4 * spec.length
+        return PartMass(m, 0.0, 0.0, m * spec.diameter ** 2 / 8)
+    if isinstance(spec, SpacerSpec):
+        ro, ri = spec.outer_diameter / 2, spec.inner_diameter / 2
+        m = rho * math.pi * (ro * ro - ri * ri) * spec.length
+        return PartMass(m, 0.0, 0.0, m * (ro * ro + ri * ri) / 2)
+    if isinstance(spec, GearSpec) and spec.kind == "planet":
+        from ..standards.involute import root_radius, tip_radius
+        k = spec.kwargs()
+        ra = tip_radius(k["module"], k["teeth"], addendum_coef=k["addendum_coef"],
+                        profile_shift=k["profile_shift"])
+        rf = root_radius(k["module"], k["teeth"], dedendum_coef=k["dedendum_coef"],
+                         profile_shift=k["profile_shift"])
+        A = math.pi * rf * rf + 0.5 * math.pi * (ra * ra - rf * rf)
+        J0 = math.pi * rf ** 4 / 2 + 0.5 * math.pi * (ra ** 4 - rf ** 4) / 2
+        Sx = Sy = 0.0
+        for h in ((0.0, 0.0, k["bore_diameter"]),) + tuple((h.x, h.y, h.d) for h in spec.holes):
+            a, sx, sy, j = _disc(*h)
+            A, Sx, Sy, J0 = A - a, Sx - sx, Sy - sy, J0 - j
+        return _from_area(rho * k["face_width"], A, Sx, Sy, J0)
+    raise TypeError(f"no mass estimate for a {type(spec).__name__} ({getattr(spec, 'family', '')})")
+
+
+def from_props(props: dict, density: float) -> PartMass | None:
+    """Mass properties from a built solid's props.json (volume mm^3, centroid mm, inertia
+    mm^5 per unit density about the centroid); None when they are not recorded."""
+    if "centroid" not in props or "inertia" not in props:
+        return None
+    rho = density * 1e-6
+    c = props["centroid"]
+    izz = props["inertia"][2][2]
+    return PartMass(rho * props["volume"], c[0], c[1], rho * izz, "solid")
+
+
+def part_density(design, spec) -> float:
+    """The density (g/cm^3) the BOM uses for a part: pins and shafts ``pin_density``, else ``density``."""
+    hw = design.hardware
+    return hw.pin_density if isinstance(spec, PinSpec) else hw.density
+
+
+def moving_parts(design) -> dict[str, tuple[str, complex]]:
+    """{part name: (body, offset of the part frame's origin in the body frame (complex, mm))}
+    for every part that moves."""
+    from ..hardware.layout import layout
+    lay = layout(design)
+    kind = design.kind
+    lk = design.linkage
+    if kind == "fourbar":
+        at = {"A0": ("crank", 0j), "A": ("crank", complex(lk.crank, 0)),
+              "B": ("walker", complex(lk.walker, 0)), "T": ("coupler", complex(*lk.tracer))}
+    else:
+        tl = lay.extra["tracer_local"]
+        at = {"O": ("carrier", 0j), "A": ("carrier", complex(lk.ring_radius / 2, 0)),
+              "T": ("planet", complex(tl[0], tl[1]))}
+    out = {}
+    for name, p in lay.parts.items():
+        mot = p.motion
+        if mot.rides_link:
+            out[name] = (mot.body.value, 0j)
+        elif mot.joint is not None and JOINT_BODY[kind].get(mot.joint):
+            out[name] = at[mot.joint]
+    return out
+
+
+def part_masses(design, props: dict | None = None) -> dict[str, PartMass]:
+    """Mass properties of every moving part: from ``props`` (part name -> the built solid's
+    props.json) where given and complete, else estimated from the spec."""
+    from ..hardware.layout import layout
+    lay = layout(design)
+    out = {}
+    for name in moving_parts(design):
+        spec = lay.parts[name].spec
+        rho = part_density(design, spec)
+        pm = from_props(props[name], rho) if props and name in props else None
+        out[name] = pm or estimate(spec, rho)
+    return out
+
+
+def body_masses(design, props: dict | None = None) -> dict[str, BodyMass]:
+    """The moving bodies' mass properties (body frame; for the planet: the planet's own frame,
+    a tooth on +x) from their parts."""
+    pm = part_masses(design, props)
+    where = moving_parts(design)
+    out = {}
+    for body in BODIES[design.kind]:
+        names = [n for n in pm if where[n][0] == body]
+        m = sum(pm[n].mass for n in names)
+        if m <= 0:
+            raise ValueError(f"body {body} has no mass")
+        c = sum(pm[n].mass * (where[n][1] + complex(pm[n].cx, pm[n].cy)) for n in names) / m
+        izz = sum(pm[n].izz + pm[n].mass * abs(where[n][1] + complex(pm[n].cx, pm[n].cy) - c) ** 2
+                  for n in names)
+        out[body] = BodyMass(m, complex(c), float(izz), tuple(names))
+    return out

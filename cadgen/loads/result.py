@@ -1,0 +1,4 @@
+"""placeholder"""
+def analyze_loads(*a, **k):
+    raise NotImplementedError
+class LoadsResult: pass
