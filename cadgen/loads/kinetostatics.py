@@ -220,7 +220,7 @@ def _fourbar(design, th, bodies, load: LoadCase) -> Kinetostatics:
                 rhs[:, 3 * order.index(frm) + 2] += tau
         x_new = np.linalg.solve(Ms, np.where(ok[:, None], rhs, 0.0)[..., None])[..., 0]
         F = {j: x_new[:, 2 * k] + 1j * x_new[:, 2 * k + 1] for k, j in enumerate(names)}
-        fric = {j: -mu * load.pin_radius[j] * np.abs(F[j]) * np.sign(rel[j]) for j in names}
+        fric = {j: -mu * load.pin_radius.get(j, 0.0) * np.abs(F[j]) * np.sign(rel[j]) for j in names}
         done = np.allclose(x_new[ok], x[ok], rtol=1e-13, atol=1e-12)
         x = x_new
         if done:
@@ -274,7 +274,7 @@ def _cardan(design, th, bodies, load: LoadCase) -> Kinetostatics:
     e_t = 1j * e_r
     rm = r * 1e-3
     mu = load.friction
-    rp, rs = load.pin_radius["A"], load.pin_radius["O"]
+    rp, rs = load.pin_radius.get("A", 0.0), load.pin_radius.get("O", 0.0)
     tauA = zero                                   # friction torque on the planet from the carrier
     tauO = zero                                   # friction torque on the carrier from the ground
     w_rel_A = (pla.omega - car.omega)
