@@ -17,17 +17,21 @@ def design(name, **over):
     return load_design(ROOT / "designs" / f"{name}.toml", over or None)
 
 
-def _energy_residual(d, load, n=7201):
+def _energy_residual(d, load, n=721):
     full = d.mechanism().motion(np.linspace(0, 2 * math.pi, 721)).ok.all()
-    th = np.linspace(0, 2 * math.pi, n) if full else np.linspace(d.motion.start, d.motion.end, n)
+    lo, hi = (0.0, 2 * math.pi) if full else (d.motion.start + 1e-3, d.motion.end - 1e-3)
+    th = np.linspace(lo, hi, n)
     ks = kinetostatics(d, th, load=load)
     W = load.speed
-    dKE = np.gradient(ks.kinetic, th, edge_order=2) * W          # d/dt KE = Omega dKE/dtheta
+    h = 1e-4      # d/dt KE = Omega dKE/dtheta, by a fourth-order central difference
+
+    def ke(x):
+        return kinetostatics(d, x, load=load).kinetic
+    dKE = (-ke(th + 2 * h) + 8 * ke(th + h) - 8 * ke(th - h) + ke(th - 2 * h)) / (12 * h) * W
     lhs = ks.power
     rhs = dKE - ks.load_power - ks.gravity_power + ks.friction_power
-    inner = slice(5, -5)
     scale = np.nanmax(np.abs(lhs))
-    return np.nanmax(np.abs(lhs - rhs)[inner]) / scale, ks
+    return np.nanmax(np.abs(lhs - rhs)) / scale, ks
 
 
 @pytest.mark.parametrize("name", ["hoeken", "chebyshev", "cardan"])
@@ -39,7 +43,7 @@ def test_energy_balance_pointwise(name, mu):
                     window=(math.radians(100), math.radians(250)), gravity=complex(0.0, -9.81),
                     friction=mu, pin_radius=LoadCase.of(d).pin_radius)
     err, ks = _energy_residual(d, load)
-    assert err < 2e-6
+    assert err < 1e-8
     if mu > 0:
         assert np.nanmin(ks.friction_power) >= 0 and np.nanmax(ks.friction_power) > 0
 
