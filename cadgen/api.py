@@ -161,6 +161,45 @@ def sweep(design_path: str | Path, vary: Iterable[str], **options):
     return run_sweep(design_path, vary, **options)
 
 
+def loads(design, out: str | Path | None = "out", *, samples: int | None = None,
+          min_safety: float | None = None):
+    """Loads and strength over the cycle at the design's [load] table: joint reactions, input
+    torque and power, shaking force and moment, flywheel, Cardan tooth forces, the strength of
+    pins, links, teeth, shaft and drive, and verdicts against ``min_safety`` (default
+    ``checks.min_safety``). Masses from the parts already built under ``out`` (their recorded
+    OCCT properties), else a CAD-free estimate. Returns :class:`cadgen.loads.LoadsResult`;
+    loads no CAD library."""
+    from .loads import analyze_loads
+    props = None
+    if out is not None:
+        from .export.part_props import cached_props
+        props = cached_props(design, out)
+    return analyze_loads(design, props, samples=samples, min_safety=min_safety)
+
+
+def size(design, safety: float, output: str | Path | None = None, *, out: str | Path = "out",
+         check: bool = True):
+    """The smallest standard pin diameter, link thickness and width, shaft and gear module that
+    meet ``safety`` everywhere (CAD-free search), then, with ``check``, the geometric check of
+    the new design (builds its parts). Returns :class:`cadgen.loads.sizing.SizingResult`; with
+    ``output`` the new design file is written atomically."""
+    from .loads.sizing import size_design
+    res = size_design(design, safety)
+    if check:
+        res = res.with_check(check_design_report(res.design, out))
+    if output is not None:
+        from .fileio import atomic_write
+        atomic_write(output, res.toml())
+    return res
+
+
+def check_design_report(design, out):
+    """The geometric check (``cadgen check``) of a design, not written to disk."""
+    from .validation import check_design
+    check_inputs(design)
+    return check_design(design, out)
+
+
 def to_cadquery(design):
     """The design's parts as a ``cadquery.Assembly`` on the same OpenCascade binding."""
     from .export import to_cadquery as _to_cq
@@ -169,4 +208,5 @@ def to_cadquery(design):
 
 __all__ = ["parse_set_args", "load_design", "analyze", "load_spec", "synthesize",
            "synthesize_from_nomogram", "build", "check", "check_poses", "check_inputs",
-           "write_junit", "parse_formats", "nomogram", "report", "sweep", "to_cadquery", "FORMATS"]
+           "write_junit", "parse_formats", "nomogram", "report", "sweep", "to_cadquery", "FORMATS",
+           "loads", "size"]

@@ -10,7 +10,7 @@ import importlib
 import sys
 
 #: subcommand -> module under cadgen.commands (each light at import time)
-COMMANDS = ["analyze", "build", "check", "synth", "nomogram", "report", "sweep"]
+COMMANDS = ["analyze", "build", "check", "synth", "nomogram", "report", "sweep", "loads", "size"]
 
 
 class _Parser(argparse.ArgumentParser):

@@ -2,7 +2,8 @@
 
 Knows: which code makes a cached part's files (:data:`PART_CODE`, found by import), the code
 hash over that code's source, a spec's hash, a file's SHA-256, and :class:`PartCache` (a part's
-BREP, its measured properties and every exported file). May import the ground floor and, lazily
+BREP, its measured properties (volume, area, bounding box, centre of mass and matrix of
+inertia) and every exported file). May import the ground floor and, lazily
 (only when a part must really be built), :mod:`cadgen.hardware.parts` and build123d.
 """
 from __future__ import annotations
@@ -84,6 +85,19 @@ def tmp_name(path: Path) -> Path:
     return path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
 
 
+def mass_props(part) -> dict:
+    """The solid's centre of mass (mm, part frame) and its matrix of inertia about it per unit
+    density (mm^5, OCCT GProp), for the loads stage's masses."""
+    from OCP.BRepGProp import BRepGProp
+    from OCP.GProp import GProp_GProps
+    gp = GProp_GProps()
+    BRepGProp.VolumeProperties_s(part.wrapped, gp)
+    c = gp.CentreOfMass()
+    m = gp.MatrixOfInertia()
+    return {"centroid": [c.X(), c.Y(), c.Z()],
+            "inertia": [[m.Value(i, j) for j in (1, 2, 3)] for i in (1, 2, 3)]}
+
+
 class PartCache:
     """``out/.cache/parts/<spec hash>/``: part.brep, props.json and exported files.
 
@@ -136,7 +150,8 @@ class PartCache:
         valid = item.hash in self._checked or bool(part.is_valid)
         props = {"volume": part.volume, "area": part.area, "valid": valid,
                  "solids": len(part.solids()),
-                 "bbox": [bb.min.X, bb.min.Y, bb.min.Z, bb.max.X, bb.max.Y, bb.max.Z]}
+                 "bbox": [bb.min.X, bb.min.Y, bb.min.Z, bb.max.X, bb.max.Y, bb.max.Z],
+                 **mass_props(part)}
         if not props["valid"] or props["solids"] != 1 or props["volume"] <= 0:
             raise RuntimeError(f"part {item.name}: invalid solid")
         if self.enabled:

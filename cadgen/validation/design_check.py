@@ -24,6 +24,7 @@ import numpy as np
 from .assembly import Assembly, assemble, poses_of
 from .budget import tracer_budget
 from .motion import backlash_sweep, run_motion
+from .strength import strength_verdicts
 from .verdicts import (CheckReport, backlash_verdicts, budget_verdicts, least_free_clearance, mesh_info,
                        pair_verdicts, pin_fit_verdicts, scalars, tracer_path_verdicts,
                        transmission_verdicts, watertight_verdicts)
@@ -61,6 +62,10 @@ def check_design(design, out: str | Path = "out", *, poses: int | None = None, a
     tb = tracer_budget(design)
     info["tracer_budget"] = scalars(tb)
     V += budget_verdicts(tb, chk.tracer_tolerance)
+    sv, sinfo = strength_verdicts(design, out)          # checks.min_safety > 0 only
+    V += sv
+    if sinfo:
+        info["strength"] = sinfo
     t3 = time.perf_counter()
     timings = {**asm.timings, "motion_s": t2 - t1, "checks_s": t3 - t2, "total_s": t3 - t0}
     info["stats"] = {k: float(v) for k, v in rep.stats.items()}
