@@ -193,6 +193,12 @@ def size(design, safety: float, output: str | Path | None = None, *, out: str | 
     return res
 
 
+def write_text(path: str | Path, text: str) -> None:
+    """Write ``text`` to ``path`` atomically (the user's umask; nothing half-written)."""
+    from .fileio import atomic_write
+    atomic_write(path, text)
+
+
 def check_design_report(design, out):
     """The geometric check (``cadgen check``) of a design, not written to disk."""
     from .validation import check_design

@@ -255,9 +255,15 @@ def gear_ratings(cx: Context) -> list[Rating]:
     b = d.gears.face_width
     Ft = ks.extra["tooth_tangential"]
     rs = root_section(planet)
+    mat = cx.link
+    if not math.isfinite(rs.Y_S):
+        F, at = _peak(cx.th, Ft)
+        return [Rating(element="planet teeth", part="planet", mode="root bending", value=math.inf,
+                       unit="MPa", at_deg=at, limit=mat.yield_MPa, static_safety=0.0, fatigue_safety=0.0,
+                       note="sharp root corner (the root circle is above the base circle, no fillet): "
+                            "the root stress concentration is unbounded, cannot be rated")]
     sF = root_stress(Ft, planet, b)
     s, at = _peak(cx.th, sF)
-    mat = cx.link
     reverses = len(ks.extra["flank_reversals"]) > 0
     # one flank loaded: pulsating (Goodman with amplitude = mean = peak / 2); both: reversed
     if reverses:
