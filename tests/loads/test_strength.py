@@ -1,0 +1,173 @@
+"""Strength ratings against hand calculations, the tooth root section against the planet's
+CAD profile, the sizing search, and bad input on the command line."""
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from cadgen.cli import main
+from cadgen.design import load_design
+from cadgen.design.tables import gear_pair
+from cadgen.loads import analyze_loads
+from cadgen.loads.kinetostatics import LoadCase, kinetostatics
+from cadgen.loads.materials import material
+from cadgen.loads.sizing import SERIES, candidate, key_of, size_design
+from cadgen.loads.strength import ratings
+from cadgen.loads.teeth import elasticity_factor, fillet_radius, root_section, zone_factor
+from cadgen.standards.involute import ToothGeometry
+from tests.conftest import ROOT
+
+HOEKEN = ROOT / "designs" / "hoeken.toml"
+CARDAN = ROOT / "designs" / "cardan.toml"
+
+
+def _rating(rs, element, mode, part=None):
+    hits = [r for r in rs if r.element == element and r.mode == mode and (part is None or r.part == part)]
+    assert len(hits) == 1, [(r.element, r.mode, r.part) for r in rs]
+    return hits[0]
+
+
+def test_pin_and_lug_stresses_by_hand():
+    """Hoeken at rest, 30 N on the tracer at crank 180 deg: |F_B| = 50 N (see the static-limit
+    test). Pin B shear 50 / (pi 4^2 / 4); bearing 50 / (4 x 4); the walker's net section at B
+    50 / ((12 - bore) 4); the walker web carries 50 N straight along its axis (a two-force
+    member): no bending, tension 50 / (8 x 4) or compression, buckling load pi^2 E I / L^2."""
+    d = load_design(HOEKEN)
+    ks = kinetostatics(d, [math.pi], load=LoadCase(speed=0.0, force=complex(30, 0)))
+    rs = ratings(d, ks)
+    assert _rating(rs, "pin B", "shear").value == pytest.approx(50 / (math.pi * 4), rel=1e-12)
+    assert _rating(rs, "pin B", "bearing", "walker").value == pytest.approx(50 / 16, rel=1e-12)
+    from cadgen.design.tables import bore
+    b = bore(d.hardware)
+    assert _rating(rs, "walker at B", "net section").value == pytest.approx(50 / ((12 - b) * 4), rel=1e-12)
+    web = _rating(rs, "walker web", "bending + axial")
+    assert web.value == pytest.approx(50 / (8 * 4), rel=1e-9)
+    al = material("aluminium 6082", "k")
+    buck = _rating(rs, "walker web", "buckling")
+    # F on the walker at B from the coupler is -F_B = (30, -40): along B0 -> B = (-30, 40)/50 it
+    # pushes towards B0: compression 50 N
+    assert buck.value == pytest.approx(50, rel=1e-12)
+    assert buck.limit == pytest.approx(math.pi ** 2 * al.E_MPa * (8 * 4 ** 3 / 12) / 50 ** 2, rel=1e-12)
+    assert buck.static_safety == pytest.approx(buck.limit / 50, rel=1e-12)
+
+
+def test_shaft_torsion_by_hand():
+    d = load_design(HOEKEN)
+    ks = kinetostatics(d, [math.pi], load=LoadCase(speed=0.0, force=complex(30, 0)))
+    sh = _rating(ratings(d, ks), "input shaft", "torsion + bending")
+    tau = 16 * 800 / (math.pi * 6 ** 3)           # T = 0.8 N m
+    z = d.hardware.layer_gap + d.hardware.link_thickness / 2     # crank mid-plane above the base
+    sig = 32 * 40 * z / (math.pi * 6 ** 3)        # |F_A0| = 40 N
+    assert sh.value == pytest.approx(math.hypot(sig, math.sqrt(3) * tau), rel=1e-12)
+
+
+def test_fillet_radius_equals_the_builder():
+    from cadgen.hardware.parts.gears import _fillet_radius
+    for z, c, x in ((24, 0.2, 0.0), (17, 0.38, 0.0), (30, 0.3, 0.2), (60, 0.25, 0.0)):
+        g = ToothGeometry(module=2.0, teeth=z, pressure_angle=math.radians(20), root_fillet_coef=c,
+                          profile_shift=x)
+        assert fillet_radius(g) == _fillet_radius(g)
+
+
+def test_root_section_on_the_cad_profile():
+    """The 30-degree tangent point found on the planet builder's own fillet edge (an OCC circle,
+    searched with its tangent) gives the same chord s_Fn."""
+    from scipy.optimize import brentq
+
+    from cadgen.hardware.parts.gears import planet_profile_edges
+    d = load_design(CARDAN)
+    g = gear_pair(d.linkage, d.gears).planet
+    rs = root_section(g)
+    rho = fillet_radius(g)
+    arcs = [e for e in planet_profile_edges(g)[:8]
+            if e.geom_type.name == "CIRCLE" and abs(e.radius - rho) < 1e-9]
+    found = []
+    for e in arcs:
+        def f(u):
+            t = e.tangent_at(u)
+            return abs(math.degrees(math.atan2(abs(t.Y), abs(t.X)))) - 30.0
+        us = np.linspace(0, 1, 41)
+        vals = [f(u) for u in us]
+        for a, b, fa, fb in zip(us, us[1:], vals, vals[1:]):
+            if fa * fb < 0:
+                u = brentq(f, a, b, xtol=1e-14)
+                found.append(e.position_at(u))
+    # tooth 0 is centred on +x: its two fillets give +-y of the critical points
+    ys = sorted(abs(p.Y) for p in found if abs(p.Y) < g.pitch_radius * 0.3 and p.X > 0)
+    assert ys, found
+    assert 2 * ys[0] == pytest.approx(rs.s_Fn, abs=2e-4)
+    assert rs.tangent_deg == pytest.approx(30.0, abs=0.05)
+
+
+def test_iso_factors_textbook_values():
+    """Z_H = 2.495 for a spur pair at 20 deg; Z_E = 189.8 sqrt(MPa) for steel on steel
+    (E = 206 000 MPa, nu = 0.3), the values ISO 6336-2 tabulates."""
+    assert zone_factor(math.radians(20)) == pytest.approx(2.4946, abs=1e-4)
+    assert elasticity_factor(206000, 0.3, 206000, 0.3) == pytest.approx(189.8, abs=0.05)
+
+
+def test_sizing_meets_the_safety_and_is_least_on_the_governing_key():
+    d = load_design(HOEKEN, {"load.work_force": 40.0})
+    S = 2.0
+    res = size_design(d, S)
+    new = analyze_loads(res.design)
+    for r in new.ratings:
+        if key_of(r, res.design) is not None:
+            assert r.least >= S, (r.element, r.mode, r.least)
+    # one step down on the governing element's key falls short of S (or breaks a design rule)
+    gov = [r for r in new.ratings if f"{r.element} {r.mode}" == res.governs][0]
+    k = key_of(gov, res.design)
+    ser = SERIES[k]
+    i = ser.index(res.sizes[k])
+    if i > 0:
+        smaller = {**res.sizes, k: ser[i - 1]}
+        from cadgen.errors import DesignError
+        try:
+            cand = candidate(d.data, smaller)
+        except DesignError:
+            return
+        low = analyze_loads(cand)
+        assert min(r.least for r in low.ratings if key_of(r, cand) is not None) < S
+
+
+@pytest.mark.parametrize("over,key", [
+    ("load.crank_speed_rpm=-540", "load.crank_speed_rpm"),
+    ("load.crank_speed_rpm=nan", "load.crank_speed_rpm"),
+    ("load.work_force=-3", "load.work_force"),
+    ("load.force=[1, nan]", "load.force[1]"),
+    ("load.gravity=[0, -9.81]", "load.gravity"),
+    ("load.friction=1.5", "load.friction"),
+    ('hardware.material="unobtainium"', "hardware.material"),
+    ('hardware.pin_material="cheese"', "hardware.pin_material"),
+    ("load.work_window_deg=[200, 100]", "load.work_window_deg"),
+])
+def test_bad_input_exits_2_naming_the_key(over, key, capsys, tmp_path):
+    rc = main(["loads", str(HOEKEN), "--set", over, "-o", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert err.count("\n") == 1 and f"cadgen loads: {key}:" in err
+    assert "Traceback" not in err
+
+
+def test_loads_json_and_no_cad_import():
+    code = ("import sys; from cadgen.cli import main; rc = main(['loads', 'designs/cardan.toml', '--json', "
+            "'--poses', '90']); heavy = [m for m in ('build123d', 'OCP', 'cadquery', 'trimesh', 'manifold3d', "
+            "'fcl') if m in sys.modules]; print('HEAVY', heavy, file=sys.stderr); sys.exit(rc)")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert "HEAVY []" in r.stderr
+    import json
+    d = json.loads(r.stdout)
+    assert len(d["series"]["torque_Nm"]) == 90
+    assert d["tooth"]["tangential_max_N"] > 0
+
+
+def test_min_safety_fails_naming_part_angle_and_value(capsys, tmp_path):
+    rc = main(["loads", str(HOEKEN), "--min-safety", "1.5", "-o", str(tmp_path)])
+    out, err = capsys.readouterr()
+    assert rc == 1
+    assert "FAIL drive connection torque capacity (shaft): static safety 0 < 1.5 at crank" in out
