@@ -3,7 +3,7 @@
 Knows: the materials a cadgen part may be made of (the names ``hardware.material`` and
 ``hardware.pin_material`` take, with aliases), the worst-case (least) value of every property,
 and where each value comes from. Density, yield and tensile strength, modulus and Poisson's
-ratio come from bd_materials (the catalogue bd_warehouse brings: typical-value ranges; we take
+ratio come from bd_materials (the catalogue build123d and bd_warehouse bring: typical-value ranges; we take
 the least value of each range, the worst case for strength) where it has the alloy; what it
 lacks (aluminium 6082-T6 entirely, fatigue strengths, allowable bearing pressure and p*v
 limits) is written here with its source (docs/loads.md lists them). Imports bd_materials
