@@ -97,10 +97,13 @@ class LoadsResult:
     def verdicts(self) -> list[Verdict]:
         return verdicts(self.ratings, self.required)
 
-    def least(self) -> tuple[float, Rating | None]:
-        """(least safety over every rating, the rating that governs)."""
+    def least(self, rated_drive_only: bool = False) -> tuple[float, Rating | None]:
+        """(least safety over every rating, the rating that governs); ``rated_drive_only``
+        leaves out a drive connection without a rated capacity (a plain shaft, rated 0)."""
         best, gov = math.inf, None
         for r in self.ratings:
+            if rated_drive_only and r.element == "drive connection" and not r.limit:
+                continue
             if r.least < best:
                 best, gov = r.least, r
         return best, gov

@@ -382,6 +382,7 @@ def render_html(ctx: dict, design) -> str:
         "<h2>Verdicts</h2><h3>cadgen build</h3>", _build_html(ctx["build"]),
         "<h3>cadgen check</h3>", _verdicts_html(chk, ctx["check_status"]),
         "<h2>Bill of materials</h2>", _bom_html((ctx["build"] or {}).get("bom")),
+        "<h2>Loads and strength</h2>", ctx.get("loads_html", ""),
         "</main>",
         f'<footer>cadgen {esc(__version__)} &middot; generated {esc(gen)} &middot; design digest '
         f'{esc(design.digest[:16])} &middot; source {esc(design.source or "")} &middot; three.js '

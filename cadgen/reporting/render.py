@@ -90,6 +90,8 @@ def write_report(design, out: str | Path = "out", *, run_build: bool = True, run
     ctx = collect(design, at_deg=at_deg, check=check, check_status=status, build=build)
     ctx["mu_limits"] = list(design.checks.transmission_angle) or None
     ctx["mesh"] = mesh_data(ctx["lay"], folder, (build or {}).get("bom"), ctx["where"])
+    from .loads_section import loads_html
+    ctx["loads_html"] = loads_html(design, out)
     doc = render_html(ctx, design)
     folder.mkdir(parents=True, exist_ok=True)
     atomic_write(folder / "report.html", doc)

@@ -8,7 +8,8 @@ velocity in one set of numpy array operations (the loop solution of
 :meth:`cadgen.kinematics.fourbar.FourBar.motion`), so the numbers equal
 :func:`cadgen.analysis.design_analysis.analyze` bit for bit; then one minimum zone per variant.
 
-Imports: cadgen.design, cadgen.kinematics, cadgen.analysis, the ground floor, numpy; the build
+Imports: cadgen.design, cadgen.kinematics, cadgen.analysis, cadgen.loads (no CAD; its
+columns for designs with a [load] table), the ground floor, numpy; the build
 and check steps import cadgen.export and cadgen.validation when they first run, so an
 analyze-only sweep and its workers never load them (nor what they load: the CAD stack). Every
 error of a variant is caught and recorded.
@@ -26,6 +27,7 @@ from ..analysis.design_analysis import analyze
 from ..design import apply_overrides, from_dict
 from ..kinematics.loop import solve_loop
 from ..kinematics.straightness import straightness, velocity_variation
+from ..loads import analyze_loads
 from ..planar import to_xy
 from .records import RECORD_VERSION, empty_result, error_text
 
@@ -104,7 +106,21 @@ def analyze_batch(designs: list) -> list[dict | Exception]:
                     out[i] = row
                 except Exception as exc:   # noqa: BLE001
                     out[i] = exc
+    for i, d in enumerate(designs):          # loads columns: designs with a [load] table only
+        if isinstance(out[i], dict) and "load" in d.data:
+            try:
+                out[i].update(loads_columns(d))
+            except Exception as exc:   # noqa: BLE001
+                out[i] = exc
     return out
+
+
+def loads_columns(design) -> dict:
+    """peak input torque (N m) and least safety over the cycle (cadgen.loads, CAD-free masses)."""
+    res = analyze_loads(design, None, samples=360)
+    least, _ = res.least(rated_drive_only=True)
+    return {"peak_torque_Nm": res.cycle["torque_peak_Nm"],
+            "least_safety": least if math.isfinite(least) else None}
 
 
 def _link_cache(vdir: Path, out: Path) -> None:

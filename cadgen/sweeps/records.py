@@ -28,6 +28,7 @@ COLUMNS = {
     "zone_width_mm": "float", "stroke_mm": "float", "velocity_variation": "float",
     "transmission_min_deg": "float", "transmission_max_deg": "float",
     "mass_g": "float", "min_clearance_mm": "float",
+    "peak_torque_Nm": "float", "least_safety": "float",
     "check_passed": "bool", "checks_failed": "int",
     "passed": "bool", "status": "str", "error": "str",
 }
