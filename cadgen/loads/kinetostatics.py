@@ -208,6 +208,7 @@ def _fourbar(design, th, bodies, load: LoadCase) -> Kinetostatics:
     rel = {j: w[joints[j][0]] - w[joints[j][1]] for j in names}
     mu = load.friction
     Ms = np.where(ok[:, None, None], M, np.eye(9))
+    Minv = np.linalg.inv(Ms) if mu > 0 else None     # friction changes the right side only
     x = np.zeros((n, 9))
     fric = {j: zero for j in names}
     for _ in range(FRICTION_ITERATIONS if mu > 0 else 1):
@@ -218,7 +219,9 @@ def _fourbar(design, th, bodies, load: LoadCase) -> Kinetostatics:
             rhs[:, 3 * order.index(on) + 2] -= tau
             if frm != "ground":
                 rhs[:, 3 * order.index(frm) + 2] += tau
-        x_new = np.linalg.solve(Ms, np.where(ok[:, None], rhs, 0.0)[..., None])[..., 0]
+        b = np.where(ok[:, None], rhs, 0.0)
+        x_new = (np.einsum("nij,nj->ni", Minv, b) if Minv is not None
+                 else np.linalg.solve(Ms, b[..., None])[..., 0])
         F = {j: x_new[:, 2 * k] + 1j * x_new[:, 2 * k + 1] for k, j in enumerate(names)}
         fric = {j: -mu * load.pin_radius.get(j, 0.0) * np.abs(F[j]) * np.sign(rel[j]) for j in names}
         done = np.allclose(x_new[ok], x[ok], rtol=1e-13, atol=1e-12)
