@@ -136,3 +136,41 @@ def _centroid_path(d, body, bm: BodyMass, th):
                  "planet": (r * np.exp(1j * th), np.exp(1j * (planet_phase(d) - th)))}
     o, e = frame[body]
     return o + bm.centroid * e
+
+
+@pytest.mark.parametrize("name,tracer", [("hoeken", None), ("cardan", [10.0, 6.0])])
+def test_shaking_moment_is_the_angular_momentum_rate(name, tracer):
+    """The moment on the base about the origin = the loads' moments - dH/dt (H the moving
+    parts' angular momentum about the origin, by finite differences of the centroid paths and
+    the body angles), the drive's reaction included."""
+    over = {"load.gravity": [3.0, -9.81, 0.0], "load.force": [5.0, 2.0]}
+    if tracer:
+        over["linkage.tracer"] = tracer
+    d = design(name, **over)
+    bodies = body_masses(d)
+    th = np.linspace(0, 2 * math.pi, 20001)
+    ks = kinetostatics(d, th, bodies)
+    W = ks.speed
+    H = 0
+    for b, bm in bodies.items():
+        G = _centroid_path(d, b, bm, th) * 1e-3
+        vG = np.gradient(G, th, edge_order=2) * W
+        ang = np.unwrap(np.angle(_frame_dir(d, b, th)))
+        w = np.gradient(ang, th, edge_order=2) * W
+        H = H + bm.mass * (np.conj(G) * vG).imag + bm.izz * 1e-6 * w
+    dH = np.gradient(H, th, edge_order=2) * W
+    Tm = d.mechanism().motion(th).tracer.position * 1e-3
+    g = complex(3.0, -9.81)
+    ext = (np.conj(Tm) * ks.tracer_force).imag + sum(
+        bm.mass * (np.conj(_centroid_path(d, b, bm, th) * 1e-3) * g).imag for b, bm in bodies.items())
+    expect = ext - dH
+    inner = slice(10, -10)
+    scale = max(np.max(np.abs(ks.shaking_moment)), np.max(np.abs(ext)))
+    assert np.max(np.abs(ks.shaking_moment - expect)[inner]) < 1e-5 * scale
+
+
+def _frame_dir(d, body, th):
+    if d.kind == "fourbar":
+        m = d.mechanism().motion(th)
+        return {"crank": np.exp(1j * th), "coupler": m.B - m.A, "walker": m.B - d.linkage.ground}[body]
+    return {"carrier": np.exp(1j * th), "planet": np.exp(-1j * th)}[body]
