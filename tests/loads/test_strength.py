@@ -171,3 +171,26 @@ def test_min_safety_fails_naming_part_angle_and_value(capsys, tmp_path):
     out, err = capsys.readouterr()
     assert rc == 1
     assert "FAIL drive connection torque capacity (shaft): static safety 0 < 1.5 at crank" in out
+
+
+def test_size_command_writes_a_loadable_design(tmp_path, capsys):
+    new = tmp_path / "h.toml"
+    rc = main(["size", str(HOEKEN), "--safety", "2", "-o", str(new), "--no-check",
+               "--set", "load.work_force=40"])
+    out = capsys.readouterr().out
+    assert rc == 1                         # the plain shaft's drive cannot be sized here
+    assert "not sized here: drive connection" in out and "governs:" in out
+    d = load_design(new)
+    assert d.hardware.pin_diameter in SERIES["hardware.pin_diameter"]
+    assert d.load.work_force == 40.0
+    assert new.read_text().startswith("# sized by cadgen size for a least safety 2")
+    res = analyze_loads(d)
+    assert min(r.least for r in res.ratings if key_of(r, d) is not None) >= 2
+
+
+def test_size_bad_output_folder_exits_2(tmp_path, capsys):
+    rc = main(["size", str(HOEKEN), "--safety", "2", "-o", str(tmp_path / "no" / "x.toml"), "--no-check"])
+    assert rc == 2 and "cadgen size: -o: no such folder" in capsys.readouterr().err
+    rc = main(["size", str(HOEKEN), "--safety", "-1", "-o", str(tmp_path / "x.toml"), "--no-check"])
+    assert rc == 2 and "cadgen size: --safety:" in capsys.readouterr().err
+    assert not (tmp_path / "x.toml").exists()
