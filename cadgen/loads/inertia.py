@@ -85,8 +85,9 @@ def _from_area(m_per_area, A, Sx, Sy, J0) -> PartMass:
     return PartMass(mass, cx, cy, m_per_area * (J0 - A * (cx * cx + cy * cy)))
 
 
-def estimate(spec, density: float) -> PartMass:
-    """CAD-free mass properties of a part spec at ``density`` (g/cm^3)."""
+def estimate(spec, density: float) -> PartMass | None:
+    """CAD-free mass properties of a part spec at ``density`` (g/cm^3); None for a part family
+    this module does not know (its mass then needs the built solid)."""
     rho = density * 1e-6                        # kg / mm^3
     if isinstance(spec, PlateSpec):
         A, Sx, Sy, J0 = _polygon_moments(outline_polygon(spec.outline(), step=0.02))
@@ -115,7 +116,7 @@ def estimate(spec, density: float) -> PartMass:
             a, sx, sy, j = _disc(*h)
             A, Sx, Sy, J0 = A - a, Sx - sx, Sy - sy, J0 - j
         return _from_area(rho * k["face_width"], A, Sx, Sy, J0)
-    raise TypeError(f"no mass estimate for a {type(spec).__name__} ({getattr(spec, 'family', '')})")
+    return None
 
 
 def from_props(props: dict, density: float) -> PartMass | None:
@@ -159,9 +160,10 @@ def moving_parts(design) -> dict[str, tuple[str, complex]]:
     return out
 
 
-def part_masses(design, props: dict | None = None) -> dict[str, PartMass]:
+def part_masses(design, props: dict | None = None, missing: list | None = None) -> dict[str, PartMass]:
     """Mass properties of every moving part: from ``props`` (part name -> the built solid's
-    props.json) where given and complete, else estimated from the spec."""
+    props.json) where given and complete, else estimated from the spec. A part with neither
+    (a family without an estimate, not built) is left out and named in ``missing``."""
     from ..hardware.layout import layout
     lay = layout(design)
     out = {}
@@ -169,7 +171,12 @@ def part_masses(design, props: dict | None = None) -> dict[str, PartMass]:
         spec = lay.parts[name].spec
         rho = part_density(design, spec)
         pm = from_props(props[name], rho) if props and name in props else None
-        out[name] = pm or estimate(spec, rho)
+        pm = pm or estimate(spec, rho)
+        if pm is None:
+            if missing is not None:
+                missing.append(f"{name} ({getattr(spec, 'family', type(spec).__name__)})")
+            continue
+        out[name] = pm
     return out
 
 

@@ -151,11 +151,15 @@ def analyze_loads(design, props: dict | None = None, *, samples: int | None = No
     material(design.hardware.material, "hardware.material")
     material(design.hardware.pin_material, "hardware.pin_material")
     th, full = poses(design, samples)
-    pm = part_masses(design, props)
+    missing: list = []
+    pm = part_masses(design, props, missing)
     bodies = body_masses(design, props)
     ks = kinetostatics(design, th, bodies)
     src = {n: p.source for n, p in pm.items()}
     notes = []
+    if missing:
+        notes.append("left out of the masses (no CAD-free estimate; build the design to include "
+                     "them): " + ", ".join(missing))
     if design.load.gravity != "off" and design.load.gravity[2] != 0:
         notes.append("gravity along z loads the pins axially only: not in the in-plane reactions")
     mat = material(design.hardware.material, "hardware.material")
