@@ -148,7 +148,7 @@ def pin_ratings(cx: Context, joint: str, pin: str, force, members: tuple[str, st
     w_rel = np.abs(cx.ks.relative_rates.get(joint, np.zeros_like(th)))
     for mem in members:
         t = cx.lay.parts[mem].height
-        mm = cx.link if mem != "base" else cx.link
+        mm = cx.link                  # links, gears, plates and the base: hardware.material
         p = np.abs(force) / (d * t)
         pk, at_p = _peak(th, p)
         p_allow = min(mm.p_allow_MPa, pm.p_allow_MPa)

@@ -188,13 +188,13 @@ def test_junk_in_hardware_gears_checks_never_crashes(extra, which):
 # ----------------------------------------------------------------------------- typed tables
 def test_tables_are_typed_frozen_with_their_declared_defaults():
     import dataclasses
-    from cadgen.design import TABLE_KEYS, Checks, Gears, Hardware
+    from cadgen.design import TABLE_KEYS, Checks, Gears, Hardware, Load
     d = load_design(HOEKEN, {"hardware.pin_diameter": 5, "checks.samples": 12})
     assert isinstance(d.hardware, Hardware) and isinstance(d.gears, Gears) and isinstance(d.checks, Checks)
     assert d.hardware.pin_diameter == 5.0 and d.checks.samples == 12
     with pytest.raises(dataclasses.FrozenInstanceError):
         d.hardware.pin_diameter = 3.0
-    for name, cls in (("hardware", Hardware), ("gears", Gears), ("checks", Checks)):
+    for name, cls in (("hardware", Hardware), ("gears", Gears), ("checks", Checks), ("load", Load)):
         plain = cls()
         assert list(TABLE_KEYS[name]) == [f.name for f in dataclasses.fields(cls)]
         for key, (check, default) in TABLE_KEYS[name].items():
