@@ -38,7 +38,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .materials import Material, material
-from .teeth import contact_stress, elasticity_factor, root_section, root_stress
+from .teeth import contact_stress, elasticity_factor, root_section, root_stress, single_contact_radius
 
 #: the pin-loaded-lug concentration with clearance: the closely-fitting value times this
 #: (Frocht and Hill, as Shigley's fig. A-15-12 notes: "when clearance exists increase Kt 35 to
@@ -254,7 +254,8 @@ def gear_ratings(cx: Context) -> list[Rating]:
     planet = gp.planet
     b = d.gears.face_width
     Ft = ks.extra["tooth_tangential"]
-    rs = root_section(planet)
+    r_load = single_contact_radius(planet, gp.ring)
+    rs = root_section(planet, r_load)
     mat = cx.link
     if not math.isfinite(rs.Y_S):
         F, at = _peak(cx.th, Ft)
@@ -262,7 +263,7 @@ def gear_ratings(cx: Context) -> list[Rating]:
                        unit="MPa", at_deg=at, limit=mat.yield_MPa, static_safety=0.0, fatigue_safety=0.0,
                        note="sharp root corner (the root circle is above the base circle, no fillet): "
                             "the root stress concentration is unbounded, cannot be rated")]
-    sF = root_stress(Ft, planet, b)
+    sF = root_stress(Ft, planet, b, r_load)
     s, at = _peak(cx.th, sF)
     reverses = len(ks.extra["flank_reversals"]) > 0
     # one flank loaded: pulsating (Goodman with amplitude = mean = peak / 2); both: reversed
@@ -274,7 +275,8 @@ def gear_ratings(cx: Context) -> list[Rating]:
     out = [Rating(element="planet teeth", part="planet", mode="root bending", value=s, unit="MPa", at_deg=at,
                   limit=mat.yield_MPa, static_safety=_safe(mat.yield_MPa, s), fatigue_safety=fat, series=sF,
                   note=f"Y_F {rs.Y_F:.3f}, Y_S {rs.Y_S:.3f} (30 deg tangent, s_Fn {rs.s_Fn:.3f} mm, "
-                       f"h_Fe {rs.h_Fe:.3f} mm, rho_F {rs.rho_F:.3f} mm), load at the tip; "
+                       f"h_Fe {rs.h_Fe:.3f} mm, rho_F {rs.rho_F:.3f} mm), load at r = {r_load:.3f} mm "
+                       f"({'the tip, whole load on one tooth: a bound' if r_load >= planet.tip_radius else 'outer point of single contact'}); "
                        + ("the tooth load reverses (both flanks)" if reverses else "one flank loaded"))]
     ZE = elasticity_factor(mat.E_MPa, mat.poisson, mat.E_MPa, mat.poisson)
     sH = contact_stress(Ft, planet, d.linkage.ring_teeth, b, ZE)

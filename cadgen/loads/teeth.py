@@ -5,7 +5,9 @@ Knows: the planet's real root region (the involute down to the base circle, a ra
 below it and a circular fillet of radius rho tangent to the root circle, the construction of
 :mod:`cadgen.hardware.parts.gears`, restated here without CAD), the ISO 6336-3 critical
 section (where the fillet's tangent makes 30 deg with the tooth centreline), the bending arm
-h_Fe of the load applied at the tip along the line of action, and from them
+h_Fe of the load applied along the line of action at the outer point of single pair tooth
+contact (method B, contact ratio in [1, 2); otherwise the tip, the whole load on one tooth: a
+bound), and from them
 
   Y_F = 6 (h_Fe / m) cos(alpha_Fen) / ((s_Fn / m)^2 cos(alpha_n))             (ISO 6336-3, 6.2)
   Y_S = (1.2 + 0.13 L) q_s^(1 / (1.21 + 2.3 / L)),  L = s_Fn / h_Fe,  q_s = s_Fn / (2 rho_F)
@@ -15,9 +17,7 @@ and the contact stress of the internal pair (ISO 6336-2): sigma_H = Z_H Z_E sqrt
 (u - 1) / u) with u = z_ring / z_planet (the internal pair's relative curvature),
 Z_H = sqrt(2 / (cos alpha sin alpha)) for a spur pair at the standard centre distance (the same
 profile shift on both gears keeps alpha_w = alpha), Z_E = sqrt(1 / (pi ((1 - nu1^2) / E1 +
-(1 - nu2^2) / E2))), Z_eps = 1. Simplified (docs/loads.md): the load at the tip carried by
-one pair (the worst case; ISO's method B would move it to the outer point of single contact
-and share it), K_A = K_V = K_Fbeta = K_Falpha = 1 (the load history is computed, not taken
+(1 - nu2^2) / E2))), Z_eps = 1. Simplified (docs/loads.md): K_A = K_V = K_Fbeta = K_Falpha = 1 (the load history is computed, not taken
 from an application factor; the dynamic factor of these small, slow pairs is not modelled).
 Imports numpy, math and the standards (tooth geometry).
 """
@@ -97,8 +97,23 @@ def _root_points(g: ToothGeometry, n: int = 4001):
     return np.concatenate(pts), np.concatenate(tan), np.concatenate(rad)
 
 
-def root_section(g: ToothGeometry) -> RootSection:
-    """The 30-degree tangent section of the planet tooth and its Y_F, Y_S (load at the tip)."""
+def single_contact_radius(planet: ToothGeometry, ring: ToothGeometry) -> float:
+    """Radius (mm) on the planet of the outer point of single pair tooth contact (ISO 6336-3
+    method B's load point): one base pitch p_b = pi m cos(alpha) back along the line of action
+    from the planet's tip, for a contact ratio in [1, 2). Below 1 the tip; at 2 or more (usual
+    for an internal Cardan pair) there is no single contact: the whole load at the tip, a bound
+    (ISO's deep-tooth method with load sharing is not modelled)."""
+    from ..standards.gear_pair import contact_ratio_internal
+    rb, ra = planet.base_radius, planet.tip_radius
+    if not 1 <= contact_ratio_internal(planet, ring) < 2:
+        return ra
+    pb = math.pi * planet.module * math.cos(planet.pressure_angle)
+    return math.sqrt(rb * rb + (math.sqrt(ra * ra - rb * rb) - pb) ** 2)
+
+
+def root_section(g: ToothGeometry, load_radius: float | None = None) -> RootSection:
+    """The 30-degree tangent section of the planet tooth and its Y_F, Y_S for the load at
+    ``load_radius`` (mm; default the tip) along the line of action."""
     m, alpha = g.module, g.pressure_angle
     P, T, rho = _root_points(g)
     # angle between the flank tangent and the tooth centreline (+x)
@@ -107,9 +122,10 @@ def root_section(g: ToothGeometry) -> RootSection:
     Pc = P[k]
     s_Fn = 2 * abs(Pc.imag)
     rho_F = float(rho[k]) if np.isfinite(rho[k]) else float(np.nanmin(rho[np.isfinite(rho)])) if np.isfinite(rho).any() else 0.0
-    # load at the tip of the right flank, along the line of action (tangent to the base circle)
-    ra, rb = g.tip_radius, g.base_radius
-    bt = g.tip_half_angle
+    # the load on the right flank at radius ra, along the line of action (tangent to the base circle)
+    rb = g.base_radius
+    ra = g.tip_radius if load_radius is None else float(load_radius)
+    bt = float(g.lobe_half_angle(ra))
     Ptip = ra * np.exp(-1j * bt)
     alpha_a = math.acos(rb / ra)
     # the line of action at the tip is tangent to the base circle at polar angle
@@ -129,9 +145,9 @@ def root_section(g: ToothGeometry) -> RootSection:
                        Y_F=float(Y_F), Y_S=float(Y_S), tangent_deg=float(ang[k]))
 
 
-def root_stress(Ft, g: ToothGeometry, face_width: float) -> np.ndarray:
+def root_stress(Ft, g: ToothGeometry, face_width: float, load_radius: float | None = None) -> np.ndarray:
     """Tooth root stress sigma_F (MPa) for tangential tooth forces ``Ft`` (N)."""
-    rs = root_section(g)
+    rs = root_section(g, load_radius)
     return np.abs(Ft) / (face_width * g.module) * rs.Y_F * rs.Y_S
 
 
