@@ -104,10 +104,16 @@ def single_contact_radius(planet: ToothGeometry, ring: ToothGeometry) -> float:
     for an internal Cardan pair) there is no single contact: the whole load at the tip, a bound
     (ISO's deep-tooth method with load sharing is not modelled)."""
     from ..standards.gear_pair import contact_ratio_internal
-    rb, ra = planet.base_radius, planet.tip_radius
     if not 1 <= contact_ratio_internal(planet, ring) < 2:
-        return ra
-    pb = math.pi * planet.module * math.cos(planet.pressure_angle)
+        return planet.tip_radius
+    return base_pitch_below_tip(planet)
+
+
+def base_pitch_below_tip(g: ToothGeometry) -> float:
+    """Radius (mm) of the flank point one base pitch from the tip along the line of action:
+    sqrt(r_b^2 + (sqrt(r_a^2 - r_b^2) - p_b)^2), p_b = pi m cos(alpha)."""
+    rb, ra = g.base_radius, g.tip_radius
+    pb = math.pi * g.module * math.cos(g.pressure_angle)
     return math.sqrt(rb * rb + (math.sqrt(ra * ra - rb * rb) - pb) ** 2)
 
 

@@ -194,3 +194,27 @@ def test_size_bad_output_folder_exits_2(tmp_path, capsys):
     rc = main(["size", str(HOEKEN), "--safety", "-1", "-o", str(tmp_path / "x.toml"), "--no-check"])
     assert rc == 2 and "cadgen size: --safety:" in capsys.readouterr().err
     assert not (tmp_path / "x.toml").exists()
+
+
+def test_base_pitch_point_on_the_next_flank():
+    """The line of action through tooth 0's tip meets the next tooth's flank one base pitch
+    away: found by intersecting that line with the next tooth's exact involute points."""
+    from cadgen.loads.teeth import base_pitch_below_tip
+    from cadgen.standards.involute import involute_flank_points
+    g = ToothGeometry(module=2.0, teeth=24, pressure_angle=math.radians(20))
+    ra, rb = g.tip_radius, g.base_radius
+    bt = g.tip_half_angle
+    tip = ra * np.exp(-1j * bt)                              # right flank of tooth 0
+    normal = np.exp(1j * (math.pi / 2 + math.acos(rb / ra) - bt))
+    best = None
+    for k in (1, -1):
+        pts = involute_flank_points(g, side=-1, n=20001, lobe_index=k)
+        z = pts[:, 0] + 1j * pts[:, 1]
+        s = ((z - tip) * np.conj(normal)).imag               # side of the line
+        idx = np.nonzero(np.sign(s[1:]) != np.sign(s[:-1]))[0]
+        for i in idx:
+            t = s[i] / (s[i] - s[i + 1])
+            p = z[i] + t * (z[i + 1] - z[i])
+            best = p if best is None or abs(p - tip) < abs(best - tip) else best
+    assert abs(best - tip) == pytest.approx(math.pi * 2.0 * math.cos(math.radians(20)), rel=1e-6)
+    assert abs(best) == pytest.approx(base_pitch_below_tip(g), rel=1e-6)
