@@ -161,20 +161,21 @@ def sweep(design_path: str | Path, vary: Iterable[str], **options):
     return run_sweep(design_path, vary, **options)
 
 
-def loads(design, out: str | Path | None = "out", *, samples: int | None = None,
-          min_safety: float | None = None):
+def analyze_loads(design, out: str | Path | None = "out", *, samples: int | None = None,
+                  min_safety: float | None = None):
     """Loads and strength over the cycle at the design's [load] table: joint reactions, input
     torque and power, shaking force and moment, flywheel, Cardan tooth forces, the strength of
     pins, links, teeth, shaft and drive, and verdicts against ``min_safety`` (default
     ``checks.min_safety``). Masses from the parts already built under ``out`` (their recorded
     OCCT properties), else a CAD-free estimate. Returns :class:`cadgen.loads.LoadsResult`;
-    loads no CAD library."""
-    from .loads import analyze_loads
+    loads no CAD library. (Named so, not ``loads``: the stage :mod:`cadgen.loads` would replace a
+    function of that name on the package once imported.)"""
+    from .loads import analyze_loads as _analyze_loads
     props = None
     if out is not None:
         from .export.part_props import cached_props
         props = cached_props(design, out)
-    return analyze_loads(design, props, samples=samples, min_safety=min_safety)
+    return _analyze_loads(design, props, samples=samples, min_safety=min_safety)
 
 
 def size(design, safety: float, output: str | Path | None = None, *, out: str | Path = "out",
@@ -215,4 +216,4 @@ def to_cadquery(design):
 __all__ = ["parse_set_args", "load_design", "analyze", "load_spec", "synthesize",
            "synthesize_from_nomogram", "build", "check", "check_poses", "check_inputs",
            "write_junit", "parse_formats", "nomogram", "report", "sweep", "to_cadquery", "FORMATS",
-           "loads", "size"]
+           "analyze_loads", "size"]

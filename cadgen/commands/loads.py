@@ -25,14 +25,14 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     import math
 
-    from ..api import load_design, loads
+    from ..api import analyze_loads, load_design
     from ..errors import CheckFailed, DesignError
     if args.poses is not None and not 2 <= args.poses <= 100000:
         raise DesignError("--poses", f"must be in 2..100000, got {args.poses}")
     if args.min_safety is not None and not (math.isfinite(args.min_safety) and args.min_safety >= 0):
         raise DesignError("--min-safety", f"must be a number >= 0, got {args.min_safety}")
     design = load_design(args.design, args.overrides)
-    res = loads(design, args.out, samples=args.poses, min_safety=args.min_safety)
+    res = analyze_loads(design, args.out, samples=args.poses, min_safety=args.min_safety)
     d = res.to_dict(series=args.json)
     if args.json:
         print(json.dumps(d, indent=1, allow_nan=False))

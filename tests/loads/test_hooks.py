@@ -54,3 +54,25 @@ def test_sweep_loads_columns():
     assert rows[1]["peak_torque_Nm"] == pytest.approx(res.cycle["torque_peak_Nm"], rel=1e-12)
     least = min(r.least for r in res.ratings if not (r.element == "drive connection" and not r.limit))
     assert rows[1]["least_safety"] == pytest.approx(least, rel=1e-12) and math.isfinite(least)
+
+
+def test_size_reruns_the_geometric_check(tmp_path):
+    import cadgen
+    d = load_design(ROOT / "designs" / "hoeken.toml", {"load.work_force": 40.0})
+    res = cadgen.size(d, 2.0, tmp_path / "sized.toml", out=tmp_path / "out")
+    assert res.check is not None and res.check.name == "hoeken"
+    assert res.check.passed, [f.message for f in res.check.failures()]
+    again = load_design(tmp_path / "sized.toml")
+    assert again.hardware.pin_diameter == res.sizes["hardware.pin_diameter"]
+    assert not res.passed            # the plain shaft's drive connection is not sized here
+    assert res.unsizable and res.unsizable[0].startswith("drive connection")
+
+
+def test_loads_json_is_byte_identical(capsys, tmp_path):
+    from cadgen.cli import main
+    outs = []
+    for _ in range(2):
+        assert main(["loads", str(ROOT / "designs" / "cardan.toml"), "--json", "--poses", "60",
+                     "-o", str(tmp_path)]) == 0
+        outs.append(capsys.readouterr().out)
+    assert outs[0] == outs[1] and '"tooth"' in outs[0]
