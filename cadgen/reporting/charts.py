@@ -31,6 +31,21 @@ def fmt_tick(v: float) -> str:
     return f"{v:.6g}"
 
 
+def log_ticks(lo: float, hi: float) -> list:
+    """Ticks of a log10 axis spanning 10**lo .. 10**hi: the decades (with 2 and 5 when the
+    axis spans fewer than three decades), as exponents."""
+    if not (math.isfinite(lo) and math.isfinite(hi)) or hi <= lo:
+        return [lo]
+    mult = (1, 2, 5) if hi - lo < 3 else (1,)
+    out = []
+    for e in range(math.floor(lo), math.ceil(hi) + 1):
+        for m in mult:
+            t = e + math.log10(m)
+            if lo - 1e-9 <= t <= hi + 1e-9:
+                out.append(t)
+    return out
+
+
 @dataclass
 class Chart:
     """A line chart as SVG with a slider cursor (the page's script moves ``.cursor``)."""
@@ -46,22 +61,33 @@ class Chart:
     ybands: list = field(default_factory=list)      # (y0, y1, css class)
     cursor: str = "angle"                           # angle | zone | none
     ylim: tuple | None = None                       # fixed y range (curves clipped)
+    ylog: bool = False                              # log10 y axis (values <= 0 not drawn)
+    xmarks: list = field(default_factory=list)      # (x, text, css class): a note at the top edge
     caption: str = ""
     W: int = 560
     H: int = 230
+
+    def _tf(self, y):
+        """Data value(s) -> plotted value(s): log10 on a log axis (nan where y <= 0)."""
+        a = np.asarray(y, float)
+        if self.ylog:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                a = np.where(a > 0, np.log10(np.where(a > 0, a, 1.0)), np.nan)
+        return a
 
     def svg(self) -> str:
         ml, mr, mt, mb = 62, 14, 26, 40
         W, H = self.W, self.H
         x0, x1 = self.xrange
-        ys = [y for _, yy, _, _ in self.series for y in np.asarray(yy, float) if np.isfinite(y)]
-        ys += [y for y, _, _ in self.hlines if y is not None and math.isfinite(y)]
-        ys += [v for a, b, _ in self.ybands for v in (a, b)]
+        tf = self._tf
+        ys = [y for _, yy, _, _ in self.series for y in tf(yy) if np.isfinite(y)]
+        ys += [float(tf(y)) for y, _, _ in self.hlines if y is not None and math.isfinite(tf(y))]
+        ys += [float(tf(v)) for a, b, _ in self.ybands for v in (a, b)]
         if not ys:
             ys = [0.0, 1.0]
         y0, y1 = min(ys), max(ys)
         if self.ylim is not None:
-            y0, y1 = self.ylim
+            y0, y1 = (float(tf(v)) for v in self.ylim)
         if y1 - y0 < 1e-12 * max(1.0, abs(y0)):
             y0, y1 = y0 - 1.0, y1 + 1.0
         pad = 0.06 * (y1 - y0)
@@ -77,7 +103,7 @@ class Chart:
         o = [f'<svg class="chart" id="{esc(self.cid)}" viewBox="0 0 {W} {H}" role="img" '
              f'data-cursor="{self.cursor}" data-x0="{float(x0)!r}" data-x1="{float(x1)!r}" data-px0="{px0}" '
              f'data-px1="{px1}" data-y0="{float(y0)!r}" data-y1="{float(y1)!r}" data-py0="{py0}" '
-             f'data-py1="{py1}">',
+             f'data-py1="{py1}" data-ylog="{int(self.ylog)}">',
              f'<text class="ct" x="{ml}" y="16">{esc(self.title)}</text>',
              f'<clipPath id="{esc(self.cid)}-clip"><rect x="{px0}" y="{py1}" width="{px1 - px0}" '
              f'height="{py0 - py1}"/></clipPath>']
@@ -87,25 +113,28 @@ class Chart:
                 o.append(f'<rect class="{cls}" x="{X(a):.2f}" y="{py1}" width="{X(b) - X(a):.2f}" '
                          f'height="{py0 - py1}"/>')
         for a, b, cls in self.ybands:
+            a, b = float(tf(a)), float(tf(b))
             o.append(f'<rect class="{cls}" x="{px0}" y="{Y(max(a, b)):.2f}" width="{px1 - px0}" '
                      f'height="{abs(Y(a) - Y(b)):.2f}"/>')
         for t in nice_ticks(x0, x1, 6):
             o.append(f'<line class="grid" x1="{X(t):.2f}" x2="{X(t):.2f}" y1="{py0}" y2="{py1}"/>'
                      f'<text class="tick" x="{X(t):.2f}" y="{py0 + 14}" text-anchor="middle">'
                      f'{fmt_tick(t)}</text>')
-        for t in nice_ticks(y0, y1, 5):
+        for t in (log_ticks(y0, y1) if self.ylog else nice_ticks(y0, y1, 5)):
+            lab = fmt_tick(10 ** t if self.ylog else t)
             o.append(f'<line class="grid" x1="{px0}" x2="{px1}" y1="{Y(t):.2f}" y2="{Y(t):.2f}"/>'
                      f'<text class="tick" x="{px0 - 5}" y="{Y(t) + 4:.2f}" text-anchor="end">'
-                     f'{fmt_tick(t)}</text>')
+                     f'{lab}</text>')
         o.append(f'<rect class="frame" x="{px0}" y="{py1}" width="{px1 - px0}" height="{py0 - py1}"/>')
         o.append(f'<g clip-path="url(#{esc(self.cid)}-clip)">')
         for y, cls, label in self.hlines:
-            if y is None or not math.isfinite(y):
+            if y is None or not math.isfinite(tf(y)):
                 continue
+            y = float(tf(y))
             o.append(f'<line class="{cls}" x1="{px0}" x2="{px1}" y1="{Y(y):.2f}" y2="{Y(y):.2f}">'
                      f'<title>{esc(label)}</title></line>')
         for xx, yy, cls, label in self.series:
-            xx, yy = np.asarray(xx, float), np.asarray(yy, float)
+            xx, yy = np.asarray(xx, float), tf(yy)
             ok = np.isfinite(xx) & np.isfinite(yy)
             segs, cur = [], []
             for a, b, k in zip(xx, yy, ok):
@@ -120,6 +149,11 @@ class Chart:
                 o.append(f'<polyline class="{cls}" points="{" ".join(s)}"><title>{esc(label)}</title>'
                          f'</polyline>')
         o.append('</g>')
+        for xm, text, cls in self.xmarks:
+            if x0 <= xm <= x1:
+                o.append(f'<text class="xm {cls}" x="{X(xm):.2f}" y="{py1 + 11}" text-anchor="middle">'
+                         f'{esc(text)}</text><line class="xm {cls}" x1="{X(xm):.2f}" x2="{X(xm):.2f}" '
+                         f'y1="{py1 + 13}" y2="{py1 + 19}"/>')
         if self.cursor == "angle":
             o.append(f'<line class="cursor" x1="{px0}" x2="{px0}" y1="{py0}" y2="{py1}"/>')
         elif self.cursor == "zone":

@@ -3,8 +3,9 @@
 Knows the design, its kinematics and analysis, the hardware layout (part shapes and transforms)
 and the built STL files: slider poses, the instantaneous geometry at every pose, one planar
 motion series per moving body, the parts' 2-D outlines, the meshes (read, simplified within a
-stated surface tolerance, encoded as base64 typed arrays). May import analysis, hardware,
-kinematics, the ground floor and manifold3d (mesh simplification); no HTML, no CAD kernel.
+stated surface tolerance, encoded as base64 typed arrays), the gears' tooth outlines (through
+:mod:`.gears2d`). May import analysis, hardware, kinematics, standards, the ground floor and
+manifold3d (mesh simplification); no HTML, no CAD kernel.
 """
 from __future__ import annotations
 
@@ -128,12 +129,7 @@ def outlines_2d(design, lay) -> list:
             item["outline"] = [[round(float(x), 4), round(float(y), 4)] for x, y in poly]
             item["holes"] = [[h.x, h.y, h.d / 2] for h in s.holes]
         elif isinstance(s, GearSpec):
-            kw = s.kwargs()
-            r = (design.linkage.ring_radius if s.kind == "ring" else design.linkage.planet_radius)
-            item["circles"] = [[0.0, 0.0, r]]
-            item["gear"] = s.kind
-            item["holes"] = [[h.x, h.y, h.d / 2] for h in s.holes]
-            item["module"] = kw.get("module", design.linkage.module)
+            item.update(gear_shape(design, s))
         elif isinstance(s, (PinSpec, SpacerSpec)):
             dia = s.diameter if isinstance(s, PinSpec) else s.outer_diameter
             item["circles"] = [[0.0, 0.0, dia / 2]]
@@ -141,6 +137,37 @@ def outlines_2d(design, lay) -> list:
             continue
         out.append(item)
     return out
+
+def _round_pts(a) -> list:
+    return [[round(float(x), 4), round(float(y), 4)] for x, y in a]
+
+
+def gear_shape(design, s) -> dict:
+    """A gear's top view in its own frame: the tooth outline (involute flanks, from
+    :mod:`.gears2d`), its pitch circle (drawn dashed), the bore, bolt and screw holes. The
+    planet's ``outline`` is its toothed rim; the ring's is its flange circle with the toothed
+    hole as ``inner``."""
+    from .gears2d import planet_outline, ring_outline, tooth_geometry
+    kw = s.kwargs()
+    g = tooth_geometry(s.kind, kw)
+    r = (design.linkage.ring_radius if s.kind == "ring" else design.linkage.planet_radius)
+    item = {"circles": [[0.0, 0.0, r]], "gear": s.kind, "module": kw.get("module", design.linkage.module),
+            "teeth": int(kw["teeth"]), "holes": [[h.x, h.y, h.d / 2] for h in s.holes]}
+    if s.kind == "ring":
+        ro = kw["flange_outer_diameter"] / 2
+        a = np.linspace(0.0, 2 * math.pi, 181)[:-1]
+        item["outline"] = _round_pts(np.stack([ro * np.cos(a), ro * np.sin(a)], axis=1))
+        item["inner"] = _round_pts(ring_outline(g))
+        n = int(kw.get("bolt_count", 0))
+        rb, ph = kw.get("bolt_circle_diameter", 0.0) / 2, math.radians(kw.get("bolt_phase_deg", 0.0))
+        item["holes"] += [[round(rb * math.cos(ph + 2 * math.pi * k / n), 6),
+                           round(rb * math.sin(ph + 2 * math.pi * k / n), 6),
+                           kw["bolt_hole_diameter"] / 2] for k in range(n)]
+    else:
+        item["outline"] = _round_pts(planet_outline(g))
+        item["holes"].insert(0, [0.0, 0.0, kw["bore_diameter"] / 2])
+    return item
+
 
 def shape_points(p: dict) -> np.ndarray:
     """(k, 2) points of one :func:`outlines_2d` shape in its own frame (outline, else circles)."""

@@ -82,7 +82,8 @@ def _legend_html(kind: str) -> str:
 
 
 def _kv_table(rows) -> str:
-    return "<table>" + "".join(f"<tr><th>{esc(k)}</th><td>{v}</td></tr>" for k, v in rows) + "</table>"
+    return ('<div class="tw"><table class="kv">' + "".join(f"<tr><th>{esc(k)}</th><td>{v}</td></tr>"
+                                                          for k, v in rows) + "</table></div>")
 
 
 def _num(v, fmt="{:.4g}") -> str:
@@ -109,9 +110,9 @@ def _bom_html(bom: dict | None) -> str:
             f"<td>{esc(' '.join(r.get('parts', [])))}</td>", f"<td>{esc(r.get('description'))}</td>"])
             + "</tr>")
     total = bom.get("total_mass_g")
-    return (f'<table id="bom"><tr>{"".join(f"<th>{h}</th>" for h in head)}</tr>{"".join(rows)}'
-            f'<tr><th colspan=6>total mass</th><td class=num>{_num(total, "{:.2f}")}</td>'
-            f'<td colspan=2></td></tr></table>')
+    return (f'<div class="tw"><table id="bom"><tr>{"".join(f"<th>{h}</th>" for h in head)}</tr>'
+            f'{"".join(rows)}<tr><th colspan=6>total mass</th><td class=num>{_num(total, "{:.2f}")}</td>'
+            f'<td colspan=2></td></tr></table></div>')
 
 
 def _verdicts_html(check: dict | None, status: str) -> str:
@@ -136,9 +137,9 @@ def _verdicts_html(check: dict | None, status: str) -> str:
                 f'<td class=num>{_num(v.get("value"))}</td><td class=num>{thr}</td><td>{esc(v.get("unit"))}</td>'
                 f'<td class=num>{_num(v.get("worst_pose_deg"), "{:g}")}</td><td>{esc(bands)}</td>'
                 f'<td>{esc(v.get("message"))}</td></tr>')
-        return (f'<table id="{tid}"><tr><th></th><th>check</th><th>subject</th><th>value</th>'
-                f'<th>limit</th><th>unit</th><th>worst at (deg)</th><th>fail bands (deg)</th>'
-                f'<th>message</th></tr>{"".join(rows)}</table>')
+        return (f'<div class="tw"><table id="{tid}"><tr><th></th><th>check</th><th>subject</th>'
+                f'<th>value</th><th>limit</th><th>unit</th><th>worst at (deg)</th>'
+                f'<th>fail bands (deg)</th><th>message</th></tr>{"".join(rows)}</table></div>')
 
     # one row per check kind (worst case), then everything
     kinds: dict = {}
@@ -149,7 +150,8 @@ def _verdicts_html(check: dict | None, status: str) -> str:
         nb = sum(1 for v in vs if not v.get("passed"))
         summary.append(f"<tr><td class='{'fail' if nb else 'pass'}'>{'FAIL' if nb else 'pass'}</td>"
                        f"<td>{esc(k)}</td><td class=num>{len(vs) - nb} / {len(vs)}</td></tr>")
-    out = [head, f'<table id="check-kinds"><tr><th></th><th>check</th><th>hold</th></tr>{"".join(summary)}</table>']
+    out = [head, f'<div class="tw"><table id="check-kinds"><tr><th></th><th>check</th><th>hold</th></tr>'
+                 f'{"".join(summary)}</table></div>']
     if bad:
         out.append("<h3>Failures</h3>" + table(bad, "check-failures"))
     tb = (rep.get("info") or {}).get("tracer_budget")
@@ -201,23 +203,18 @@ def _charts_html(ctx: dict) -> str:
         lim = ctx.get("mu_limits")
         mu = np.array([np.nan if v is None else v for v in geo["mu_deg"]])
         hl = []
-        if lim:
-            hl = [(lim[0], "lim", f"checks.transmission_angle [{lim[0]:g}, {lim[1]:g}] deg"), (lim[1], "lim", "")]
+        # a limit line only for a bound the design sets (the default 0 / 180 deg sets none)
+        if lim and lim[0] > 0.0:
+            hl.append((lim[0], "lim", f"checks.transmission_angle lower bound {lim[0]:g} deg"))
+        if lim and lim[1] < 180.0:
+            hl.append((lim[1], "lim", f"checks.transmission_angle upper bound {lim[1]:g} deg"))
         charts.append(Chart("ch-mu", "Transmission angle", "crank angle (deg)", "deg", xr,
                             series=[(deg, mu, "s1", "transmission angle μ")], hlines=hl,
                             xbands=work).svg())
     sp = np.array([np.nan if v is None else v for v in geo["speed"]])
     charts.append(Chart("ch-speed", "Tracer speed", "crank angle (deg)", "mm/s at 1 rad/s crank", xr,
                         series=[(deg, sp, "s3", "tracer speed |v|")], xbands=work).svg())
-    dw = np.array([np.nan if v is None else v for v in geo["d_w"]])
-    fin = dw[np.isfinite(dw)]
-    ylim = None
-    if fin.size and fin.max() > 6 * np.percentile(fin, 75):   # near a translation d_w blows up
-        ylim = (0.0, float(6 * np.percentile(fin, 75)))
-    charts.append(Chart("ch-dw", "Inflection circle diameter", "crank angle (deg)", "d_w (mm)", xr,
-                        series=[(deg, dw, "s4", "d_w")], xbands=work, ylim=ylim,
-                        caption="clipped: d_w grows without bound where the coupler translates"
-                        if ylim else "").svg())
+    charts.append(_dw_chart(deg, geo, xr, work))
     chk = ctx["check"]
     if chk and chk.get("series"):
         s = chk["series"]
@@ -234,13 +231,7 @@ def _charts_html(ctx: dict) -> str:
                 merged.append((a, b + 0.5, c))
         work = work + merged
         if "min_clearance_free" in s:
-            y = np.asarray(s["min_clearance_free"], float)
-            y = np.where(np.isfinite(y), y, np.nan)
-            charts.append(Chart("ch-clear", "Least clearance between parts not joined (cadgen check)",
-                                "crank angle (deg)", "mm", xr,
-                                series=[(px, y, "s1", "least clearance, free pairs")],
-                                hlines=[(thr, "lim", f"checks.min_clearance {thr:g} mm")] if thr is not None else [],
-                                xbands=work, caption="red: crank angles where a check fails" if fails else "").svg())
+            charts.append(_clearance_chart(px, s, thr, xr, work, bool(fails)))
         if "backlash_mm" in s:
             v = next((v for v in rep.get("verdicts", []) if v.get("check") == "backlash"), {})
             lim = v.get("threshold") or [None, None]
@@ -256,6 +247,64 @@ def _charts_html(ctx: dict) -> str:
         charts.append(f'<div class="missing" id="check-curves-missing">Clearance / backlash curves: '
                       f'cadgen check {esc(ctx["check_status"])}.</div>')
     return '<div class="charts">' + "".join(charts) + "</div>"
+
+
+def _dw_chart(deg, geo: dict, xr: tuple, work: list) -> str:
+    """d_w on a log scale (it grows without bound near a translation of the coupler), with
+    "∞" marked at the poses where the coupler translates (the pole at infinity)."""
+    dw = np.array([np.nan if v is None else v for v in geo["d_w"]])
+    st = geo.get("state") or []
+    inf_at = [float(a) for a, k in zip(deg, st) if k == "translation"]
+    marks, last = [], None
+    for a in inf_at:                    # one mark per run of translating poses
+        if last is None or a - last > 2.0:
+            marks.append((a, "\u221e", "inf"))
+        last = a
+    fin = dw[np.isfinite(dw) & (dw > 0)]
+    cap = "log scale"
+    if marks:
+        cap += (f"; \u221e: the coupler translates (pole at infinity, d_w infinite) at "
+                + ", ".join(f"{a:g}" for a, _, _ in marks[:6]) + " deg")
+    if fin.size:
+        cap += f"; {fin.min():.4g} .. {fin.max():.4g} mm where finite"
+    return Chart("ch-dw", "Inflection circle diameter", "crank angle (deg)", "d_w (mm, log scale)", xr,
+                 series=[(deg, dw, "s4", "d_w")], xbands=work, ylog=True, xmarks=marks,
+                 caption=cap).svg()
+
+
+def _clearance_chart(px, s: dict, thr, xr: tuple, work: list, fails: bool) -> str:
+    """The least clearance over the free pairs as the check measured it: solid where the
+    least pair's distance is an exact mesh distance, dashed and labelled where every pair was
+    farther than the check's query horizon and only a lower bound (bounding spheres / boxes)
+    is known (``min_clearance_free_exact``; without that field every value is drawn as a
+    reading of unknown kind)."""
+    y = np.asarray(s["min_clearance_free"], float)
+    y = np.where(np.isfinite(y), y, np.nan)
+    ex = s.get("min_clearance_free_exact")
+    series = []
+    cap = []
+    if ex is not None and len(ex) == len(y):
+        ex = np.array([bool(v) for v in ex])
+        lb = ~ex
+        meas = np.where(ex, y, np.nan)
+        # a lower-bound run is drawn to its neighbouring measured poses, so the two kinds join
+        near = lb.copy()
+        near[1:] |= lb[:-1]
+        near[:-1] |= lb[1:]
+        lower = np.where(near, y, np.nan)
+        if ex.any():
+            series.append((px, meas, "s1", "measured least clearance (exact mesh distance)"))
+        if lb.any():
+            series.append((px, lower, "s1 lb", "lower bound only: no pair within the check's query horizon"))
+            cap.append(f"{int(lb.sum())} of {len(ex)} poses are lower bounds (dashed)")
+    else:
+        series.append((px, y, "s1", "least clearance, free pairs"))
+    if fails:
+        cap.append("red: crank angles where a check fails")
+    return Chart("ch-clear", "Least clearance between parts not joined (cadgen check)",
+                 "crank angle (deg)", "mm", xr, series=series,
+                 hlines=[(thr, "lim", f"checks.min_clearance {thr:g} mm")] if thr is not None else [],
+                 xbands=work, caption="; ".join(cap)).svg()
 
 
 def _summary_html(ctx: dict) -> str:
@@ -321,11 +370,36 @@ def _mech_svg(kind: str) -> str:
     for k, c in marks:
         s.append(f'<circle id="m-{k}" class="mk" fill="{c}" r="1"/>')
     s.append('</g><g id="labels">')
+    for k, c in marks:      # an arrow head at the drawing's edge when the point is off it
+        s.append(f'<polygon id="e-{k}" class="edge" fill="{c}" style="display:none"/>')
     for k, c in marks:
         s.append(f'<text id="t-{k}" class="lbl" fill="{c}">{k}</text>')
+    joints = ("A0", "A", "B", "B0", "T") if fb else ("O", "A", "T")
+    for k in joints:
+        s.append(f'<text id="t-j-{k}" class="lbl jl" fill="#39414b">{k}</text>')
     s.append('</g></svg>')
     return "".join(s)
 
+
+
+#: the page's sections below the drawing, in order: (id, heading, builder(ctx) -> html). A
+#: later stage adds one by appending here (or by passing ``extra`` to :func:`page_sections`).
+SECTIONS: list = [
+    ("summary", "Summary", lambda ctx: _summary_html(ctx)),
+    ("motion", "Motion", lambda ctx: _charts_html(ctx)),
+    ("verdicts", "Verdicts", lambda ctx: "<h3>cadgen build</h3>" + _build_html(ctx["build"])
+     + "<h3>cadgen check</h3>" + _verdicts_html(ctx["check"], ctx["check_status"])),
+    ("bom", "Bill of materials", lambda ctx: _bom_html((ctx["build"] or {}).get("bom"))),
+]
+
+
+def page_sections(ctx: dict, extra=()) -> list[tuple[str, str, str]]:
+    """(id, heading, html) of every section: :data:`SECTIONS`, then ``ctx["sections"]`` and
+    ``extra`` (each (id, heading, builder) or (id, heading, html text))."""
+    out = []
+    for sid, title, body in [*SECTIONS, *ctx.get("sections", ()), *extra]:
+        out.append((sid, title, body(ctx) if callable(body) else body))
+    return out
 
 
 def csp_hash(code: str) -> str:
@@ -377,11 +451,8 @@ def render_html(ctx: dict, design) -> str:
         '<div class="panel"><h3>Assembly (drag to orbit, wheel to zoom)</h3><div id="view3d">'
         '<canvas id="c3d"></canvas><div class="note" id="note3d"></div></div></div></div>',
         _readout_html(design.kind),
-        "<h2>Summary</h2>", _summary_html(ctx),
-        "<h2>Motion</h2>", _charts_html(ctx),
-        "<h2>Verdicts</h2><h3>cadgen build</h3>", _build_html(ctx["build"]),
-        "<h3>cadgen check</h3>", _verdicts_html(chk, ctx["check_status"]),
-        "<h2>Bill of materials</h2>", _bom_html((ctx["build"] or {}).get("bom")),
+        *(f'<section id="sec-{esc(sid)}"><h2>{esc(title)}</h2>{body}</section>'
+          for sid, title, body in page_sections(ctx)),
         "</main>",
         f'<footer>cadgen {esc(__version__)} &middot; generated {esc(gen)} &middot; design digest '
         f'{esc(design.digest[:16])} &middot; source {esc(design.source or "")} &middot; three.js '

@@ -16,6 +16,23 @@ from .data import collect, jnum, mesh_data
 from .html import render_html
 
 
+def least_free_exact(motion) -> list[bool]:
+    """Per pose: whether the least distance over the free pairs (check's
+    ``min_clearance_free``) is an exact mesh distance. It is when the pair attaining it was
+    measured exactly (every other pair is at least its own lower bound away, hence farther);
+    it is only a lower bound when every pair at the minimum was farther than the query horizon and only its
+    bounding-sphere / box bound is known. All True where no free pair exists (inf: nothing to
+    bound)."""
+    free = [p for p in motion.pairs if p.pair.kind == "free"]
+    n = len(motion.poses_deg)
+    if not free:
+        return [True] * n
+    D = np.array([p.distance for p in free])
+    E = np.array([p.distance_exact for p in free], bool)
+    # exact when any pair at the minimum is exact (a tie with a bound changes nothing)
+    return [bool(v) for v in ((D == D.min(axis=0)) & E).any(axis=0)]
+
+
 @dataclass(frozen=True)
 class ReportResult:
     """What :func:`write_report` wrote: the page, the animation (or None), the page's size in
@@ -70,8 +87,10 @@ def write_report(design, out: str | Path = "out", *, run_build: bool = True, run
         write_svg(crep, folder / "check.svg")
         timings["check_s"] = time.perf_counter() - t
         status = "run by cadgen report"
+        series = {k: [jnum(v) for v in np.asarray(a, float)] for k, a in crep.series.items()}
+        series.setdefault("min_clearance_free_exact", least_free_exact(crep.motion))
         check = {"report": json.loads((folder / "check.json").read_text()),
-                 "series": {k: [jnum(v) for v in np.asarray(a, float)] for k, a in crep.series.items()},
+                 "series": series,
                  "poses_deg": [float(x) for x in crep.poses_deg]}
         if log:
             log(f"{design.name}: check {'PASS' if crep.passed else 'FAIL'} [{timings['check_s']:.2f} s]")

@@ -44,11 +44,48 @@ function lineThrough(id,p,d){var e=$(id);if(!e)return;if(!p||!d||!isFinite(d[0])
 function lineAB(id,a,b){lineThrough(id,a,(a&&b)?[b[0]-a[0],b[1]-a[1]]:null);}
 function circle(id,c,r){var e=$(id);if(!c||r===null||!isFinite(r)||r<=0){show(e,false);return;}show(e,true);
   e.setAttribute("cx",c[0]);e.setAttribute("cy",c[1]);e.setAttribute("r",r);}
-function mark(k,p){var m=$("m-"+k),t=$("t-"+k);if(!m)return;var u=view[2]/110;
-  if(!p){show(m,false);show(t,false);m.removeAttribute("data-x");m.removeAttribute("data-y");return;}
-  show(m,true);show(t,true);m.setAttribute("cx",p[0]);m.setAttribute("cy",p[1]);m.setAttribute("r",u*0.75);
-  m.setAttribute("data-x",p[0]);m.setAttribute("data-y",p[1]);
-  t.setAttribute("x",p[0]+u);t.setAttribute("y",-p[1]-u);t.setAttribute("font-size",u*3.2);t.setAttribute("stroke-width",u*0.5);}
+// pole marks and their labels: a mark off the visible drawing is shown at its edge as an
+// arrow head pointing to it, its label giving the coordinates; labels are placed greedily
+var LB=[];
+function mark(k,p){var m=$("m-"+k);if(!m)return;var u=view[2]/110;
+  if(!p){show(m,false);m.removeAttribute("data-x");m.removeAttribute("data-y");LB.push({k:k,p:null});return;}
+  show(m,true);m.setAttribute("cx",p[0]);m.setAttribute("cy",p[1]);m.setAttribute("r",u*0.75);
+  m.setAttribute("data-x",p[0]);m.setAttribute("data-y",p[1]);LB.push({k:k,p:p,pole:true});}
+function visRect(){var r=svg.getBoundingClientRect();
+  if(!(r.width>0&&r.height>0))return {x:view[0],y:view[1],w:view[2],h:view[3],s:1};
+  var s=Math.max(view[2]/r.width,view[3]/r.height),w=r.width*s,h=r.height*s;
+  return {x:view[0]+view[2]/2-w/2,y:view[1]+view[3]/2-h/2,w:w,h:h,s:s};}
+function ovl(a,b){var w=Math.min(a[0]+a[2],b[0]+b[2])-Math.max(a[0],b[0]),h=Math.min(a[1]+a[3],b[1]+b[3])-Math.max(a[1],b[1]);
+  return (w>0&&h>0)?w*h:0;}
+// candidate label offsets around the anchor, nearest first: 8 directions at 5 distances
+var CAND=[];[1,1.8,2.8,4.2,6].forEach(function(f){[[1,-1],[1,1],[-1,-1],[-1,1],[0,-1.2],[0,1.2],[1.2,0],[-1.2,0]].forEach(function(d){CAND.push([d[0]*f,d[1]*f]);});});
+function placeLabels(){
+  var V=visRect(),u=Math.max(view[2],V.w*0.6)/110,px=V.s,fs=Math.max(u*3.2,11*px),m=Math.max(u*1.2,6*px);
+  // label coordinates: x right, y down (the labels group is not flipped)
+  var L0=V.x,T0=-(V.y+V.h),R0=V.x+V.w,B0=-V.y;
+  var boxes=[],obst=[];
+  LB.forEach(function(o){if(o.p){var r=(o.pole?0.75:0.55)*u;obst.push([o.p[0]-r,-o.p[1]-r,2*r,2*r]);}});
+  LB.forEach(function(o){var t=$("t-"+o.k),e=$("e-"+o.k);if(!t)return;
+    if(!o.p){show(t,false);if(e)show(e,false);t.removeAttribute("data-off");return;}
+    var x=o.p[0],y=-o.p[1],off=x<L0+m||x>R0-m||y<T0+m||y>B0-m;
+    var ax=Math.min(Math.max(x,L0+m),R0-m),ay=Math.min(Math.max(y,T0+m),B0-m);
+    var nm=o.name||o.k;t.textContent=off?(nm+" ("+o.p[0].toFixed(1)+", "+o.p[1].toFixed(1)+")"):nm;
+    if(off){t.setAttribute("data-off","1");}else t.removeAttribute("data-off");
+    if(e){if(off){var dx=x-ax,dy=y-ay,n=Math.hypot(dx,dy)||1,ux=dx/n,uy=dy/n,a=1.6*fs/3.2*1.2;
+        show(e,true);e.setAttribute("points",(ax+ux*a)+","+(ay+uy*a)+" "+(ax-uy*a*0.6)+","+(ay+ux*a*0.6)+" "+(ax+uy*a*0.6)+","+(ay-ux*a*0.6));
+        obst.push([ax-a,ay-a,2*a,2*a]);}else show(e,false);}
+    show(t,true);t.setAttribute("font-size",fs);t.setAttribute("stroke-width",fs*0.16);
+    t.setAttribute("x",0);t.setAttribute("y",0);var bb=t.getBBox(),w=bb.width,h=bb.height,asc=-bb.y;
+    var g=0.35*fs,best=null,bestA=Infinity;
+    for(var c=0;c<CAND.length;c++){var d=CAND[c];
+      var bx=d[0]>0?ax+d[0]*g:(d[0]<0?ax+d[0]*g-w:ax-w/2),by=d[1]>0?ay+d[1]*g:(d[1]<0?ay+d[1]*g-h:ay-h/2);
+      var b=[bx,by,w,h],a=0;
+      if(bx<L0||by<T0||bx+w>R0||by+h>B0)a+=1e6*fs*fs;
+      for(var q=0;q<boxes.length;q++)a+=1e3*ovl(b,boxes[q]);
+      for(q=0;q<obst.length;q++)a+=ovl(b,obst[q]);
+      if(a<bestA){bestA=a;best=b;if(a===0)break;}}
+    t.setAttribute("x",best[0]);t.setAttribute("y",best[1]+asc);boxes.push(best);});
+  LB=[];}
 function fmtP(p){return p?("("+p[0].toFixed(3)+", "+p[1].toFixed(3)+")"):"\u2013";}
 function fmtN(v,d){return (v===null||v===undefined||!isFinite(v))?"\u2013":v.toFixed(d===undefined?3:d);}
 function setText(id,s){var e=$(id);if(e)e.textContent=s;}
@@ -75,11 +112,13 @@ function draw(i){
   circle("c-tang",G.tc[i],G.d_t[i]===null?null:G.d_t[i]/2);
   var C=G.C[i],T=j.T[i];circle("c-osc",C,G.rho[i]);
   var cr=$("l-crad");if(C&&T){show(cr,true);cr.setAttribute("x1",T[0]);cr.setAttribute("y1",T[1]);cr.setAttribute("x2",C[0]);cr.setAttribute("y2",C[1]);}else show(cr,false);
-  mark("P",P);if(hasQ)mark("Q",G.Q[i]);mark("W",G.W[i]);mark("J",G.J[i]);mark("U",G.U[i]);mark("C",C);
+  LB=[];mark("P",P);mark("W",G.W[i]);mark("C",C);if(hasQ)mark("Q",G.Q[i]);mark("J",G.J[i]);mark("U",G.U[i]);
+  Object.keys(j).forEach(function(k){LB.push({k:"j-"+k,name:k,p:j[k][i]});});
+  placeLabels();
   setText("angle","crank "+D.crank_deg[i].toFixed(2)+"\u00b0");
   setText("state",G.state[i]==="regular"?"":("pose: "+G.state[i]));
   setText("v-P",fmtP(P));setText("v-Q",hasQ?fmtP(G.Q[i]):"");setText("v-W",fmtP(G.W[i]));
-  setText("v-d_w",fmtN(G.d_w[i])+" mm");setText("v-d_t",fmtN(G.d_t[i])+" mm");setText("v-J",fmtP(G.J[i]));
+  setText("v-d_w",G.state[i]==="translation"?"\u221e (the coupler translates)":fmtN(G.d_w[i])+" mm");setText("v-d_t",fmtN(G.d_t[i])+" mm");setText("v-J",fmtP(G.J[i]));
   setText("v-U",fmtP(G.U[i]));setText("v-T",fmtP(T));setText("v-C",fmtP(C));setText("v-rho",fmtN(G.rho[i])+" mm");
   setText("v-speed",fmtN(G.speed[i]));setText("v-omega",fmtN(G.omega[i],4));
   if(G.mu_deg)setText("v-mu",fmtN(G.mu_deg[i],2)+"\u00b0");
@@ -121,7 +160,8 @@ svg.addEventListener("wheel",function(ev){ev.preventDefault();var w=toWorld(ev);
 var drag=null;
 svg.addEventListener("pointerdown",function(ev){drag=[ev.clientX,ev.clientY];svg.setPointerCapture(ev.pointerId);});
 svg.addEventListener("pointermove",function(ev){if(!drag)return;var w=toWorld(ev),s=w[2];
-  view[0]-=(ev.clientX-drag[0])*s;view[1]+=(ev.clientY-drag[1])*s;drag=[ev.clientX,ev.clientY];setView();});
+  view[0]-=(ev.clientX-drag[0])*s;view[1]+=(ev.clientY-drag[1])*s;drag=[ev.clientX,ev.clientY];setView();draw(R.pose);});
+window.addEventListener("resize",function(){if(R.pose>=0)draw(R.pose);});
 svg.addEventListener("pointerup",function(){drag=null;});
 R.setPose(D.start_index);
 })();
