@@ -19,7 +19,7 @@ from ..standards.involute import ToothGeometry, roll_angle_at
 __all__ = ["tooth_geometry", "planet_outline", "ring_outline", "FLANK_POINTS", "ARC_STEP_DEG"]
 
 #: points per involute flank (exact involute points; the drawing joins them by straight lines)
-FLANK_POINTS = 8
+FLANK_POINTS = 24
 #: angular step of the tip / root / fillet arcs (deg)
 ARC_STEP_DEG = 1.5
 

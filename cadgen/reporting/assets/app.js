@@ -19,8 +19,11 @@ var partEls={};
 D.parts2d.slice().sort(function(a,b){return a.z-b.z;}).forEach(function(p){
   var g=el("g",{"class":"pg","data-part":p.name},$("g-parts"));
   var col="rgb("+p.colour.map(function(c){return Math.round(c*255);}).join(",")+")";
-  if(p.outline){el("polygon",{"class":"part "+p.role,points:p.outline.map(function(q){return q.join(",");}).join(" "),fill:col},g);}
-  (p.circles||[]).forEach(function(c){el("circle",{"class":p.gear?"pitch":"part "+p.role,cx:c[0],cy:c[1],r:c[2],fill:col},g);});
+  function ring(pts){return "M"+pts.map(function(q){return q.join(",");}).join("L")+"Z";}
+  // gears: the toothed outline (the ring's teeth line a hole in its flange), the pitch circle dashed
+  if(p.outline){el("path",{"class":"part "+p.role+(p.gear?" gear":""),d:ring(p.outline)+(p.inner?ring(p.inner):""),
+    "fill-rule":"evenodd",fill:col},g);}
+  (p.circles||[]).forEach(function(c){el("circle",{"class":p.gear?"pitch":"part "+p.role,cx:c[0],cy:c[1],r:c[2],fill:p.gear?"none":col},g);});
   if(p.gear==="planet"){var c=p.circles[0];el("line",{"class":"pitch",x1:0,y1:0,x2:c[2],y2:0},g);}
   (p.holes||[]).forEach(function(h){el("circle",{"class":"hole",cx:h[0],cy:h[1],r:h[2]},g);});
   partEls[p.name]=g;
@@ -57,8 +60,15 @@ function visRect(){var r=svg.getBoundingClientRect();
   return {x:view[0]+view[2]/2-w/2,y:view[1]+view[3]/2-h/2,w:w,h:h,s:s};}
 function ovl(a,b){var w=Math.min(a[0]+a[2],b[0]+b[2])-Math.max(a[0],b[0]),h=Math.min(a[1]+a[3],b[1]+b[3])-Math.max(a[1],b[1]);
   return (w>0&&h>0)?w*h:0;}
-// candidate label offsets around the anchor, nearest first: 8 directions at 5 distances
-var CAND=[];[1,1.8,2.8,4.2,6].forEach(function(f){[[1,-1],[1,1],[-1,-1],[-1,1],[0,-1.2],[0,1.2],[1.2,0],[-1.2,0]].forEach(function(d){CAND.push([d[0]*f,d[1]*f]);});});
+// candidate label boxes around an anchor (ax, ay) for a w x h label, nearest first: right of,
+// left of or centred on the point, above, below or level with it, then stacked farther up and
+// down one label height at a time
+function candidates(ax,ay,w,h,g){var c=[],sx=[g,-w-g,-w/2],sy=[-h-g*0.3,g*0.3,-h/2];
+  for(var n=0;n<=8;n++)sx.forEach(function(x){sy.forEach(function(y,k){
+    if(n>0&&k===2)return;if(n===0&&x===-w/2&&k===2)return;
+    var yy=n===0?y:(k===0?y-n*(h+1):y+n*(h+1));c.push([ax+x,ay+yy]);});});
+  c.sort(function(a,b){return Math.hypot(a[0]+w/2-ax,a[1]+h/2-ay)-Math.hypot(b[0]+w/2-ax,b[1]+h/2-ay);});
+  return c;}
 function placeLabels(){
   var V=visRect(),u=Math.max(view[2],V.w*0.6)/110,px=V.s,fs=Math.max(u*3.2,11*px),m=Math.max(u*1.2,6*px);
   // label coordinates: x right, y down (the labels group is not flipped)
@@ -76,10 +86,8 @@ function placeLabels(){
         obst.push([ax-a,ay-a,2*a,2*a]);}else show(e,false);}
     show(t,true);t.setAttribute("font-size",fs);t.setAttribute("stroke-width",fs*0.16);
     t.setAttribute("x",0);t.setAttribute("y",0);var bb=t.getBBox(),w=bb.width,h=bb.height,asc=-bb.y;
-    var g=0.35*fs,best=null,bestA=Infinity;
-    for(var c=0;c<CAND.length;c++){var d=CAND[c];
-      var bx=d[0]>0?ax+d[0]*g:(d[0]<0?ax+d[0]*g-w:ax-w/2),by=d[1]>0?ay+d[1]*g:(d[1]<0?ay+d[1]*g-h:ay-h/2);
-      var b=[bx,by,w,h],a=0;
+    var g=0.35*fs,best=null,bestA=Infinity,C=candidates(ax,ay,w,h,g);
+    for(var c=0;c<C.length;c++){var bx=C[c][0],by=C[c][1],b=[bx,by,w,h],a=0;
       if(bx<L0||by<T0||bx+w>R0||by+h>B0)a+=1e6*fs*fs;
       for(var q=0;q<boxes.length;q++)a+=1e3*ovl(b,boxes[q]);
       for(q=0;q<obst.length;q++)a+=ovl(b,obst[q]);
