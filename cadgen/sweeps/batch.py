@@ -29,7 +29,7 @@ from ..kinematics.straightness import straightness, velocity_variation
 from ..planar import to_xy
 from .records import RECORD_VERSION, empty_result, error_text
 
-__all__ = ["analysis_row", "analyze_batch", "build_step", "check_step", "run_batch"]
+__all__ = ["analysis_row", "analyze_batch", "build_step", "check_step", "run_batch", "skeleton_size"]
 
 
 def _fourbar_motion_batch(designs: list) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -63,12 +63,29 @@ def _straightness_row(th: np.ndarray, pos: np.ndarray, vel: np.ndarray) -> dict:
     return {"zone_width_mm": st.zone_width, "stroke_mm": st.stroke, "velocity_variation": vv}
 
 
+def skeleton_size(design) -> float | None:
+    """``size_mm``: the largest side (mm) of the bounding box of the linkage's skeleton (the
+    fixed pivots, the moving joints and the tracer point) over the design's motion samples: a
+    kinematic size, before link widths, bosses and the base plate are added."""
+    mech = design.mechanism()
+    mo = design.motion
+    m = mech.motion(np.linspace(mo.start, mo.end, mo.samples))
+    pts = [np.zeros(1, complex), np.asarray(m.A), np.asarray(m.tracer.position)]
+    if design.kind == "fourbar":
+        pts += [np.asarray(m.B), np.array([complex(mech.ground, 0.0)])]
+    z = np.concatenate(pts)
+    z = z[np.isfinite(z)]
+    if not z.size:
+        return None
+    return float(max(np.ptp(z.real), np.ptp(z.imag)))
+
+
 def analysis_row(design) -> dict:
     """The table's analyze columns from cadgen.analysis.design_analysis.analyze (the reference path)."""
     d = analyze(design).to_dict()
     s = d["straightness"]
     row = {"zone_width_mm": s["zone_width"], "stroke_mm": s["stroke"],
-           "velocity_variation": s["velocity_variation"]}
+           "velocity_variation": s["velocity_variation"], "size_mm": skeleton_size(design)}
     t = d.get("transmission_angle_deg")
     if t:
         row.update(transmission_min_deg=t["min"], transmission_max_deg=t["max"])
@@ -101,6 +118,7 @@ def analyze_batch(designs: list) -> list[dict | Exception]:
                     te = ds[r].mechanism().transmission_extrema(ds[r].motion.start, ds[r].motion.end)
                     row["transmission_min_deg"] = math.degrees(te["min"])
                     row["transmission_max_deg"] = math.degrees(te["max"])
+                    row["size_mm"] = skeleton_size(ds[r])
                     out[i] = row
                 except Exception as exc:   # noqa: BLE001
                     out[i] = exc

@@ -14,14 +14,18 @@ Layout of ``OUT/<name>/sweep/``::
                          (one per batch); reloaded on start: this is what makes a sweep resumable
     sweep.csv            the table of the current plan, one row per variant, plan order
     sweep.parquet        the same table (pyarrow)
-    summary.md           counts and the best passing variants by straightness and by stroke
+    summary.md           counts, the best passing variants by straightness and by stroke, the
+                         Pareto front (straighter, longer, smaller) with pass / fail columns
+    plots/               merits.svg|png (figures of merit against the varied keys) and
+                         pareto.svg|png (straightness vs stroke vs size)
+    summary.html         the plots, the Pareto front and every variant on one page
     variants/<key>/      build and check outputs of a variant (only with those steps); its
                          .cache is a link to OUT/.cache, so parts are shared across variants and
                          with ``cadgen build``
 
 The stage's modules: :mod:`.plan` (the input), :mod:`.batch` (the work of a batch, vectorised
-analyze), :mod:`.records` (part files), :mod:`.table` (CSV, Parquet, summary), :mod:`.execute`
-(in-process, local pool, Dask). Units: mm and degrees in the table (column names say so),
+analyze), :mod:`.records` (part files), :mod:`.table` (CSV, Parquet, summary), :mod:`.plots` (the
+pictures and the page), :mod:`.execute` (in-process, local pool, Dask). Units: mm and degrees in the table (column names say so),
 radians inside.
 
 Imports: the sweep's modules, cadgen.design (schema), the ground floor (errors, fileio); tqdm
@@ -196,9 +200,12 @@ def run_sweep(design_path: str | Path, vary: Iterable[str | Vary], *, sample: st
             sweep_dir.mkdir(parents=True, exist_ok=True)
             rows = table_rows(plan, keys, records, varies)
             files = write_table(sweep_dir, rows, varies)
-            summary = summary_text(name, rows, varies, steps, top)
+            from .plots import write_plots
+            plot_files = write_plots(sweep_dir, name, rows, [v.key for v in varies])
+            summary = summary_text(name, rows, varies, steps, top, plots="merits_svg" in plot_files)
             atomic_write(sweep_dir / "summary.md", summary)
             files["summary"] = sweep_dir / "summary.md"
+            files.update({f"plot_{k}": p for k, p in plot_files.items()})
     counts = {s: sum(1 for r in rows if r["status"] == s) for s in ("ok", "fail", "error", "pending")}
     return SweepResult(name=name, sweep_dir=sweep_dir, rows=rows, files=files, counts=counts,
                        ran=ran, reused=reused, seconds=time.perf_counter() - t_start,

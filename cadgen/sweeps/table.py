@@ -93,15 +93,19 @@ def _fmt(x, nd=4) -> str:
     return str(x)
 
 
-def summary_text(name: str, rows: list[dict], varies: list[Vary], steps, top: int = 10) -> str:
-    """summary.md: the counts, three rankings of the passing variants, the commonest errors."""
+def summary_text(name: str, rows: list[dict], varies: list[Vary], steps, top: int = 10,
+                 plots: bool = False) -> str:
+    """summary.md: the counts, three rankings of the passing variants, the Pareto front
+    (straighter, longer, smaller) with the pass / fail columns, links to the plots and the
+    page when ``plots``, the commonest errors."""
+    from .plots import pareto_front
     n = len(rows)
     by = {s: sum(1 for r in rows if r["status"] == s) for s in ("ok", "fail", "error", "pending")}
     lines = [f"# Sweep of {name}", "",
              f"{n} variants ({', '.join(f'{v.key} {v.lo:g}..{v.hi:g}' for v in varies)}); "
              f"steps {','.join(steps)}: {by['ok']} pass, {by['fail']} fail a check, "
              f"{by['error']} error" + (f", {by['pending']} not run yet" if by["pending"] else "") + "."]
-    cols = ["variant"] + [v.key for v in varies] + ["zone_width_mm", "stroke_mm",
+    cols = ["variant"] + [v.key for v in varies] + ["zone_width_mm", "stroke_mm", "size_mm",
                                                      "transmission_min_deg", "transmission_max_deg"]
     if "build" in steps:
         cols.append("mass_g")
@@ -123,6 +127,25 @@ def summary_text(name: str, rows: list[dict], varies: list[Vary], steps, top: in
         lines += table(f"Straightest (smallest minimum-zone width), top {top}", rank(rows, "zone_width_mm", top))
         lines += table(f"Longest stroke, top {top}", rank(rows, "stroke_mm", top))
         lines += table(f"Smallest zone width per mm of stroke, top {top}", rank(rows, "zone_per_stroke", top))
+    if plots:
+        lines += ["", "## Plots", "",
+                  "- figures of merit against the varied keys: [plots/merits.svg](plots/merits.svg) "
+                  "([PNG](plots/merits.png))",
+                  "- straightness vs stroke vs size, Pareto front ringed: [plots/pareto.svg](plots/pareto.svg) "
+                  "([PNG](plots/pareto.png))",
+                  "- everything on one page: [summary.html](summary.html)"]
+    front = pareto_front(rows)
+    if front:
+        fr = sorted((rows[i] for i in front), key=lambda r: (r["zone_width_mm"], -r["stroke_mm"], r["index"]))
+        pcols = cols + ["status", "check_passed"]
+        lines += ["", f"## Pareto front: {len(fr)} passing variants no other is straighter, longer "
+                  f"and smaller than (first {min(top, len(fr))})", "",
+                  "| " + " | ".join(pcols) + " |",
+                  "|" + "|".join("---" if c in ("variant", "status") else "---:" for c in pcols) + "|"]
+        for r in fr[:top]:
+            lines.append("| " + " | ".join("pass" if c == "status" and r.get(c) == "ok" else
+                                           _fmt(r.get(c), 6 if c.endswith("_mm") else 5)
+                                           for c in pcols) + " |")
     errs: dict[str, int] = {}
     for r in rows:
         if r["status"] in ("fail", "error") and r.get("error"):
