@@ -58,6 +58,8 @@ def pareto_front(rows: list[dict], *, with_size: bool = True) -> list[int]:
     thousands at most."""
     cand = [i for i, r in enumerate(rows) if r.get("passed") and value(r, "zone_width_mm") is not None
             and value(r, "stroke_mm") is not None]
+    if not cand:
+        return []
     has_size = with_size and all(value(rows[i], "size_mm") is not None for i in cand)
     obj = np.array([[rows[i]["zone_width_mm"], -rows[i]["stroke_mm"]]
                     + ([rows[i]["size_mm"]] if has_size else []) for i in cand], float).reshape(len(cand), -1)

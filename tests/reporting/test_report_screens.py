@@ -311,3 +311,25 @@ def test_report_fits_every_screen(browser, tmp_path, stem):  # noqa: F811
             pg.assert_clean()
         finally:
             pg.close()
+
+
+@pytest.mark.parametrize("width", [1400, 390])
+def test_sweep_page_fits_every_screen(browser, tmp_path, width):  # noqa: F811
+    """summary.html of a small sweep: its two pictures load, nothing scrolls sideways (the
+    tables scroll in their own box)."""
+    from cadgen.sweeps import run_sweep
+    res = run_sweep(ROOT / "designs" / "hoeken.toml", ["linkage.crank=18:22:3", "linkage.tracer[0]=95:105:2"],
+                    out=tmp_path, jobs=1, progress=False)
+    pg = Page(browser, (res.sweep_dir / "summary.html").resolve().as_uri())
+    try:
+        page = pg.page
+        page.set_viewport_size({"width": width, "height": 900})
+        page.wait_for_function("Array.from(document.images).every(function(i){return i.complete;})")
+        assert page.evaluate("Array.from(document.images).map(function(i){return i.naturalWidth>0;})") == [True, True]
+        assert page.evaluate("document.documentElement.scrollWidth") <= width
+        shots = ROOT / "out" / "hoeken" / "screens"
+        shots.mkdir(parents=True, exist_ok=True)
+        page.screenshot(path=str(shots / f"sweep_{width}.png"), full_page=True)
+        pg.assert_clean()
+    finally:
+        pg.close()

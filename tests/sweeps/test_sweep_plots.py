@@ -46,6 +46,7 @@ def test_pareto_front_by_hand_and_at_random():
             R(0.01, 200, 50, False),                # would beat all, but fails: not considered
             R(0.1, 80, 100)]                        # a tie with 0: neither beats the other
     assert pareto_front(rows) == [0, 2, 3, 5]
+    assert pareto_front([R(0.1, 80, 100, False)]) == [] and pareto_front([]) == []
     rnd = random.Random(7)
     for _ in range(20):
         rows = [R(rnd.choice([0.1, 0.2, 0.3]), rnd.choice([50, 60, 70]), rnd.choice([90, 100]),
