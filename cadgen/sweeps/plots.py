@@ -33,6 +33,11 @@ MERITS = [
     ("mass_g", "mass (g)", False),
     ("min_clearance_mm", "least clearance (mm)", False),
 ]
+#: above this many points a scatter is embedded in the SVG as an image (a vector file of
+#: thousands of markers is slow to write and to open); axes, text and the front stay vectors
+RASTER_ABOVE = 1000
+#: rows shown in each table of summary.html (the rest are in sweep.csv)
+PAGE_ROWS = 300
 #: marker per status: passing filled, failing a check as a cross, error not plotted
 STYLE = {"ok": dict(marker="o", color="#1a7f37", label="pass"),
          "fail": dict(marker="x", color="#c62828", label="fails a check")}
@@ -64,11 +69,12 @@ def pareto_front(rows: list[dict], *, with_size: bool = True) -> list[int]:
     obj = np.array([[rows[i]["zone_width_mm"], -rows[i]["stroke_mm"]]
                     + ([rows[i]["size_mm"]] if has_size else []) for i in cand], float).reshape(len(cand), -1)
     front = []
-    for a in range(len(cand)):
-        le = np.all(obj <= obj[a], axis=1)
-        lt = np.any(obj < obj[a], axis=1)
-        if not np.any(le & lt):
-            front.append(cand[a])
+    for a0 in range(0, len(cand), 256):          # (256, n, k) comparisons at a time
+        A = obj[a0:a0 + 256, None, :]
+        le = np.all(obj[None] <= A, axis=2)
+        lt = np.any(obj[None] < A, axis=2)
+        beaten = np.any(le & lt, axis=1)
+        front += [cand[a0 + k] for k in np.flatnonzero(~beaten)]
     return front
 
 
@@ -109,8 +115,9 @@ def plot_merits(rows: list[dict], keys: list[str], base: Path, name: str) -> dic
                        and (not log or value(r, col) > 0)]
                 if pts:
                     x, y = zip(*pts)
-                    ax.scatter(x, y, s=14, marker=sty["marker"], color=sty["color"], label=sty["label"],
-                               linewidths=1.0)
+                    ax.plot(x, y, ls="none", marker=sty["marker"], ms=3.8 if len(x) < 500 else 2.0,
+                            color=sty["color"], label=sty["label"], mew=1.0 if len(x) < 500 else 0.5,
+                            rasterized=len(x) > RASTER_ABOVE)
             if log:
                 ax.set_yscale("log")
             ax.grid(True, which="both", lw=0.3)
@@ -147,7 +154,8 @@ def plot_pareto(rows: list[dict], base: Path, name: str) -> dict[str, Path]:
             continue
         x = [r["stroke_mm"] for r in rr]
         y = [r["zone_width_mm"] for r in rr]
-        kw = dict(s=20 if st == "ok" else 26, marker=sty["marker"], label=sty["label"], linewidths=1.0)
+        kw = dict(s=20 if st == "ok" else 26, marker=sty["marker"], label=sty["label"], linewidths=1.0,
+                  rasterized=len(rr) > RASTER_ABOVE)
         if have_size:
             sc = ax.scatter(x, y, c=[r["size_mm"] for r in rr], cmap="viridis",
                             vmin=min(sizes), vmax=max(sizes), **kw)
@@ -248,10 +256,15 @@ def summary_html(name: str, rows: list[dict], keys: list[str], *, plots: bool = 
                  '<img src="plots/merits.svg" alt="figures of merit against the varied keys">',
                  '<h2>Straightness vs stroke vs size</h2>',
                  '<img src="plots/pareto.svg" alt="Pareto view: straightness against stroke, coloured by size">']
-    body += [f"<h2>Pareto front ({len(front)} passing variants)</h2>",
-             f'<div class=tw><table id="front">{head}{"".join(row(i) for i in order if i in front)}</table></div>',
-             "<h2>Every variant</h2>",
-             f'<div class=tw><table id="all">{head}{"".join(row(i) for i in order)}</table></div>']
+    fr = [i for i in order if i in front]
+
+    def more(n):
+        return (f"<p>The first {PAGE_ROWS} of {n} rows; every row is in sweep.csv.</p>"
+                if n > PAGE_ROWS else "")
+    body += [f"<h2>Pareto front ({len(front)} passing variants)</h2>", more(len(fr)),
+             f'<div class=tw><table id="front">{head}{"".join(row(i) for i in fr[:PAGE_ROWS])}</table></div>',
+             "<h2>Every variant</h2>", more(len(order)),
+             f'<div class=tw><table id="all">{head}{"".join(row(i) for i in order[:PAGE_ROWS])}</table></div>']
     return ("<!DOCTYPE html><html lang=en><head><meta charset=utf-8>"
             "<meta name=viewport content=\"width=device-width,initial-scale=1\">"
             f"<title>Sweep of {html.escape(name)}</title><style>{CSS}</style></head><body><main>"
