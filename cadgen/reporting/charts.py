@@ -31,6 +31,16 @@ def fmt_tick(v: float) -> str:
     return f"{v:.6g}"
 
 
+def fmt_log_tick(e: float) -> str:
+    """The label of a log-axis tick at exponent ``e``: plain up to 10 000, else ``2e5`` style."""
+    v = 10 ** e
+    if 1e-3 <= v <= 1e4:
+        return f"{v:.6g}"
+    k = math.floor(e + 1e-9)
+    m = round(10 ** (e - k))
+    return f"{m}e{k}" if m != 1 else f"1e{k}"
+
+
 def log_ticks(lo: float, hi: float) -> list:
     """Ticks of a log10 axis spanning 10**lo .. 10**hi: the decades (with 2 and 5 when the
     axis spans fewer than three decades), as exponents."""
@@ -121,7 +131,7 @@ class Chart:
                      f'<text class="tick" x="{X(t):.2f}" y="{py0 + 14}" text-anchor="middle">'
                      f'{fmt_tick(t)}</text>')
         for t in (log_ticks(y0, y1) if self.ylog else nice_ticks(y0, y1, 5)):
-            lab = fmt_tick(10 ** t if self.ylog else t)
+            lab = fmt_log_tick(t) if self.ylog else fmt_tick(t)
             o.append(f'<line class="grid" x1="{px0}" x2="{px1}" y1="{Y(t):.2f}" y2="{Y(t):.2f}"/>'
                      f'<text class="tick" x="{px0 - 5}" y="{Y(t) + 4:.2f}" text-anchor="end">'
                      f'{lab}</text>')
