@@ -74,8 +74,8 @@ class Chart:
     ylog: bool = False                              # log10 y axis (values <= 0 not drawn)
     xmarks: list = field(default_factory=list)      # (x, text, css class): a note at the top edge
     caption: str = ""
-    W: int = 560
-    H: int = 230
+    W: int = 460
+    H: int = 215
 
     def _tf(self, y):
         """Data value(s) -> plotted value(s): log10 on a log axis (nan where y <= 0)."""

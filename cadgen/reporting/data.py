@@ -380,6 +380,9 @@ def collect(design, *, at_deg: float | None = None, check: dict | None = None,
                  "offset_mid": zone.offset_mid},
         "pivots": ({"A0": [0.0, 0.0], "B0": [design.linkage.ground, 0.0]} if design.kind == "fourbar"
                    else {"O": [0.0, 0.0]}),
+        # the largest boss radius of the moving plates: labels keep off the bosses at the joints
+        "boss_radius": max([b[2] for n, p in lay.parts.items() if p.role != "base"
+                            for b in getattr(p.spec, "bosses", ())] or [0.0]),
         "ring_radius": design.linkage.ring_radius if design.kind == "cardan" else None,
         "planet_radius": design.linkage.planet_radius if design.kind == "cardan" else None,
     }

@@ -69,14 +69,20 @@ function candidates(ax,ay,w,h,g){var c=[],sx=[g,-w-g,-w/2],sy=[-h-g*0.3,g*0.3,-h
     var yy=n===0?y:(k===0?y-n*(h+1):y+n*(h+1));c.push([ax+x,ay+yy]);});});
   c.sort(function(a,b){return Math.hypot(a[0]+w/2-ax,a[1]+h/2-ay)-Math.hypot(b[0]+w/2-ax,b[1]+h/2-ay);});
   return c;}
+var leaders={};
+function leader(k){if(!leaders[k]){var g=$("labels");leaders[k]=el("line",{"class":"leader","data-for":k});
+  g.insertBefore(leaders[k],g.firstChild);}return leaders[k];}
 function placeLabels(){
   var V=visRect(),u=Math.max(view[2],V.w*0.6)/110,px=V.s,fs=Math.max(u*3.2,11*px),m=Math.max(u*1.2,6*px);
   // label coordinates: x right, y down (the labels group is not flipped)
   var L0=V.x,T0=-(V.y+V.h),R0=V.x+V.w,B0=-V.y;
   var boxes=[],obst=[];
   LB.forEach(function(o){if(o.p){var r=(o.pole?0.75:0.55)*u;obst.push([o.p[0]-r,-o.p[1]-r,2*r,2*r]);}});
+  // the bosses around the joints: a soft obstacle (a label on a boss is hard to read)
+  var br=D.boss_radius||0;
+  LB.forEach(function(o){if(o.p&&!o.pole&&br>0)obst.push([o.p[0]-br,-o.p[1]-br,2*br,2*br,0.2]);});
   LB.forEach(function(o){var t=$("t-"+o.k),e=$("e-"+o.k);if(!t)return;
-    if(!o.p){show(t,false);if(e)show(e,false);t.removeAttribute("data-off");return;}
+    if(!o.p){show(t,false);if(e)show(e,false);show(leader(o.k),false);t.removeAttribute("data-off");return;}
     var x=o.p[0],y=-o.p[1],off=x<L0+m||x>R0-m||y<T0+m||y>B0-m;
     var ax=Math.min(Math.max(x,L0+m),R0-m),ay=Math.min(Math.max(y,T0+m),B0-m);
     var nm=o.name||o.k;t.textContent=off?(nm+" ("+o.p[0].toFixed(1)+", "+o.p[1].toFixed(1)+")"):nm;
@@ -88,11 +94,19 @@ function placeLabels(){
     t.setAttribute("x",0);t.setAttribute("y",0);var bb=t.getBBox(),w=bb.width,h=bb.height,asc=-bb.y;
     var g=0.35*fs,best=null,bestA=Infinity,C=candidates(ax,ay,w,h,g);
     for(var c=0;c<C.length;c++){var bx=C[c][0],by=C[c][1],b=[bx,by,w,h],a=0;
+      // tiers: off the drawing, then on another label (both all but forbidden), then marks
+      // and bosses (soft: at most a few label areas in all, far below one tier)
       if(bx<L0||by<T0||bx+w>R0||by+h>B0)a+=1e6*fs*fs;
-      for(var q=0;q<boxes.length;q++)a+=1e3*ovl(b,boxes[q]);
-      for(q=0;q<obst.length;q++)a+=ovl(b,obst[q]);
+      var lo=0;for(var q=0;q<boxes.length;q++)lo+=ovl(b,boxes[q]);
+      if(lo>0)a+=1e4*fs*fs+1e3*lo;
+      for(q=0;q<obst.length;q++)a+=ovl(b,obst[q])*(obst[q][4]||1);
       if(a<bestA){bestA=a;best=b;if(a===0)break;}}
-    t.setAttribute("x",best[0]);t.setAttribute("y",best[1]+asc);boxes.push(best);});
+    t.setAttribute("x",best[0]-bb.x);t.setAttribute("y",best[1]+asc);
+    // a leader from the point to its label when the label had to move away from it
+    var ld=leader(o.k),nx=Math.min(Math.max(ax,best[0]),best[0]+w),ny=Math.min(Math.max(ay,best[1]),best[1]+h);
+    if(Math.hypot(nx-ax,ny-ay)>0.9*fs){show(ld,true);ld.setAttribute("x1",ax);ld.setAttribute("y1",ay);
+      ld.setAttribute("x2",nx);ld.setAttribute("y2",ny);}else show(ld,false);
+    boxes.push([best[0]-px,best[1]-px,best[2]+2*px,best[3]+2*px]);});
   LB=[];}
 function fmtP(p){return p?("("+p[0].toFixed(3)+", "+p[1].toFixed(3)+")"):"\u2013";}
 function fmtN(v,d){return (v===null||v===undefined||!isFinite(v))?"\u2013":v.toFixed(d===undefined?3:d);}
