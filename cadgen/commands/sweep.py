@@ -3,7 +3,8 @@ from __future__ import annotations
 
 HELP = ("design variants at scale: vary keys over ranges (grid or Latin hypercube), run "
         "analyze/build/check for each, write OUT/<name>/sweep/sweep.csv, sweep.parquet and a "
-        "ranked summary.md (resumable; local process pool or a Dask cluster)")
+        "ranked summary.md, plots/ (figures of merit, Pareto view) and summary.html (resumable; "
+        "local process pool or a Dask cluster)")
 
 
 def add_arguments(p) -> None:
@@ -58,7 +59,9 @@ def run(args) -> int:
     print(f"{res.name}: {len(res.rows)} variants ({res.ran} run, {res.reused} reused) in "
           f"{res.seconds:.2f} s: {c['ok']} pass, {c['fail']} fail, {c['error']} error"
           + (f", {c['pending']} pending" if c["pending"] else "")
-          + f" -> {res.files['csv']}, {res.files['parquet'].name}, {res.files['summary'].name}")
+          + f" -> {res.files['csv']}, {res.files['parquet'].name}, {res.files['summary'].name}"
+          + (", plots/, summary.html" if "plot_merits_svg" in res.files else
+             (", summary.html" if "plot_html" in res.files else "")))
     if res.rows and c["ok"] == 0 and c["pending"] == 0:
         raise CheckFailed("no variant passes")
     return 0

@@ -1,7 +1,8 @@
 """The report page as one self-contained HTML document (:func:`render_html`).
 
 Knows the page's markup: the section builders (summary, charts, verdicts, build, BOM, the
-mechanism drawing's skeleton), the assets inlined into it (``assets/report.css``,
+mechanism drawing's skeleton with its pole and joint labels), the list of sections below the
+drawing (:data:`SECTIONS`, extended by later stages), the assets inlined into it (``assets/report.css``,
 ``assets/app.js``, ``assets/view3d.js`` and the vendored three.js, read through
 :mod:`importlib.resources`) and the Content-Security-Policy hashes of exactly the inlined text.
 Works on the dict :func:`cadgen.reporting.data.collect` returns; imports numpy, :mod:`.charts`,
