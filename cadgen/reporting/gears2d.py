@@ -16,12 +16,14 @@ import numpy as np
 
 from ..standards.involute import ToothGeometry, roll_angle_at
 
-__all__ = ["tooth_geometry", "planet_outline", "ring_outline", "FLANK_POINTS", "ARC_STEP_DEG"]
+__all__ = ["tooth_geometry", "planet_outline", "ring_outline", "FLANK_POINTS", "ARC_STEP_DEG", "ARC_SAG_MM"]
 
 #: points per involute flank (exact involute points; the drawing joins them by straight lines)
 FLANK_POINTS = 24
-#: angular step of the tip / root / fillet arcs (deg)
+#: angular step of the tip / root / fillet arcs (deg), unless the chord of a larger step stays
+#: within ARC_SAG_MM of the arc (the small root fillets)
 ARC_STEP_DEG = 1.5
+ARC_SAG_MM = 0.002
 
 
 def tooth_geometry(kind: str, kw: dict) -> ToothGeometry:
@@ -37,7 +39,9 @@ def tooth_geometry(kind: str, kw: dict) -> ToothGeometry:
 
 
 def _arc(r: float, a0: float, a1: float, cx: float = 0.0, cy: float = 0.0) -> list:
-    n = max(2, int(math.ceil(abs(math.degrees(a1 - a0)) / ARC_STEP_DEG)) + 1)
+    # steps of ARC_STEP_DEG at most, coarser where the chord stays within ARC_SAG_MM of the arc
+    step = max(math.radians(ARC_STEP_DEG), 2 * math.acos(max(-1.0, 1 - ARC_SAG_MM / r)) if r > 0 else 0.0)
+    n = max(2, int(math.ceil(abs(a1 - a0) / step)) + 1)
     a = np.linspace(a0, a1, n)
     return list(zip(cx + r * np.cos(a), cy + r * np.sin(a)))
 
