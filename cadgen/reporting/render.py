@@ -22,9 +22,14 @@ def least_free_exact(motion) -> list[bool]:
     measured exactly (every other pair is at least its own lower bound away, hence farther);
     it is only a lower bound when every pair at the minimum was farther than the query horizon and only its
     bounding-sphere / box bound is known. All True where no free pair exists (inf: nothing to
-    bound)."""
-    free = [p for p in motion.pairs if p.pair.kind == "free"]
+    bound), and all True when the check measured the least free distance at every pose
+    (``motion.least_free_distance``, when the validation stage provides it)."""
     n = len(motion.poses_deg)
+    if getattr(motion, "least_free_distance", None) is not None:
+        # the check measured the least free distance at every pose (pairs taken in order of
+        # their lower bounds until none can be nearer): every value is a measurement
+        return [True] * n
+    free = [p for p in motion.pairs if p.pair.kind == "free"]
     if not free:
         return [True] * n
     D = np.array([p.distance for p in free])

@@ -161,6 +161,8 @@ def test_least_free_exact_against_its_definition():
     mo.pairs[1].distance_exact[:] = False
     mo.pairs[0].distance_exact[2] = False
     assert least_free_exact(mo) == [True, False, False, True]
+    mo.least_free_distance = np.array([1.0, 0.5, 2.0, 3.0])     # measured by the check itself
+    assert least_free_exact(mo) == [True] * 4
 
 
 def test_clearance_chart_marks_lower_bounds():
