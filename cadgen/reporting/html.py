@@ -391,15 +391,20 @@ SECTIONS: list = [
     ("verdicts", "Verdicts", lambda ctx: "<h3>cadgen build</h3>" + _build_html(ctx["build"])
      + "<h3>cadgen check</h3>" + _verdicts_html(ctx["check"], ctx["check_status"])),
     ("bom", "Bill of materials", lambda ctx: _bom_html((ctx["build"] or {}).get("bom"))),
+    # the loads stage's section, when it has put one in the context (None: no section)
+    ("loads", "Loads and strength", lambda ctx: ctx.get("loads_html")),
 ]
 
 
 def page_sections(ctx: dict, extra=()) -> list[tuple[str, str, str]]:
     """(id, heading, html) of every section: :data:`SECTIONS`, then ``ctx["sections"]`` and
-    ``extra`` (each (id, heading, builder) or (id, heading, html text))."""
+    ``extra`` (each (id, heading, builder) or (id, heading, html text)); a section whose
+    builder gives None is left out."""
     out = []
     for sid, title, body in [*SECTIONS, *ctx.get("sections", ()), *extra]:
-        out.append((sid, title, body(ctx) if callable(body) else body))
+        html = body(ctx) if callable(body) else body
+        if html is not None:
+            out.append((sid, title, html))
     return out
 
 

@@ -18,12 +18,13 @@ from .html import render_html
 
 def least_free_exact(motion) -> list[bool]:
     """Per pose: whether the least distance over the free pairs (check's
-    ``min_clearance_free``) is an exact mesh distance. It is when the pair attaining it was
+    ``min_clearance_free``) is an exact mesh distance. It is when a pair attaining it was
     measured exactly (every other pair is at least its own lower bound away, hence farther);
-    it is only a lower bound when every pair at the minimum was farther than the query horizon and only its
-    bounding-sphere / box bound is known. All True where no free pair exists (inf: nothing to
-    bound), and all True when the check measured the least free distance at every pose
-    (``motion.least_free_distance``, when the validation stage provides it)."""
+    it is only a lower bound when every pair at the minimum was farther than the query
+    horizon and only its bounding-sphere / box bound is known. All True where no free pair
+    exists (inf: nothing to bound), and all True when the check measured the least free
+    distance at every pose (``motion.least_free_distance``, when the validation stage
+    provides it)."""
     n = len(motion.poses_deg)
     if getattr(motion, "least_free_distance", None) is not None:
         # the check measured the least free distance at every pose (pairs taken in order of
@@ -92,11 +93,10 @@ def write_report(design, out: str | Path = "out", *, run_build: bool = True, run
         write_svg(crep, folder / "check.svg")
         timings["check_s"] = time.perf_counter() - t
         status = "run by cadgen report"
-        series = {k: [jnum(v) for v in np.asarray(a, float)] for k, a in crep.series.items()}
-        series.setdefault("min_clearance_free_exact", least_free_exact(crep.motion))
         check = {"report": json.loads((folder / "check.json").read_text()),
-                 "series": series,
+                 "series": {k: [jnum(v) for v in np.asarray(a, float)] for k, a in crep.series.items()},
                  "poses_deg": [float(x) for x in crep.poses_deg]}
+        check["series"].setdefault("min_clearance_free_exact", least_free_exact(crep.motion))
         if log:
             log(f"{design.name}: check {'PASS' if crep.passed else 'FAIL'} [{timings['check_s']:.2f} s]")
     else:

@@ -3,7 +3,8 @@
 (the pictures, the Pareto front and every variant with its pass/fail columns, on one page that
 reads on a phone).
 
-Knows the table's rows (:func:`cadgen.sweeps.table.table_rows`) and the Pareto order: a
+Knows the table's rows (:func:`cadgen.sweeps.table.table_rows`; summary.md is rewritten
+through :func:`cadgen.sweeps.table.summary_text` to link the plots) and the Pareto order: a
 passing variant is on the front when no other passing variant is at least as straight (zone
 width), as long (stroke) and as small (``size_mm``) and better in one of them. Imports the
 ground floor (fileio), numpy and matplotlib (Agg, imported when plotting). Outputs are
@@ -21,7 +22,7 @@ import numpy as np
 from ..fileio import atomic_write
 
 __all__ = ["MERITS", "merits_present", "pareto_front", "plot_merits", "plot_pareto", "write_plots",
-           "summary_html"]
+           "summary_html", "add_to_sweep"]
 
 #: figures of merit the plots show when the table has them: column, axis label, log axis
 MERITS = [
@@ -199,6 +200,21 @@ def write_plots(sweep_dir: Path, name: str, rows: list[dict], keys: list[str]) -
     atomic_write(page, summary_html(name, rows, keys, plots="merits_svg" in files))
     files["html"] = page
     return files
+
+
+def add_to_sweep(sweep_dir: Path, name: str, rows: list[dict], varies, steps, top: int,
+                 files: dict) -> str | None:
+    """After a sweep's table is written: :func:`write_plots`, then summary.md again with its
+    links to them. Adds the paths to ``files`` (``plot_<label>``); returns the new summary
+    text (None when there was nothing to plot and summary.md stands as it was)."""
+    from .table import summary_text
+    pf = write_plots(sweep_dir, name, rows, [v.key for v in varies])
+    files.update({f"plot_{k}": p for k, p in pf.items()})
+    if "merits_svg" not in pf:
+        return None
+    summary = summary_text(name, rows, varies, steps, top, plots=True)
+    atomic_write(Path(sweep_dir) / "summary.md", summary)
+    return summary
 
 
 # ----------------------------------------------------------------------------- the page

@@ -26,7 +26,8 @@ __all__ = ["COLUMNS", "RECORD_VERSION", "empty_result", "error_text", "covers", 
 #: result columns after the varied keys (the table's schema; see docs/sweep.md)
 COLUMNS = {
     "zone_width_mm": "float", "stroke_mm": "float", "velocity_variation": "float",
-    "transmission_min_deg": "float", "transmission_max_deg": "float", "size_mm": "float",
+    "transmission_min_deg": "float", "transmission_max_deg": "float",
+    "size_mm": "float",
     "mass_g": "float", "min_clearance_mm": "float",
     "check_passed": "bool", "checks_failed": "int",
     "passed": "bool", "status": "str", "error": "str",

@@ -200,12 +200,11 @@ def run_sweep(design_path: str | Path, vary: Iterable[str | Vary], *, sample: st
             sweep_dir.mkdir(parents=True, exist_ok=True)
             rows = table_rows(plan, keys, records, varies)
             files = write_table(sweep_dir, rows, varies)
-            from .plots import write_plots
-            plot_files = write_plots(sweep_dir, name, rows, [v.key for v in varies])
-            summary = summary_text(name, rows, varies, steps, top, plots="merits_svg" in plot_files)
+            summary = summary_text(name, rows, varies, steps, top)
             atomic_write(sweep_dir / "summary.md", summary)
             files["summary"] = sweep_dir / "summary.md"
-            files.update({f"plot_{k}": p for k, p in plot_files.items()})
+            from .plots import add_to_sweep     # plots/, summary.html; summary.md links them
+            summary = add_to_sweep(sweep_dir, name, rows, varies, steps, top, files) or summary
     counts = {s: sum(1 for r in rows if r["status"] == s) for s in ("ok", "fail", "error", "pending")}
     return SweepResult(name=name, sweep_dir=sweep_dir, rows=rows, files=files, counts=counts,
                        ran=ran, reused=reused, seconds=time.perf_counter() - t_start,

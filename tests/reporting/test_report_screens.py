@@ -335,3 +335,21 @@ def test_sweep_page_fits_every_screen(browser, tmp_path, width):  # noqa: F811
         pg.assert_clean()
     finally:
         pg.close()
+
+
+def test_sections_are_a_list_another_stage_extends(tmp_path):
+    """A section added through the context appears, in order, as its own <section>; the loads
+    hook stays out until the loads stage fills it."""
+    from cadgen.reporting.data import collect
+    from cadgen.reporting.html import page_sections, render_html
+    d = load_design(ROOT / "designs" / "hoeken.toml")
+    ctx = collect(d)
+    ctx.update(mu_limits=None, mesh=None)
+    ids = [s[0] for s in page_sections(ctx)]
+    assert ids == ["summary", "motion", "verdicts", "bom"]
+    ctx["sections"] = [("extra", "An extra <b>section</b>", lambda c: "<p id=extra-body>42</p>")]
+    ctx["loads_html"] = "<p id=loads-body>loads</p>"
+    doc = render_html(ctx, d)
+    i = [doc.index(f'<section id="sec-{k}">') for k in ("summary", "motion", "verdicts", "bom", "loads", "extra")]
+    assert i == sorted(i)
+    assert "An extra &lt;b&gt;section&lt;/b&gt;" in doc and "<p id=extra-body>42</p>" in doc
