@@ -16,6 +16,29 @@ from .data import collect, jnum, mesh_data
 from .html import render_html
 
 
+def least_free_exact(motion) -> list[bool]:
+    """Per pose: whether the least distance over the free pairs (check's
+    ``min_clearance_free``) is an exact mesh distance. It is when a pair attaining it was
+    measured exactly (every other pair is at least its own lower bound away, hence farther);
+    it is only a lower bound when every pair at the minimum was farther than the query
+    horizon and only its bounding-sphere / box bound is known. All True where no free pair
+    exists (inf: nothing to bound), and all True when the check measured the least free
+    distance at every pose (``motion.least_free_distance``, when the validation stage
+    provides it)."""
+    n = len(motion.poses_deg)
+    if getattr(motion, "least_free_distance", None) is not None:
+        # the check measured the least free distance at every pose (pairs taken in order of
+        # their lower bounds until none can be nearer): every value is a measurement
+        return [True] * n
+    free = [p for p in motion.pairs if p.pair.kind == "free"]
+    if not free:
+        return [True] * n
+    D = np.array([p.distance for p in free])
+    E = np.array([p.distance_exact for p in free], bool)
+    # exact when any pair at the minimum is exact (a tie with a bound changes nothing)
+    return [bool(v) for v in ((D == D.min(axis=0)) & E).any(axis=0)]
+
+
 @dataclass(frozen=True)
 class ReportResult:
     """What :func:`write_report` wrote: the page, the animation (or None), the page's size in
@@ -73,6 +96,7 @@ def write_report(design, out: str | Path = "out", *, run_build: bool = True, run
         check = {"report": json.loads((folder / "check.json").read_text()),
                  "series": {k: [jnum(v) for v in np.asarray(a, float)] for k, a in crep.series.items()},
                  "poses_deg": [float(x) for x in crep.poses_deg]}
+        check["series"].setdefault("min_clearance_free_exact", least_free_exact(crep.motion))
         if log:
             log(f"{design.name}: check {'PASS' if crep.passed else 'FAIL'} [{timings['check_s']:.2f} s]")
     else:

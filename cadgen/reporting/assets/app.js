@@ -19,8 +19,11 @@ var partEls={};
 D.parts2d.slice().sort(function(a,b){return a.z-b.z;}).forEach(function(p){
   var g=el("g",{"class":"pg","data-part":p.name},$("g-parts"));
   var col="rgb("+p.colour.map(function(c){return Math.round(c*255);}).join(",")+")";
-  if(p.outline){el("polygon",{"class":"part "+p.role,points:p.outline.map(function(q){return q.join(",");}).join(" "),fill:col},g);}
-  (p.circles||[]).forEach(function(c){el("circle",{"class":p.gear?"pitch":"part "+p.role,cx:c[0],cy:c[1],r:c[2],fill:col},g);});
+  function ring(pts){return "M"+pts.map(function(q){return q.join(",");}).join("L")+"Z";}
+  // gears: the toothed outline (the ring's teeth line a hole in its flange), the pitch circle dashed
+  if(p.outline){el("path",{"class":"part "+p.role+(p.gear?" gear":""),d:ring(p.outline)+(p.inner?ring(p.inner):""),
+    "fill-rule":"evenodd",fill:col},g);}
+  (p.circles||[]).forEach(function(c){el("circle",{"class":p.gear?"pitch":"part "+p.role,cx:c[0],cy:c[1],r:c[2],fill:p.gear?"none":col},g);});
   if(p.gear==="planet"){var c=p.circles[0];el("line",{"class":"pitch",x1:0,y1:0,x2:c[2],y2:0},g);}
   (p.holes||[]).forEach(function(h){el("circle",{"class":"hole",cx:h[0],cy:h[1],r:h[2]},g);});
   partEls[p.name]=g;
@@ -44,11 +47,67 @@ function lineThrough(id,p,d){var e=$(id);if(!e)return;if(!p||!d||!isFinite(d[0])
 function lineAB(id,a,b){lineThrough(id,a,(a&&b)?[b[0]-a[0],b[1]-a[1]]:null);}
 function circle(id,c,r){var e=$(id);if(!c||r===null||!isFinite(r)||r<=0){show(e,false);return;}show(e,true);
   e.setAttribute("cx",c[0]);e.setAttribute("cy",c[1]);e.setAttribute("r",r);}
-function mark(k,p){var m=$("m-"+k),t=$("t-"+k);if(!m)return;var u=view[2]/110;
-  if(!p){show(m,false);show(t,false);m.removeAttribute("data-x");m.removeAttribute("data-y");return;}
-  show(m,true);show(t,true);m.setAttribute("cx",p[0]);m.setAttribute("cy",p[1]);m.setAttribute("r",u*0.75);
-  m.setAttribute("data-x",p[0]);m.setAttribute("data-y",p[1]);
-  t.setAttribute("x",p[0]+u);t.setAttribute("y",-p[1]-u);t.setAttribute("font-size",u*3.2);t.setAttribute("stroke-width",u*0.5);}
+// pole marks and their labels: a mark off the visible drawing is shown at its edge as an
+// arrow head pointing to it, its label giving the coordinates; labels are placed greedily
+var LB=[];
+function mark(k,p){var m=$("m-"+k);if(!m)return;var u=view[2]/110;
+  if(!p){show(m,false);m.removeAttribute("data-x");m.removeAttribute("data-y");LB.push({k:k,p:null});return;}
+  show(m,true);m.setAttribute("cx",p[0]);m.setAttribute("cy",p[1]);m.setAttribute("r",u*0.75);
+  m.setAttribute("data-x",p[0]);m.setAttribute("data-y",p[1]);LB.push({k:k,p:p,pole:true});}
+function visRect(){var r=svg.getBoundingClientRect();
+  if(!(r.width>0&&r.height>0))return {x:view[0],y:view[1],w:view[2],h:view[3],s:1};
+  var s=Math.max(view[2]/r.width,view[3]/r.height),w=r.width*s,h=r.height*s;
+  return {x:view[0]+view[2]/2-w/2,y:view[1]+view[3]/2-h/2,w:w,h:h,s:s};}
+function ovl(a,b){var w=Math.min(a[0]+a[2],b[0]+b[2])-Math.max(a[0],b[0]),h=Math.min(a[1]+a[3],b[1]+b[3])-Math.max(a[1],b[1]);
+  return (w>0&&h>0)?w*h:0;}
+// candidate label boxes around an anchor (ax, ay) for a w x h label, nearest first: right of,
+// left of or centred on the point, above, below or level with it, then stacked farther up and
+// down one label height at a time
+function candidates(ax,ay,w,h,g){var c=[],sx=[g,-w-g,-w/2],sy=[-h-g*0.3,g*0.3,-h/2];
+  for(var n=0;n<=8;n++)sx.forEach(function(x){sy.forEach(function(y,k){
+    if(n>0&&k===2)return;if(n===0&&x===-w/2&&k===2)return;
+    var yy=n===0?y:(k===0?y-n*(h+1):y+n*(h+1));c.push([ax+x,ay+yy]);});});
+  c.sort(function(a,b){return Math.hypot(a[0]+w/2-ax,a[1]+h/2-ay)-Math.hypot(b[0]+w/2-ax,b[1]+h/2-ay);});
+  return c;}
+var leaders={};
+function leader(k){if(!leaders[k]){var g=$("labels");leaders[k]=el("line",{"class":"leader","data-for":k});
+  g.insertBefore(leaders[k],g.firstChild);}return leaders[k];}
+function placeLabels(){
+  var V=visRect(),u=Math.max(view[2],V.w*0.6)/110,px=V.s,fs=Math.max(u*3.2,11*px),m=Math.max(u*1.2,6*px);
+  // label coordinates: x right, y down (the labels group is not flipped)
+  var L0=V.x,T0=-(V.y+V.h),R0=V.x+V.w,B0=-V.y;
+  var boxes=[],obst=[];
+  LB.forEach(function(o){if(o.p){var r=(o.pole?0.75:0.55)*u;obst.push([o.p[0]-r,-o.p[1]-r,2*r,2*r]);}});
+  // the bosses around the joints: a soft obstacle (a label on a boss is hard to read)
+  var br=D.boss_radius||0;
+  LB.forEach(function(o){if(o.p&&!o.pole&&br>0)obst.push([o.p[0]-br,-o.p[1]-br,2*br,2*br,0.2]);});
+  LB.forEach(function(o){var t=$("t-"+o.k),e=$("e-"+o.k);if(!t)return;
+    if(!o.p){show(t,false);if(e)show(e,false);show(leader(o.k),false);t.removeAttribute("data-off");return;}
+    var x=o.p[0],y=-o.p[1],off=x<L0+m||x>R0-m||y<T0+m||y>B0-m;
+    var ax=Math.min(Math.max(x,L0+m),R0-m),ay=Math.min(Math.max(y,T0+m),B0-m);
+    var nm=o.name||o.k;t.textContent=off?(nm+" ("+o.p[0].toFixed(1)+", "+o.p[1].toFixed(1)+")"):nm;
+    if(off){t.setAttribute("data-off","1");}else t.removeAttribute("data-off");
+    if(e){if(off){var dx=x-ax,dy=y-ay,n=Math.hypot(dx,dy)||1,ux=dx/n,uy=dy/n,a=1.6*fs/3.2*1.2;
+        show(e,true);e.setAttribute("points",(ax+ux*a)+","+(ay+uy*a)+" "+(ax-uy*a*0.6)+","+(ay+ux*a*0.6)+" "+(ax+uy*a*0.6)+","+(ay-ux*a*0.6));
+        obst.push([ax-a,ay-a,2*a,2*a]);}else show(e,false);}
+    show(t,true);t.setAttribute("font-size",fs);t.setAttribute("stroke-width",fs*0.16);
+    t.setAttribute("x",0);t.setAttribute("y",0);var bb=t.getBBox(),w=bb.width,h=bb.height,asc=-bb.y;
+    var g=0.35*fs,best=null,bestA=Infinity,C=candidates(ax,ay,w,h,g);
+    for(var c=0;c<C.length;c++){var bx=C[c][0],by=C[c][1],b=[bx,by,w,h],a=0;
+      // tiers: off the drawing, then on another label (both all but forbidden), then marks
+      // and bosses (soft: at most a few label areas in all, far below one tier)
+      if(bx<L0||by<T0||bx+w>R0||by+h>B0)a+=1e6*fs*fs;
+      var lo=0;for(var q=0;q<boxes.length;q++)lo+=ovl(b,boxes[q]);
+      if(lo>0)a+=1e4*fs*fs+1e3*lo;
+      for(q=0;q<obst.length;q++)a+=ovl(b,obst[q])*(obst[q][4]||1);
+      if(a<bestA){bestA=a;best=b;if(a===0)break;}}
+    t.setAttribute("x",best[0]-bb.x);t.setAttribute("y",best[1]+asc);
+    // a leader from the point to its label when the label had to move away from it
+    var ld=leader(o.k),nx=Math.min(Math.max(ax,best[0]),best[0]+w),ny=Math.min(Math.max(ay,best[1]),best[1]+h);
+    if(Math.hypot(nx-ax,ny-ay)>0.9*fs){show(ld,true);ld.setAttribute("x1",ax);ld.setAttribute("y1",ay);
+      ld.setAttribute("x2",nx);ld.setAttribute("y2",ny);}else show(ld,false);
+    boxes.push([best[0]-px,best[1]-px,best[2]+2*px,best[3]+2*px]);});
+  LB=[];}
 function fmtP(p){return p?("("+p[0].toFixed(3)+", "+p[1].toFixed(3)+")"):"\u2013";}
 function fmtN(v,d){return (v===null||v===undefined||!isFinite(v))?"\u2013":v.toFixed(d===undefined?3:d);}
 function setText(id,s){var e=$(id);if(e)e.textContent=s;}
@@ -75,11 +134,13 @@ function draw(i){
   circle("c-tang",G.tc[i],G.d_t[i]===null?null:G.d_t[i]/2);
   var C=G.C[i],T=j.T[i];circle("c-osc",C,G.rho[i]);
   var cr=$("l-crad");if(C&&T){show(cr,true);cr.setAttribute("x1",T[0]);cr.setAttribute("y1",T[1]);cr.setAttribute("x2",C[0]);cr.setAttribute("y2",C[1]);}else show(cr,false);
-  mark("P",P);if(hasQ)mark("Q",G.Q[i]);mark("W",G.W[i]);mark("J",G.J[i]);mark("U",G.U[i]);mark("C",C);
+  LB=[];mark("P",P);mark("W",G.W[i]);mark("C",C);if(hasQ)mark("Q",G.Q[i]);mark("J",G.J[i]);mark("U",G.U[i]);
+  Object.keys(j).forEach(function(k){LB.push({k:"j-"+k,name:k,p:j[k][i]});});
+  placeLabels();
   setText("angle","crank "+D.crank_deg[i].toFixed(2)+"\u00b0");
   setText("state",G.state[i]==="regular"?"":("pose: "+G.state[i]));
   setText("v-P",fmtP(P));setText("v-Q",hasQ?fmtP(G.Q[i]):"");setText("v-W",fmtP(G.W[i]));
-  setText("v-d_w",fmtN(G.d_w[i])+" mm");setText("v-d_t",fmtN(G.d_t[i])+" mm");setText("v-J",fmtP(G.J[i]));
+  setText("v-d_w",G.state[i]==="translation"?"\u221e (the coupler translates)":fmtN(G.d_w[i])+" mm");setText("v-d_t",fmtN(G.d_t[i])+" mm");setText("v-J",fmtP(G.J[i]));
   setText("v-U",fmtP(G.U[i]));setText("v-T",fmtP(T));setText("v-C",fmtP(C));setText("v-rho",fmtN(G.rho[i])+" mm");
   setText("v-speed",fmtN(G.speed[i]));setText("v-omega",fmtN(G.omega[i],4));
   if(G.mu_deg)setText("v-mu",fmtN(G.mu_deg[i],2)+"\u00b0");
@@ -121,7 +182,8 @@ svg.addEventListener("wheel",function(ev){ev.preventDefault();var w=toWorld(ev);
 var drag=null;
 svg.addEventListener("pointerdown",function(ev){drag=[ev.clientX,ev.clientY];svg.setPointerCapture(ev.pointerId);});
 svg.addEventListener("pointermove",function(ev){if(!drag)return;var w=toWorld(ev),s=w[2];
-  view[0]-=(ev.clientX-drag[0])*s;view[1]+=(ev.clientY-drag[1])*s;drag=[ev.clientX,ev.clientY];setView();});
+  view[0]-=(ev.clientX-drag[0])*s;view[1]+=(ev.clientY-drag[1])*s;drag=[ev.clientX,ev.clientY];setView();draw(R.pose);});
+window.addEventListener("resize",function(){if(R.pose>=0)draw(R.pose);});
 svg.addEventListener("pointerup",function(){drag=null;});
 R.setPose(D.start_index);
 })();
