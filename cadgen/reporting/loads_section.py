@@ -76,8 +76,8 @@ def loads_html(design, out: str | Path) -> str:
             + (f", required {req:g}" if req > 0 else "") + "; masses: "
             + f'{sum(v == "solid" for v in res.mass_source.values())} from built solids, '
             + f'{sum(v == "estimate" for v in res.mass_source.values())} estimated</p>')
-    table = ('<table class="safety" id="safety-table"><thead><tr><th>element</th><th>part</th><th>mode</th>'
+    table = ('<div class="tw"><table class="safety" id="safety-table"><thead><tr><th>element</th><th>part</th><th>mode</th>'
              '<th>peak</th><th>at deg</th><th>static</th><th>fatigue</th><th>note</th></tr></thead><tbody>'
-             + "".join(rows) + "</tbody></table>")
+             + "".join(rows) + "</tbody></table></div>")
     return (head + torque + f'<div class="polars">{polars}</div>' + table
             + "".join(f'<p class="note">{esc(n)}</p>' for n in res.notes))
