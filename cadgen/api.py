@@ -111,6 +111,7 @@ def check(design, out: str | Path = "out", *, poses: int | None = None, cache: b
     ``report.passed`` is the verdict (the CLI exits 1 when it is False)."""
     from .validation import check_design, write_json, write_svg
     check_inputs(design, poses=poses)
+    _output_folder(out, design.name)
     report = check_design(design, out, poses=poses, cache=cache)
     folder = Path(out) / design.name
     folder.mkdir(parents=True, exist_ok=True)
@@ -118,6 +119,13 @@ def check(design, out: str | Path = "out", *, poses: int | None = None, cache: b
     if plot:
         write_svg(report, folder / "check.svg")
     return report
+
+
+def _output_folder(out: str | Path, name: str) -> Path:
+    """``out/<name>``, refused (DesignError naming the path) when ``out`` is not a folder or
+    ``out/<name>`` is a symbolic link: outputs are never written through a link."""
+    from .fileio import ensure_dir, refuse_symlink
+    return refuse_symlink(ensure_dir(out) / name)
 
 
 def check_poses(poses: int | None) -> None:
@@ -149,6 +157,7 @@ def report(design, out: str | Path = "out", *, at_deg: float | None = None,
     """Build and check (unless told not to), then write ``out/<name>/report.html`` and
     ``animation.svg``. Returns ``(ReportResult, CheckReport or None)``."""
     from .reporting import write_report
+    _output_folder(out, design.name)
     return write_report(design, out, run_build=build, run_check=check, cache=cache,
                         at_deg=at_deg, poses=poses, animation=animation, log=log)
 

@@ -1,7 +1,8 @@
 """`cadgen` console script: a thin shell over the library API.
 
 User errors (bad design values, missing files) print one line naming the key and exit 2;
-failed verdicts exit 1; no traceback for either.
+file-system errors (a read-only or full disk, ``-o`` a file) one line naming the path, exit 2;
+failed verdicts exit 1; no traceback for any of them.
 """
 from __future__ import annotations
 
@@ -54,6 +55,15 @@ def main(argv: list[str] | None = None) -> int:
         return exc.exit_code
     except BrokenPipeError:
         return 0
+    except OSError as exc:      # a file-system error is the user's to fix: one line, exit 2
+        return _os_error(args.command, exc)
+
+
+def _os_error(command: str, exc: OSError) -> int:
+    """Print a file-system error on one line naming its path; exit code 2."""
+    from .errors import os_error_text
+    print(f"cadgen {command}: {os_error_text(exc)}", file=sys.stderr)
+    return 2
 
 
 if __name__ == "__main__":

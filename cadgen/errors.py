@@ -43,3 +43,11 @@ class CheckFailed(Exception):
     """A verdict, not an input error (exit 1): a check or search that did not succeed."""
 
     exit_code = 1
+
+
+def os_error_text(exc: OSError) -> str:
+    """A file-system error on one line naming the path: ``out/x: Permission denied``
+    (both paths for a rename; cut like every message to :data:`MAX_SHOWN`)."""
+    what = exc.strerror or str(exc) or type(exc).__name__
+    paths = [str(p) for p in (exc.filename, getattr(exc, "filename2", None)) if p is not None]
+    return _one_line(f"{' -> '.join(repr(p) for p in paths)}: {what}" if paths else what)

@@ -16,3 +16,12 @@ MAX_REPORT_POSES = 361
 MAX_RING_TEETH = 2000
 #: variants of one sweep plan (grid size or --samples of a Latin hypercube)
 MAX_VARIANTS = 10_000_000
+#: largest magnitude of any number in a design or spec file (mm, degrees, N, rpm alike): a
+#: floating-point guard, not a design rule; squares and products of such values stay far from
+#: overflow (1e308), where a 1e308 length would turn the path into NaN
+MAX_MAGNITUDE = 1e12
+#: shortest motion interval (motion.end_deg - motion.start_deg), degrees: below it every path
+#: sample is the same point in floating point and no straightness can be measured
+MIN_INTERVAL_DEG = 1e-6
+#: deepest nesting of tables and arrays in a design or spec file (a design has 3 levels)
+MAX_NESTING = 32

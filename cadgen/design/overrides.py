@@ -1,7 +1,7 @@
 """Command-line overrides of design data: ``--set table.key=VALUE``.
 
 Knows: how a dotted key and a TOML value text rewrite the raw (unvalidated) design data.
-Imports the ground floor only (:mod:`cadgen.errors`); validation is :mod:`cadgen.design.schema`'s.
+Imports the ground floor only (:mod:`cadgen.errors`, :mod:`cadgen.limits`); validation is :mod:`cadgen.design.schema`'s.
 """
 from __future__ import annotations
 
@@ -10,14 +10,34 @@ import tomllib
 from typing import Any
 
 from ..errors import DesignError
+from ..limits import MAX_NESTING
 
 
-def parse_value(text: str) -> Any:
-    """A --set value: a TOML value (21, 2.5, "open", [1, 2], true), else the plain string."""
+def parse_value(text: str, key: str = "--set") -> Any:
+    """A --set value: a TOML value (21, 2.5, "open", [1, 2], true), else the plain string.
+    A value nested deeper than :data:`cadgen.limits.MAX_NESTING` is a DesignError naming ``key``."""
     try:
-        return tomllib.loads(f"v = {text}")["v"]
+        v = tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
         return text
+    except RecursionError:
+        v = None
+    if v is None or _depth_over(v):
+        raise DesignError(key, f"the value is nested too deeply (more than {MAX_NESTING} levels)")
+    return v
+
+
+def _depth_over(v) -> bool:
+    todo = [(v, 0)]
+    while todo:
+        node, d = todo.pop()
+        if d > MAX_NESTING:
+            return True
+        if isinstance(node, dict):
+            todo += [(x, d + 1) for x in node.values()]
+        elif isinstance(node, list):
+            todo += [(x, d + 1) for x in node]
+    return False
 
 
 def apply_overrides(data: dict, overrides: dict[str, Any] | None) -> dict:
@@ -33,7 +53,7 @@ def apply_overrides(data: dict, overrides: dict[str, Any] | None) -> dict:
             if not isinstance(nxt, dict):
                 raise DesignError(dotted, f"{p} is not a table")
             node = nxt
-        node[parts[-1]] = parse_value(value) if isinstance(value, str) else value
+        node[parts[-1]] = parse_value(value, dotted) if isinstance(value, str) else value
     return data
 
 
@@ -44,5 +64,5 @@ def parse_set_args(items: list[str] | None) -> dict[str, Any]:
         if "=" not in item:
             raise DesignError("--set", f"must be KEY=VALUE (e.g. linkage.crank=21), got {item!r}")
         k, v = item.split("=", 1)
-        out[k.strip()] = parse_value(v.strip())
+        out[k.strip()] = parse_value(v.strip(), k.strip() or "--set")
     return out

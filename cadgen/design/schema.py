@@ -21,7 +21,7 @@ from typing import Any
 
 from ..errors import DesignError
 from ..kinematics import CardanPair, FourBar
-from ..limits import MAX_RING_TEETH, MAX_SAMPLES
+from ..limits import MAX_NESTING, MAX_RING_TEETH, MAX_SAMPLES, MIN_INTERVAL_DEG
 from .overrides import apply_overrides
 from .tables import TABLE_KEYS, Checks, Gears, Hardware, check_tables
 from .values import REQUIRED, fmt, integer, number, one_of, pair, positive, read_table, string
@@ -191,6 +191,9 @@ def from_dict(data: dict, *, source: str | None = None) -> Design:
     if mo["end_deg"] <= mo["start_deg"]:
         raise DesignError("motion.end_deg", f"must be > motion.start_deg ({fmt(mo['start_deg'])}), "
                                             f"got {fmt(mo['end_deg'])}")
+    if mo["end_deg"] - mo["start_deg"] < MIN_INTERVAL_DEG:
+        raise DesignError("motion.end_deg", f"the interval {fmt(mo['start_deg'])}..{fmt(mo['end_deg'])} "
+                                            f"deg is shorter than {MIN_INTERVAL_DEG:g} deg")
     if mo["end_deg"] - mo["start_deg"] > 360.0 + 1e-9:
         raise DesignError("motion.end_deg", f"the interval spans more than 360 deg "
                                             f"({fmt(mo['start_deg'])}..{fmt(mo['end_deg'])})")
@@ -238,9 +241,29 @@ def read_toml(path: str | Path, key: str = "design") -> dict:
     except UnicodeDecodeError:
         raise DesignError(key, f"{p.name}: not UTF-8 text") from None
     try:
-        return tomllib.loads(text)
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise DesignError(key, f"{p.name}: invalid TOML: {exc}") from None
+    except RecursionError:
+        raise DesignError(key, f"{p.name}: tables or arrays nested too deeply "
+                               f"(more than {MAX_NESTING} levels)") from None
+    check_nesting(data, key)
+    return data
+
+
+def check_nesting(data, key: str = "design") -> None:
+    """A DesignError naming the first key path nested deeper than :data:`MAX_NESTING` (checked
+    without recursion, so that the checks after it, which recurse, are safe)."""
+    todo = [(data, "", 0)]
+    while todo:
+        node, where, depth = todo.pop()
+        if depth > MAX_NESTING:
+            raise DesignError(where or key, f"tables or arrays nested too deeply (more than "
+                                            f"{MAX_NESTING} levels)")
+        if isinstance(node, dict):
+            todo += [(v, f"{where}.{k}" if where else str(k), depth + 1) for k, v in node.items()]
+        elif isinstance(node, list):
+            todo += [(v, f"{where}[{i}]", depth + 1) for i, v in enumerate(node)]
 
 
 def load_design(path: str | Path, overrides: dict[str, Any] | None = None) -> Design:

@@ -11,7 +11,7 @@ import math
 from typing import Any, Callable
 
 from ..errors import DesignError
-from ..limits import MAX_POSES
+from ..limits import MAX_MAGNITUDE, MAX_POSES
 
 #: the default of a key that must be given
 REQUIRED = object()
@@ -24,11 +24,21 @@ def fmt(v: Any) -> str:
     return repr(v) if isinstance(v, str) else str(v)
 
 
+def _magnitude(key: str, v: int | float) -> None:
+    """A number beyond :data:`cadgen.limits.MAX_MAGNITUDE` (a huge TOML integer cannot even
+    become a float) is refused naming the key."""
+    if abs(v) > MAX_MAGNITUDE:
+        shown = f"{v:.3g}" if isinstance(v, float) else (str(v) if len(str(v)) <= 30 else
+                                                        f"an integer of {len(str(abs(v)))} digits")
+        raise DesignError(key, f"must be at most {MAX_MAGNITUDE:g} in magnitude, got {shown}")
+
+
 def number(key: str, v: Any) -> float:
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         raise DesignError(key, f"must be a number, got {v!r}")
-    if not math.isfinite(v):
+    if isinstance(v, float) and not math.isfinite(v):
         raise DesignError(key, f"must be finite, got {v!r}")
+    _magnitude(key, v)
     return float(v)
 
 
@@ -84,6 +94,8 @@ def int_range(lo: int, hi: int | None = None) -> Callable[[str, Any], int]:
     """An integer check: lo <= n (<= hi)."""
     def check(key: str, v: Any) -> int:
         n = integer(key, v)
+        if hi is None:
+            _magnitude(key, n)
         if n < lo or (hi is not None and n > hi):
             raise DesignError(key, f"must be >= {lo}, got {n}" if hi is None
                               else f"must be in {lo}..{hi}, got {n}")

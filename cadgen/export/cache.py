@@ -4,21 +4,31 @@ Knows: which code makes a cached part's files (:data:`PART_CODE`, found by impor
 hash over that code's source, a spec's hash, a file's SHA-256, and :class:`PartCache` (a part's
 BREP, its measured properties and every exported file). May import the ground floor and, lazily
 (only when a part must really be built), :mod:`cadgen.hardware.parts` and build123d.
+
+A cache that cannot lie: every file is *sealed* when it is written (:func:`seal`: its SHA-256
+and size in ``<file>.sha256`` beside it) and verified when it is read (:func:`verify`). A file
+without its seal (a run killed between the two writes) counts as missing; a file whose bytes
+differ from its seal, or that does not parse (a BREP that does not load, a ``props.json``
+without a positive volume), is removed and rebuilt with a warning, never shipped. (The README's
+CI example restores this folder from a CI cache, where a truncated file is a real event.)
 """
 from __future__ import annotations
 
 import hashlib
 import importlib.util
 import json
+import math
 import os
 import pkgutil
-import uuid
 from pathlib import Path
 
-from ..fileio import atomic_write
+from ..fileio import atomic_write, remove_stale, temp_sibling
 
 __all__ = ["CACHE_VERSION", "PART_CODE", "PartCache", "code_hash", "file_sha256", "module_sources",
-           "spec_hash", "tmp_name"]
+           "spec_hash", "tmp_name", "seal", "verify", "SEAL_SUFFIX"]
+
+#: the seal of a cache file ``f`` is ``f`` + SEAL_SUFFIX: "<sha256 hex> <size>\n"
+SEAL_SUFFIX = ".sha256"
 
 CACHE_VERSION = "1"
 #: the code that makes a cached part's files: the part builders, their specs and the gear
@@ -79,9 +89,65 @@ def file_sha256(path: Path) -> str:
 
 
 def tmp_name(path: Path) -> Path:
-    """A unique temporary sibling of ``path`` (several processes may build the same cached part
-    at once; each writes its own file and the last os.replace wins with a complete file)."""
-    return path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
+    """A unique temporary sibling of ``path`` naming its owner (several processes may build the
+    same cached part at once; each writes its own file and the last os.replace wins with a
+    complete file; a killed owner's temporary is removed by a later run)."""
+    return temp_sibling(path)
+
+
+def seal(path: Path) -> str:
+    """Record the SHA-256 and size of the cache file ``path`` in ``path.sha256`` (written
+    atomically, after the file itself is in place); returns the hash."""
+    path = Path(path)
+    h = file_sha256(path)
+    atomic_write(path.with_name(path.name + SEAL_SUFFIX), f"{h} {path.stat().st_size}\n")
+    return h
+
+
+def verify(path: Path) -> str | None:
+    """Why the cache file ``path`` cannot be used, or None when it matches its seal: "missing"
+    (no file), "unsealed" (no seal: its writer did not finish), "corrupt" (size or SHA-256
+    differ from the seal, or the seal is unreadable)."""
+    path = Path(path)
+    if not path.is_file():
+        return "missing"
+    sp = path.with_name(path.name + SEAL_SUFFIX)
+    try:
+        text = sp.read_text()
+    except FileNotFoundError:
+        return "unsealed"
+    except (OSError, UnicodeDecodeError):
+        return "corrupt"
+    parts = text.split()
+    if len(parts) != 2 or not parts[1].isdigit():
+        return "corrupt"
+    try:
+        if path.stat().st_size != int(parts[1]) or file_sha256(path) != parts[0]:
+            return "corrupt"
+    except OSError:
+        return "corrupt"
+    return None
+
+
+def _unlink(*paths: Path) -> None:
+    for p in paths:
+        try:
+            os.unlink(p)
+        except OSError:
+            pass
+
+
+def _props_ok(props) -> bool:
+    """Whether ``props`` is what :meth:`PartCache.props` writes: a sound single solid."""
+    try:
+        nums = [props["volume"], props["area"], *props["bbox"]]
+        return (isinstance(props, dict) and props["valid"] is True and props["solids"] == 1
+                and len(props["bbox"]) == 6
+                and all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+                        for x in nums)
+                and props["volume"] > 0 and props["area"] > 0)
+    except (KeyError, TypeError, IndexError):
+        return False
 
 
 class PartCache:
@@ -95,6 +161,10 @@ class PartCache:
         self.enabled = enabled
         self._shapes: dict[str, object] = {}
         self._checked: set[str] = set()     # built here: make_part ran BRepCheck already
+        self._good: set[Path] = set()       # verified (or written) in this process
+        self._swept: set[Path] = set()      # folders whose dead owners' temporaries are gone
+        #: what was found wrong and rebuilt (one line each, naming the file)
+        self.warnings: list[str] = []
 
     def dir(self, h: str) -> Path:
         return self.root / "parts" / h
@@ -102,19 +172,59 @@ class PartCache:
     def file(self, h: str, name: str) -> Path:
         return self.dir(h) / name
 
+    def usable(self, path: Path) -> bool:
+        """Whether the cache file ``path`` matches its seal (verified once per process). A
+        corrupt file is removed with a warning (so that it is rebuilt); an unsealed one is
+        rebuilt silently; dead owners' temporaries beside it are removed."""
+        path = Path(path)
+        if not self.enabled:
+            return False
+        if path in self._good:
+            return True
+        if path.parent not in self._swept:
+            self._swept.add(path.parent)
+            remove_stale(path.parent, prefixes=())
+        why = verify(path)
+        if why is None:
+            self._good.add(path)
+            return True
+        if why == "corrupt":
+            self.bad(path, "its bytes differ from the SHA-256 recorded when it was written")
+        return False
+
+    def bad(self, path: Path, why: str) -> None:
+        """Drop the cache file ``path`` (and its seal) with a warning: it is rebuilt."""
+        self.warnings.append(f"{path}: corrupt cache entry ({why}); removed and rebuilt")
+        self._good.discard(Path(path))
+        _unlink(path, path.with_name(path.name + SEAL_SUFFIX))
+
+    def sealed(self, path: Path) -> None:
+        """Seal a cache file this process has just written."""
+        if self.enabled:
+            seal(path)
+            self._good.add(Path(path))
+
     def has(self, h: str, name: str) -> bool:
-        return self.enabled and self.file(h, name).is_file()
+        return self.usable(self.file(h, name))
 
     def shape(self, item):
         """The build123d Part of an item: memory, then BREP, then built (and stored)."""
         if item.hash in self._shapes:
             return self._shapes[item.hash]
         brep = self.file(item.hash, "part.brep")
-        if self.enabled and brep.is_file():
+        part = None
+        if self.usable(brep):
             from build123d import Part, import_brep
-            shp = import_brep(str(brep))
-            part = Part(shp.wrapped) if not isinstance(shp, Part) else shp
-        else:
+            try:
+                shp = import_brep(str(brep))
+                part = Part(shp.wrapped) if not isinstance(shp, Part) else shp
+                if part.wrapped is None or part.wrapped.IsNull() or not part.solids():
+                    part = None
+            except Exception:   # noqa: BLE001 - OCCT's reader raises various types
+                part = None
+            if part is None:
+                self.bad(brep, "the BREP does not load as a solid")
+        if part is None:
             from ..hardware.parts.factory import make_part
             part = make_part(item.spec)
             self._checked.add(item.hash)
@@ -122,15 +232,27 @@ class PartCache:
                 from build123d import export_brep
                 brep.parent.mkdir(parents=True, exist_ok=True)
                 tmp = tmp_name(brep)
-                export_brep(part, str(tmp))
-                os.replace(tmp, brep)
+                try:
+                    if export_brep(part, str(tmp)) is False:
+                        raise OSError(f"cannot write {tmp}")
+                    os.replace(tmp, brep)
+                except BaseException:
+                    _unlink(tmp)
+                    raise
+                self.sealed(brep)
         self._shapes[item.hash] = part
         return part
 
     def props(self, item) -> dict:
         pf = self.file(item.hash, "props.json")
-        if self.enabled and pf.is_file():
-            return json.loads(pf.read_text())
+        if self.usable(pf):
+            try:
+                props = json.loads(pf.read_text())
+            except (OSError, ValueError):
+                props = None
+            if _props_ok(props):
+                return props
+            self.bad(pf, "not the properties of a sound solid")
         part = self.shape(item)
         bb = part.bounding_box()
         valid = item.hash in self._checked or bool(part.is_valid)
@@ -141,4 +263,5 @@ class PartCache:
             raise RuntimeError(f"part {item.name}: invalid solid")
         if self.enabled:
             atomic_write(pf, json.dumps(props))
+            self.sealed(pf)
         return props

@@ -40,8 +40,16 @@ def write_step(path: Path, shape, label: str) -> None:
     from build123d import export_step
     shape.label = label
     tmp = tmp_name(path)
-    export_step(shape, str(tmp), timestamp=STEP_TIMESTAMP)
-    os.replace(tmp, path)
+    try:
+        if export_step(shape, str(tmp), timestamp=STEP_TIMESTAMP) is False:
+            raise OSError(f"cannot write the STEP file {tmp}")
+        os.replace(tmp, path)
+    except BaseException:   # a full disk leaves no temporary behind
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
 
 
 def write_assembly_step(path: Path, name: str, parts) -> None:

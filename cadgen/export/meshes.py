@@ -143,18 +143,27 @@ def store_mesh(pc, item, key: str, m) -> None:
     """Write a trimesh into the part cache: ``part-<key>.stl`` and ``part-<key>.npz``."""
     npz = pc.file(item.hash, f"part-{key}.npz")
     atomic_write(npz.with_suffix(".stl"), m.export(file_type="stl"))
+    pc.sealed(npz.with_suffix(".stl"))
     buf = io.BytesIO()
     np.savez(buf, v=m.vertices, f=m.faces)
     atomic_write(npz, buf.getvalue())
+    pc.sealed(npz)
 
 
 def cached_mesh(pc, item, key: str, tol: tuple[float, float], *, store: bool):
     """(vertices, faces) of an item: from the cache's npz, else meshed (and, with ``store``,
     written to the cache as npz and STL). Watertightness is the caller's check."""
     npz = pc.file(item.hash, f"part-{key}.npz")
-    if pc.enabled and npz.is_file():
-        dat = np.load(npz)
-        return dat["v"], dat["f"]
+    if pc.usable(npz):
+        try:
+            with np.load(npz) as dat:
+                v, f = np.asarray(dat["v"], float), np.asarray(dat["f"], np.int64)
+            if v.ndim == 2 and v.shape[1] == 3 and f.ndim == 2 and f.shape[1] == 3 and len(f) \
+                    and f.min() >= 0 and f.max() < len(v) and np.isfinite(v).all():
+                return v, f
+        except (OSError, ValueError, KeyError, EOFError):
+            pass
+        pc.bad(npz, "not a triangle mesh")
     m = to_trimesh(*part_mesh(pc.shape(item), item.spec, *tol))
     if store and pc.enabled:
         store_mesh(pc, item, key, m)

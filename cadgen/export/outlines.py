@@ -101,5 +101,12 @@ def write_gear_drawing(part, path_dxf: Path | None, path_svg: Path | None) -> No
         exp.add_shape(face)
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = tmp_name(path)
-        exp.write(str(tmp))
-        os.replace(tmp, path)
+        try:
+            exp.write(str(tmp))
+            os.replace(tmp, path)
+        except BaseException:   # a full disk leaves no temporary behind
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
+            raise

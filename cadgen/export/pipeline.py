@@ -18,17 +18,22 @@ output folder. May import the other export modules, :mod:`cadgen.hardware` and t
 """
 from __future__ import annotations
 
+import errno
 import hashlib
 import json
+import logging
 import os
+import re
 import shutil
-import tempfile
+import stat
 import time
+import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from ..fileio import ensure_dir, make_temp_dir, owner_dead, owner_tag, refuse_symlink, remove_stale
 from ..hardware.layout import layout, start_transforms
 from ..hardware.specs import GearSpec
 from .bom import bom_rows, write_bom
@@ -107,6 +112,7 @@ def part_meshes(design, lay=None, out: str | Path = "out", *, cache: bool = True
     Read from the part cache ``out/.cache/parts/<spec hash>/part-<mesh key>.npz`` (what
     ``cadgen build`` writes); a missing part is built (its BREP stored), meshed and stored there
     (npz and STL), so a later ``cadgen build`` reuses it. ``lay`` defaults to ``layout(design)``.
+    A corrupt cache entry is rebuilt, with a warning on the ``cadgen.cache`` logger.
     """
     if by not in ("item", "part"):
         raise ValueError(f"by must be 'item' or 'part', got {by!r}")
@@ -116,6 +122,9 @@ def part_meshes(design, lay=None, out: str | Path = "out", *, cache: bool = True
     res = {}
     for it in items(lay):
         v, f = cached_mesh(pc, it, mk, tol, store=True)
+        for w in pc.warnings:
+            logging.getLogger("cadgen.cache").warning("warning: %s", w)
+        pc.warnings.clear()
         mesh = (np.asarray(v, float), np.asarray(f, np.int64))
         if by == "item":
             res[it.name] = mesh
@@ -192,21 +201,133 @@ def _assembly_hash(lay, its, T0, mk: str) -> str:
     return asm.hexdigest()[:24]
 
 
+def _hook(stage: str) -> None:
+    """Tests only: ``CADGEN_TEST_HOOK=<stage>:<action>`` stops a build at a named stage
+    (action ``kill``: SIGKILL this process; ``raise``: an OSError, as a full disk would)."""
+    want = os.environ.get("CADGEN_TEST_HOOK")
+    if not want or not want.startswith(stage + ":"):
+        return
+    action = want.split(":", 1)[1]
+    if action == "kill":
+        import signal
+        os.kill(os.getpid(), signal.SIGKILL)
+    if action == "raise":
+        raise OSError(errno.ENOSPC, "No space left on device (CADGEN_TEST_HOOK)", stage)
+
+
+_OLD_RE = re.compile(r"^\.old-(?P<name>[A-Za-z0-9_-]+)\.\d+@[A-Za-z0-9-]+\.[0-9a-f]+$")
+
+
+def _link_tree(src: Path, dst: Path) -> None:
+    """Make ``dst`` a copy of the tree ``src`` by hard links (files), new links (symbolic links,
+    not followed) and folders of the same mode; a file that cannot be hard-linked (another file
+    system, no hard links) is copied. Entries already in ``dst`` are kept."""
+    if src.is_symlink():
+        if not dst.is_symlink() and not dst.exists():
+            os.symlink(os.readlink(src), dst)
+        return
+    if not dst.exists():
+        os.mkdir(dst)
+        os.chmod(dst, stat.S_IMODE(src.stat().st_mode))
+    for e in os.scandir(src):
+        s, d = Path(e.path), dst / e.name
+        if e.is_symlink():
+            if not d.is_symlink() and not d.exists():
+                os.symlink(os.readlink(s), d)
+        elif e.is_dir(follow_symlinks=False):
+            _link_tree(s, d)
+        elif not d.exists():
+            try:
+                os.link(s, d, follow_symlinks=False)
+            except FileExistsError:
+                pass
+            except OSError:
+                shutil.copy2(s, d)
+
+
+def _carry_over(src: Path, dst: Path) -> None:
+    """Link what :data:`KEEP_ON_REBUILD` names from the folder ``src`` into ``dst`` (the
+    results of other commands survive a rebuild; ``src`` is not changed)."""
+    for keep in KEEP_ON_REBUILD:
+        s = src / keep
+        if s.is_symlink() or s.exists():
+            _link_tree(s, dst / keep)
+
+
 def _swap_in(tmpdir: Path, final: Path, out: Path, name: str) -> None:
-    """Rename the finished ``tmpdir`` into ``final`` (keeping :data:`KEEP_ON_REBUILD`)."""
-    old = None
+    """Put the finished ``tmpdir`` in the place of ``final``.
+
+    What :data:`KEEP_ON_REBUILD` names (a sweep's results) is hard-linked into ``tmpdir`` first:
+    the old folder is never changed before the swap, so a failure or a kill at any point leaves
+    it whole. The swap is two renames (``final`` -> ``.old-<name>.<owner>.<rand>``, ``tmpdir`` ->
+    ``final``); should the second fail, the first is undone. Files that another process added
+    to the kept entries between the linking and the swap are linked over from the old folder
+    before it is removed. A kill between the two renames leaves the old folder under its
+    ``.old-`` name, which the next run renames back (:func:`clean_leftovers`)."""
+    refuse_symlink(final)
     if final.exists():
-        # results of other commands that do not describe these parts survive a rebuild
-        for keep in KEEP_ON_REBUILD:
-            if (final / keep).exists() and not (tmpdir / keep).exists():
-                os.replace(final / keep, tmpdir / keep)
-        old = out / f".old-{name}-{os.getpid()}"
-        if old.exists():
-            shutil.rmtree(old)
-        os.replace(final, old)
-    os.replace(tmpdir, final)
+        _carry_over(final, tmpdir)
+    _hook("carried-over")
+    for _attempt in range(20):
+        old = None
+        if final.exists() or final.is_symlink():
+            refuse_symlink(final)
+            old = out / f".old-{name}.{owner_tag()}.{uuid.uuid4().hex[:8]}"
+            try:
+                os.rename(final, old)
+            except FileNotFoundError:     # a concurrent build moved it away first
+                old = None
+        try:
+            _hook("between-renames")
+            os.rename(tmpdir, final)
+        except BaseException as exc:
+            if old is not None and not (final.exists() or final.is_symlink()):
+                os.rename(old, final)      # undo: the old folder is back, whole
+                old = None
+            if (isinstance(exc, OSError) and exc.errno in (errno.ENOTEMPTY, errno.EEXIST)
+                    and (final.exists() or final.is_symlink())):
+                if old is not None:
+                    shutil.rmtree(old, ignore_errors=True)
+                continue                   # a concurrent build swapped its folder in: again
+            raise
+        break
+    else:   # pragma: no cover - twenty concurrent builds of one design won each round
+        raise OSError(errno.EBUSY, "concurrent builds kept replacing the folder", str(final))
     if old is not None:
+        try:
+            _carry_over(old, final)        # what was added meanwhile
+        except OSError:
+            pass
         shutil.rmtree(old, ignore_errors=True)
+
+
+def clean_leftovers(out: Path) -> list[Path]:
+    """Leftovers of killed builds in ``out``: ``.build-*`` folders and ``*.tmp`` files whose
+    owner process (of this host) is dead are removed; an ``.old-<name>`` folder of a dead
+    owner is renamed back to ``<name>`` when that is missing (a kill between the two renames
+    of the swap), else what it keeps is linked into ``<name>`` and it is removed. Temporaries
+    of a live process (a concurrent build) are never touched. Returns what was removed."""
+    gone = remove_stale(out, prefixes=(".build-",))
+    try:
+        entries = [e.name for e in os.scandir(out) if e.name.startswith(".old-")]
+    except OSError:
+        return gone
+    for n in entries:
+        m = _OLD_RE.match(n)
+        if m is None or not owner_dead(n):
+            continue
+        old, final = out / n, out / m.group("name")
+        try:
+            if not (final.exists() or final.is_symlink()):
+                os.rename(old, final)
+                continue
+            if final.is_dir() and not final.is_symlink():
+                _carry_over(old, final)
+            shutil.rmtree(old)
+            gone.append(old)
+        except OSError:
+            pass
+    return gone
 
 
 def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = True,
@@ -221,8 +342,8 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
     if bad:
         from ..errors import DesignError
         raise DesignError("--format", f"unknown format {bad[0]!r} (use {', '.join(FORMATS)})")
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = ensure_dir(out)
+    final = refuse_symlink(out / design.name)
     lay = layout(design)
     code = code_hash()
     its = items_of(lay, code)
@@ -243,6 +364,7 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
             path = pc.file(it.hash, fname)
             path.parent.mkdir(parents=True, exist_ok=True)
             _make_part_file(pc, it, fname, path, mk, tol)
+            pc.sealed(path)
         it.props = pc.props(it)
     timings["parts"] = time.perf_counter() - t
 
@@ -250,12 +372,13 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
     adir = out / ".cache" / "assembly" / _assembly_hash(lay, its, T0, mk)
     t = time.perf_counter()
     item_of = {n: it for it in its for n in it.instances}
-    if "step" in formats and not (cache and (adir / "assembly.step").is_file()):
+    if "step" in formats and not pc.usable(adir / "assembly.step"):
         built_any = True
         write_assembly_step(adir / "assembly.step", design.name,
                             [(name, pc.shape(item_of[name]), T0[name], p.colour)
                              for name, p in lay.parts.items()])
-    if "3mf" in formats and not (cache and (adir / "assembly.3mf").is_file()):
+        pc.sealed(adir / "assembly.step")
+    if "3mf" in formats and not pc.usable(adir / "assembly.3mf"):
         built_any = True
         objs = []
         for name, p in lay.parts.items():
@@ -264,10 +387,12 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
                          "matrix": T0[name]})
         adir.mkdir(parents=True, exist_ok=True)
         write_3mf(adir / "assembly.3mf", objs)
+        pc.sealed(adir / "assembly.3mf")
     timings["assembly"] = time.perf_counter() - t
 
     # ---- assemble the output folder
-    tmpdir = Path(tempfile.mkdtemp(dir=out, prefix=f".build-{design.name}-"))
+    clean_leftovers(out)
+    tmpdir = make_temp_dir(out, f".build-{design.name}")
     n_written = 0
     try:
         files = {}
@@ -295,11 +420,12 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
         files["layout.json"] = None
         manifest = build_manifest(design, lay, tmpdir, files, formats, its, code)
         write_manifest(tmpdir, manifest)
-        final = out / design.name
+        _hook("written")
         _swap_in(tmpdir, final, out, design.name)
     except BaseException:
         shutil.rmtree(tmpdir, ignore_errors=True)
         raise
     timings["total"] = time.perf_counter() - t_start
     return BuildResult(name=design.name, out_dir=final, files=manifest["files"], items=its,
-                       timings=timings, cached=not built_any, warnings=lay.warnings)
+                       timings=timings, cached=not built_any,
+                       warnings=tuple(lay.warnings) + tuple(pc.warnings))

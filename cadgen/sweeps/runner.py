@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable
 
-from ..design import SLUG, apply_overrides, from_dict
+from ..design import SLUG, apply_overrides, from_dict, read_toml
 from ..errors import CadgenError, DesignError
 from ..fileio import atomic_write
 from .execute import check_address, run_tasks
@@ -78,23 +78,7 @@ def _batches(todo: list, size: int) -> list[list]:
 def load_raw(path: str | Path, overrides: dict | None) -> dict:
     """The design file's data with --set overrides applied (not yet validated: a variant may
     repair what the base lacks, and every variant is validated on its own)."""
-    import tomllib
-
-    p = Path(path)
-    try:
-        text = p.read_bytes().decode("utf-8")
-    except FileNotFoundError:
-        raise DesignError("design", f"no such file: {str(path)!r}") from None
-    except IsADirectoryError:
-        raise DesignError("design", f"is a directory, not a design file: {str(path)!r}") from None
-    except OSError as exc:
-        raise DesignError("design", f"cannot read {str(path)!r}: {exc.strerror}") from None
-    except UnicodeDecodeError:
-        raise DesignError("design", f"{p.name}: not UTF-8 text") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise DesignError("design", f"{p.name}: invalid TOML: {exc}") from None
+    data = read_toml(path, "design")
     return apply_overrides(data, overrides)
 
 
