@@ -1,7 +1,8 @@
 """Where a sweep's batches run: in this process, on a local process pool (workers forked from a
 fork server, single-threaded numeric libraries) or on a Dask distributed cluster.
 
-Knows the pool, the fork server's preload, the workers' environment and Dask addresses; not
+Knows the pool, the fork server's preload, the workers' environment, how workers end with the
+sweep that started them (:func:`watch_parent`) and Dask addresses; not
 what a batch does (:func:`cadgen.sweeps.batch.run_batch`) nor what is done with its records.
 
 Imports: the sweep's batch and records, the ground floor (errors); ``distributed`` only with a
@@ -21,7 +22,7 @@ from .batch import run_batch
 from .records import error_text
 
 __all__ = ["HEAVY_PRELOAD", "LIGHT_PRELOAD", "THREAD_VARS", "missing_modules", "worker_env",
-           "local_executor", "check_address", "run_tasks"]
+           "local_executor", "check_address", "probe_address", "watch_parent", "run_tasks"]
 
 #: what the fork server imports before it forks workers for analyze-only batches: the module of
 #: the function they run (and, by import, the sweep package and what it imports)
@@ -92,22 +93,107 @@ def local_executor(jobs: int, heavy: bool = False):
         ctx.set_forkserver_preload(preload)
     else:   # pragma: no cover - Windows, macOS without fork server
         ctx = mp.get_context("spawn")
-    return ProcessPoolExecutor(max_workers=jobs, mp_context=ctx)
+    return ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=watch_parent,
+                               initargs=(os.getpid(),))
 
 
-def check_address(address: str) -> None:
-    """A Dask scheduler address that distributed can parse (else it fails slowly on exit)."""
-    from distributed.comm.addressing import parse_address, parse_host_port
+def watch_parent(pid: int) -> None:
+    """A pool worker's initializer: exit when the process ``pid`` (the sweep that started the
+    pool) is gone, however it died (kill -9 included).
+
+    A worker's parent is the fork server, not the sweep, and every worker holds the write ends
+    of its queues, of the fork server's alive pipe and of the resource tracker's pipe; so after
+    a kill -9 of the sweep nothing would ever tell them, and the fork server and the tracker
+    wait for the workers. A daemon thread waits on a pidfd of the sweep (Linux; a poll of the
+    pid every 0.2 s elsewhere) and ends the worker with ``os._exit``; then the fork server and
+    the resource tracker see their pipes close and exit too. On Linux the worker also asks for
+    SIGKILL should its own parent (the fork server) die (``prctl(PR_SET_PDEATHSIG)``)."""
+    import threading
+    _pdeathsig()
+
+    def wait() -> None:
+        try:
+            fd = os.pidfd_open(pid)
+        except (AttributeError, OSError):
+            fd = None
+        if fd is not None:
+            import select
+            select.select([fd], [], [])
+        else:   # pragma: no cover - no pidfd (not Linux >= 5.3)
+            import time
+            while True:
+                try:
+                    os.kill(pid, 0)
+                except ProcessLookupError:
+                    break
+                except OSError:
+                    pass
+                time.sleep(0.2)
+        os._exit(70)
+
     try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        os._exit(70)
+    threading.Thread(target=wait, name="cadgen-parent-watch", daemon=True).start()
+
+
+def _pdeathsig() -> None:
+    """prctl(PR_SET_PDEATHSIG, SIGKILL) on Linux (nothing elsewhere)."""
+    import sys
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        import ctypes
+        import signal
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGKILL), 0, 0, 0)    # 1 = PR_SET_PDEATHSIG
+    except (OSError, AttributeError):   # pragma: no cover
+        pass
+
+
+def check_address(address: str) -> tuple[str, str, int | None]:
+    """A Dask scheduler address checked up front, without connecting: a scheme distributed has
+    a backend for (tcp, tls, ws, wss, ucx, inproc), a host, and a port in 1..65535 (distributed
+    itself would wait out its connect timeout on a bad port). Returns (scheme, host, port);
+    DesignError naming ``--scheduler``."""
+    from distributed.comm.addressing import parse_address, parse_host_port
+    from distributed.comm.registry import backends
+    try:
+        if not isinstance(address, str) or not address.strip() or any(c.isspace() for c in address):
+            raise ValueError("an address is SCHEME://HOST:PORT without spaces")
         scheme, loc = parse_address(address)
-        if scheme not in ("tcp", "tls", "ws", "wss", "ucx", "inproc"):
-            raise ValueError(f"unknown scheme {scheme!r} (use e.g. tcp://HOST:8786)")
-        if scheme != "inproc":
-            host, port = parse_host_port(loc)
-            if not host:
-                raise ValueError("no host")
+        if scheme not in backends:
+            raise ValueError(f"unknown scheme {scheme!r} (use {', '.join(sorted(backends))}, "
+                             f"e.g. tcp://HOST:8786)")
+        if scheme == "inproc":
+            return scheme, loc, None
+        host, port = parse_host_port(loc)
+        if not host:
+            raise ValueError("no host")
+        if port is None:
+            raise ValueError("no port (e.g. tcp://HOST:8786)")
+        port = int(port)
+        if not 1 <= port <= 65535:
+            raise ValueError(f"the port must be in 1..65535, got {port}")
     except (ValueError, TypeError) as exc:
         raise DesignError("--scheduler", f"not a scheduler address {address!r}: {exc}") from None
+    return scheme, host, port
+
+
+def probe_address(address: str, timeout: float) -> None:
+    """Fail fast on a TCP or TLS scheduler nobody listens at: one plain connection attempt (a
+    refused port answers at once, where distributed would retry until its timeout)."""
+    import socket
+    scheme, host, port = check_address(address)
+    if scheme not in ("tcp", "tls") or port is None:
+        return
+    try:
+        with socket.create_connection((host.strip("[]"), port), timeout=timeout):
+            pass
+    except OSError as exc:
+        why = exc.strerror or type(exc).__name__
+        raise DesignError("--scheduler", f"cannot connect to {address!r}: {why}") from None
 
 
 def run_tasks(tasks: list[dict], *, jobs: int, scheduler: str | None, connect_timeout: float = 20.0,
@@ -119,7 +205,7 @@ def run_tasks(tasks: list[dict], *, jobs: int, scheduler: str | None, connect_ti
             from distributed import Client, as_completed
         except ImportError:   # pragma: no cover
             raise DesignError("--scheduler", "needs the 'distributed' package (pip install distributed)") from None
-        check_address(scheduler)
+        probe_address(scheduler, connect_timeout)
         try:
             client = Client(scheduler, timeout=f"{connect_timeout}s", set_as_default=False)
         except Exception as exc:   # noqa: BLE001 - OSError, TimeoutError, ValueError for bad addresses

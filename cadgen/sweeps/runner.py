@@ -12,9 +12,13 @@ Layout of ``OUT/<name>/sweep/``::
 
     parts/*.jsonl        one JSON record per finished variant, in part files written atomically
                          (one per batch); reloaded on start: this is what makes a sweep resumable
-    sweep.csv            the table of the current plan, one row per variant, plan order
+    plans/<plan id>/     each plan's own table (sweep.csv, sweep.parquet, summary.md) and
+                         plan.json (its --vary, sampling, steps, counts): a sweep with another
+                         plan keeps the others' tables (:func:`plan_id`)
+    sweep.csv            the table of the latest run's plan, one row per variant, plan order
     sweep.parquet        the same table (pyarrow)
-    summary.md           counts and the best passing variants by straightness and by stroke
+    summary.md           counts and the best passing variants by straightness and by stroke,
+                         then every plan kept under plans/
     variants/<key>/      build and check outputs of a variant (only with those steps); its
                          .cache is a link to OUT/.cache, so parts are shared across variants and
                          with ``cadgen build``
@@ -29,6 +33,8 @@ for the progress bar.
 """
 from __future__ import annotations
 
+import hashlib
+import json
 import math
 import os
 import sys
@@ -39,14 +45,14 @@ from typing import Iterable
 
 from ..design import SLUG, apply_overrides, from_dict, read_toml
 from ..errors import CadgenError, DesignError
-from ..fileio import atomic_write
+from ..fileio import atomic_write, ensure_dir, refuse_symlink, remove_stale
 from .execute import check_address, run_tasks
 from .plan import (Vary, base_digest, make_plan, parse_steps, parse_vary, resolve_vary,
                    variant_key, variant_overrides)
 from .records import covers, empty_result, error_text, read_records, write_records
 from .table import summary_text, table_rows, write_table
 
-__all__ = ["run_sweep", "SweepResult", "load_raw"]
+__all__ = ["run_sweep", "SweepResult", "load_raw", "plan_id"]
 
 
 @dataclass
@@ -82,6 +88,77 @@ def load_raw(path: str | Path, overrides: dict | None) -> dict:
     return apply_overrides(data, overrides)
 
 
+def plan_id(digest: str, varies: list[Vary], sample: str, samples: int | None, seed: int) -> str:
+    """12 hex digits naming a plan: the base design's digest and what makes the variants (the
+    swept keys with their ranges and counts, the sampling, its size and seed). The steps are
+    not part of it: the same variants run with more steps are the same plan, their table more
+    complete."""
+    blob = json.dumps({"design": digest, "sample": sample,
+                       "samples": samples if sample == "lhs" else None,
+                       "seed": seed if sample == "lhs" else None,
+                       "vary": [[v.key, repr(v.lo), repr(v.hi), v.n] for v in varies]},
+                      sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(blob.encode()).hexdigest()[:12]
+
+
+def _plan_info(digest, varies, sample, samples, seed, steps) -> dict:
+    return {"id": plan_id(digest, varies, sample, samples, seed), "base_digest": digest,
+            "vary": [f"{v.key}={v.lo!r}:{v.hi!r}" + (f":{v.n}" if v.n is not None else "")
+                     for v in varies],
+            "sample": sample, "samples": samples if sample == "lhs" else None,
+            "seed": seed if sample == "lhs" else None, "steps": list(steps)}
+
+
+def _plans_listing(plans_dir: Path) -> list[dict]:
+    """The plan.json of every plan kept under ``plans_dir``, by id (unreadable ones skipped)."""
+    found = []
+    if not plans_dir.is_dir():
+        return found
+    for p in sorted(plans_dir.glob("*/plan.json")):
+        try:
+            info = json.loads(p.read_text())
+        except (OSError, ValueError):
+            continue
+        if isinstance(info, dict) and info.get("id") == p.parent.name:
+            found.append(info)
+    return found
+
+
+def _write_outputs(sweep_dir: Path, name: str, rows: list, varies: list, steps, top: int,
+                   info: dict) -> tuple[dict, str]:
+    """Each plan's table under ``plans/<plan id>/`` (sweep.csv, sweep.parquet, summary.md,
+    plan.json: other plans' tables are kept), the latest one also as ``sweep.csv``,
+    ``sweep.parquet`` and ``summary.md`` at the top, that summary listing every plan kept."""
+    pdir = sweep_dir / "plans" / info["id"]
+    pdir.mkdir(parents=True, exist_ok=True)
+    counts = {s: sum(1 for r in rows if r["status"] == s) for s in ("ok", "fail", "error", "pending")}
+    info = dict(info, variants=len(rows), counts=counts)
+    write_table(pdir, rows, varies)
+    atomic_write(pdir / "summary.md", summary_text(name, rows, varies, steps, top))
+    atomic_write(pdir / "plan.json", json.dumps(info, indent=1, sort_keys=True) + "\n")
+    files = write_table(sweep_dir, rows, varies)
+    summary = summary_text(name, rows, varies, steps, top) + _plans_text(
+        _plans_listing(sweep_dir / "plans"), info["id"])
+    atomic_write(sweep_dir / "summary.md", summary)
+    files.update(summary=sweep_dir / "summary.md", plan=pdir, plan_csv=pdir / "sweep.csv")
+    return files, summary
+
+
+def _plans_text(plans: list[dict], current: str) -> str:
+    lines = ["", "## Plans kept in this folder (plans/<id>/: sweep.csv, sweep.parquet, summary.md)", ""]
+    lines.append("| plan | vary | sample | steps | variants | pass | fail | error | pending |")
+    lines.append("|---|---|---|---|---:|---:|---:|---:|---:|")
+    for p in plans:
+        c = p.get("counts") or {}
+        samp = p.get("sample", "?") + (f" {p.get('samples')} seed {p.get('seed')}"
+                                       if p.get("sample") == "lhs" else "")
+        mark = " (this run)" if p.get("id") == current else ""
+        lines.append(f"| {p.get('id')}{mark} | {', '.join(p.get('vary') or [])} | {samp} | "
+                     f"{','.join(p.get('steps') or [])} | {p.get('variants')} | {c.get('ok')} | "
+                     f"{c.get('fail')} | {c.get('error')} | {c.get('pending')} |")
+    return "\n".join(lines) + "\n"
+
+
 def run_sweep(design_path: str | Path, vary: Iterable[str | Vary], *, sample: str = "grid",
               samples: int | None = None, seed: int = 0, steps=("analyze",), out: str | Path = "out",
               overrides: dict | None = None, scheduler: str | None = None, jobs: int | None = None,
@@ -112,9 +189,12 @@ def run_sweep(design_path: str | Path, vary: Iterable[str | Vary], *, sample: st
     jobs = int(jobs or os.cpu_count() or 1)
     if jobs < 1:
         raise DesignError("--jobs", f"must be >= 1, got {jobs}")
-    out = Path(out).resolve()
+    out = ensure_dir(out).resolve()
+    refuse_symlink(out / name)     # never written through a link (cadgen build replaces it)
     sweep_dir = out / name / "sweep"
     parts_dir = sweep_dir / "parts"
+    for d in (sweep_dir, parts_dir):
+        remove_stale(d, prefixes=())   # temporaries of killed runs (dead owners only)
     digest = base_digest(raw)
     ovs = [variant_overrides(values, varies, raw) for values in plan]
     keys = [variant_key(digest, ov) for ov in ovs]
@@ -177,12 +257,9 @@ def run_sweep(design_path: str | Path, vary: Iterable[str | Vary], *, sample: st
         if bar is not None:
             bar.close()
         if not refused:        # after any run, even an interrupted one, the table is written
-            sweep_dir.mkdir(parents=True, exist_ok=True)
             rows = table_rows(plan, keys, records, varies)
-            files = write_table(sweep_dir, rows, varies)
-            summary = summary_text(name, rows, varies, steps, top)
-            atomic_write(sweep_dir / "summary.md", summary)
-            files["summary"] = sweep_dir / "summary.md"
+            files, summary = _write_outputs(sweep_dir, name, rows, varies, steps, top,
+                                            _plan_info(digest, varies, sample, samples, seed, steps))
     counts = {s: sum(1 for r in rows if r["status"] == s) for s in ("ok", "fail", "error", "pending")}
     return SweepResult(name=name, sweep_dir=sweep_dir, rows=rows, files=files, counts=counts,
                        ran=ran, reused=reused, seconds=time.perf_counter() - t_start,
