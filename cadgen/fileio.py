@@ -19,7 +19,7 @@ import uuid
 from pathlib import Path
 
 __all__ = ["atomic_write", "current_umask", "file_mode", "dir_mode", "owner_tag", "owner_dead",
-           "temp_sibling", "make_temp_dir", "remove_stale", "ensure_dir", "refuse_symlink",
+           "temp_sibling", "make_temp_dir", "named", "remove_stale", "ensure_dir", "refuse_symlink",
            "TAG_RE"]
 
 #: ``.<pid>@<host>.`` inside a temporary's name (host: letters, digits and '-')
@@ -99,12 +99,25 @@ def atomic_write(path: str | Path, data: bytes | str) -> None:
         with os.fdopen(fd, "wb") as f:
             f.write(data.encode("utf-8") if isinstance(data, str) else data)
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         try:
             os.unlink(tmp)
         except OSError:
             pass
+        if isinstance(exc, OSError):
+            named(exc, path)
         raise
+
+
+def named(exc: OSError, path: str | Path) -> OSError:
+    """``exc`` with ``path`` as its file name when it names none (a failed write, ENOSPC, says
+    no path by itself); the error messages name the path from it."""
+    if getattr(exc, "filename", None) is None:
+        try:
+            exc.filename = str(path)
+        except AttributeError:   # pragma: no cover
+            pass
+    return exc
 
 
 def make_temp_dir(parent: str | Path, prefix: str) -> Path:

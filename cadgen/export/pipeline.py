@@ -33,7 +33,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..fileio import ensure_dir, make_temp_dir, owner_dead, owner_tag, refuse_symlink, remove_stale
+from ..fileio import (ensure_dir, make_temp_dir, named, owner_dead, owner_tag, refuse_symlink,
+                      remove_stale)
 from ..hardware.layout import layout, start_transforms
 from ..hardware.specs import GearSpec
 from .bom import bom_rows, write_bom
@@ -336,6 +337,13 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
 
     ``fail_after`` (tests only): raise after writing that many files into the temp folder.
     """
+    try:
+        return _build(design, out, formats, cache=cache, fail_after=fail_after)
+    except OSError as exc:       # a write that names no path (a full disk): name the folder
+        raise named(exc, Path(out) / design.name)
+
+
+def _build(design, out, formats, *, cache: bool, fail_after) -> BuildResult:
     t_start = time.perf_counter()
     formats = tuple(dict.fromkeys(f.lower() for f in formats))
     bad = [f for f in formats if f not in FORMATS]
