@@ -263,42 +263,41 @@ def _swap_in(tmpdir: Path, final: Path, out: Path, name: str) -> None:
     it whole. The swap is two renames (``final`` -> ``.old-<name>.<owner>.<rand>``, ``tmpdir`` ->
     ``final``); should the second fail, the first is undone. Files that another process added
     to the kept entries between the linking and the swap are linked over from the old folder
-    before it is removed. A kill between the two renames leaves the old folder under its
+    before it is removed; so is what a concurrent build of the same design put in place
+    meanwhile (its folder is moved aside like the old one, and the rename tried again). A kill between the two renames leaves the old folder under its
     ``.old-`` name, which the next run renames back (:func:`clean_leftovers`)."""
     refuse_symlink(final)
     if final.exists():
         _carry_over(final, tmpdir)
     _hook("carried-over")
+    olds: list[Path] = []        # what stood at ``final`` (ours, or a concurrent build's)
     for _attempt in range(20):
-        old = None
         if final.exists() or final.is_symlink():
             refuse_symlink(final)
             old = out / f".old-{name}.{owner_tag()}.{uuid.uuid4().hex[:8]}"
             try:
                 os.rename(final, old)
+                olds.append(old)
             except FileNotFoundError:     # a concurrent build moved it away first
-                old = None
+                pass
         try:
             _hook("between-renames")
             os.rename(tmpdir, final)
         except BaseException as exc:
-            if old is not None and not (final.exists() or final.is_symlink()):
-                os.rename(old, final)      # undo: the old folder is back, whole
-                old = None
             if (isinstance(exc, OSError) and exc.errno in (errno.ENOTEMPTY, errno.EEXIST)
                     and (final.exists() or final.is_symlink())):
-                if old is not None:
-                    shutil.rmtree(old, ignore_errors=True)
                 continue                   # a concurrent build swapped its folder in: again
-            raise
+            if olds and not (final.exists() or final.is_symlink()):
+                os.rename(olds.pop(), final)   # undo: the old folder is back, whole
+            raise                          # (any other .old- is merged by the next run)
         break
     else:   # pragma: no cover - twenty concurrent builds of one design won each round
         raise OSError(errno.EBUSY, "concurrent builds kept replacing the folder", str(final))
-    if old is not None:
+    for old in olds:
         try:
-            _carry_over(old, final)        # what was added meanwhile
+            _carry_over(old, final)        # what was added meanwhile, or missed by a race
         except OSError:
-            pass
+            continue                       # kept: the next run merges it (clean_leftovers)
         shutil.rmtree(old, ignore_errors=True)
 
 

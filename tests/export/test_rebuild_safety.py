@@ -171,6 +171,26 @@ def test_a_live_builds_temporaries_are_not_cleaned(tmp_path):
             live.kill()
 
 
+def test_concurrent_rebuilds_stay_consistent_and_keep_the_sweep(tmp_path):
+    """Four builds of one design at once into one folder: each exits 0, the folder is one
+    complete build (every file of its manifest there with its hash), the sweep is kept, and
+    nothing is left over."""
+    import hashlib
+    out = _out_with_cache(tmp_path)
+    folder, sweep = _with_sweep(out)
+    argv = [PY, "-m", "cadgen.cli", "build", str(HOEKEN), "-o", str(out), "--format", "stl,dxf"]
+    procs = [subprocess.Popen(argv, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+             for _ in range(4)]
+    for p in procs:
+        _, err = p.communicate(timeout=300)
+        assert p.returncode == 0, err
+    man = json.loads((folder / "manifest.json").read_text())
+    for rel, info in man["files"].items():
+        assert hashlib.sha256((folder / rel).read_bytes()).hexdigest() == info["sha256"], rel
+    assert _tree(folder / "sweep") == sweep
+    assert _leftovers(out) == []
+
+
 # ----------------------------------------------------------------------------- links
 def test_a_symlinked_output_folder_is_refused_and_its_target_untouched(tmp_path, capsys):
     """Before: the rebuild moved sweep/ out of the link's target and left a stray .old- link."""
@@ -203,15 +223,28 @@ def test_output_option_not_a_folder_is_one_line(kind, tmp_path, capsys):
         assert err.count("\n") == 1 and err.startswith(f"cadgen {cmd[0]}: -o: '{o}'"), err
 
 
-@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only folders")
-def test_a_read_only_output_folder_is_one_line(tmp_path, capsys):   # pragma: no cover - as root
-    out = _out_with_cache(tmp_path)
-    os.chmod(out, 0o555)
+def test_a_read_only_file_system_is_one_line(tmp_path, capsys):
+    """A read-only output disk (a tmpfs remounted read-only: root ignores a folder's modes, not
+    a read-only mount): exit 2, one line naming the path, the earlier build untouched."""
+    disk = tmp_path / "ro"
+    if os.geteuid() != 0 or not _tmpfs(disk, "1m"):
+        pytest.skip("needs root and tmpfs mounts")
     try:
-        assert main(["build", str(HOEKEN), "-o", str(out), "--format", "stl"]) == 2
-        assert capsys.readouterr().err.count("\n") == 1
+        d, res, shared = built("hoeken")
+        out = disk / "out"
+        out.mkdir()
+        os.symlink(shared / ".cache", out / ".cache")
+        (out / "hoeken").mkdir()
+        (out / "hoeken" / "keep.txt").write_text("old")
+        assert subprocess.run(["mount", "-o", "remount,ro", str(disk)]).returncode == 0
+        for argv in (["build", str(HOEKEN), "-o", str(out), "--format", "stl"],
+                     ["build", str(HOEKEN), "-o", str(disk / "new"), "--format", "stl"]):
+            assert main(argv) == 2
+            err = capsys.readouterr().err
+            assert err.count("\n") == 1 and str(disk) in err and "Read-only file system" in err, err
+        assert (out / "hoeken" / "keep.txt").read_text() == "old"
     finally:
-        os.chmod(out, 0o755)
+        subprocess.run(["umount", "-l", str(disk)], capture_output=True)
 
 
 # ----------------------------------------------------------------------------- modes
