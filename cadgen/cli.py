@@ -57,6 +57,9 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     except OSError as exc:      # a file-system error is the user's to fix: one line, exit 2
         return _os_error(args.command, exc)
+    except KeyboardInterrupt:   # Ctrl-C: outputs are whole or absent (atomic writes), no traceback
+        print(f"cadgen {args.command}: interrupted", file=sys.stderr)
+        return 130
 
 
 def _os_error(command: str, exc: OSError) -> int:

@@ -82,7 +82,8 @@ edit = st.one_of(
                                                       "checks"]), st.none()),
 )
 deep_tail = st.one_of(st.just(""), st.tuples(st.integers(20, 1200), st.sampled_from(["array", "table"]))
-                      .map(lambda t: f"\n[zz]\nx = {_deep(*t)}\n"))
+                      .map(lambda t: f"\n[zz]\nx = {_deep(*t)}\n"),
+                      st.integers(4000, 6000).map(lambda n: f"\n[zz]\nbig = {'9' * n}\n"))
 
 
 def _apply(base: dict, edits) -> dict:
@@ -117,8 +118,8 @@ def _document(base: dict, edits, tail: str) -> str:
         tomllib.loads(text)
     except tomllib.TOMLDecodeError:
         assume(False)       # valid TOML only (invalid TOML has its own tests)
-    except RecursionError:
-        pass                # valid, only too deep for tomllib: cadgen must say so, exit 2
+    except (RecursionError, ValueError):
+        pass                # valid, only too deep or too long a number for tomllib: exit 2
     return text
 
 
@@ -216,6 +217,37 @@ def test_fuzz_sweep(case, vary, capsys, tmp_path_factory):
     _one_line_or_result(rc, so, err, "sweep", ok=(0, 1))     # 1: no variant passes (a verdict)
     if rc in (0, 1):
         assert "variants" in so
+
+
+# ----------------------------------------------------------------------------- hostile --set
+set_values = st.one_of(
+    values.map(lambda v: _toml_value(v)),
+    st.text(max_size=40),
+    st.sampled_from(["[" * 2000 + "]" * 2000, "{a=" * 500 + "1" + "}" * 500, "1979-05-27",
+                     "1979-05-27T07:32:00Z", "07:32:00", "9" * 5000, "nan", "-inf", "1e308",
+                     "'x'" + " " * 10, '"\u0000"', "x" * 1_000_000]),
+)
+
+
+def _toml_value(v) -> str:
+    try:
+        return tomli_w.dumps({"v": v})[4:].strip()
+    except (TypeError, ValueError, RecursionError):
+        return "1"
+
+
+@settings(max_examples=120 * max(1, SCALE), **SETTINGS)
+@given(sets=st.lists(st.tuples(st.one_of(st.sampled_from(DESIGN_KEYS).map(
+    lambda k: f"{k[0]}.{k[1]}" if k[0] else k[1]), st.text(max_size=12)), set_values),
+    min_size=1, max_size=3), stem=st.sampled_from(sorted(DESIGNS)))
+def test_fuzz_hostile_set(sets, stem, capsys):
+    argv = ["analyze", str(ROOT / "designs" / f"{stem}.toml"), "--json"]
+    for k, v in sets:
+        argv += ["--set", f"{k}={v}"]
+    rc, out, err = _run(argv, capsys)
+    _one_line_or_result(rc, out, err, "analyze")
+    if rc == 0:
+        json.loads(out)
 
 
 # ----------------------------------------------------------------------------- synth

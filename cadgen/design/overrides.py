@@ -20,11 +20,19 @@ def parse_value(text: str, key: str = "--set") -> Any:
         v = tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
         return text
+    except ValueError as exc:     # an integer of more than sys.get_int_max_str_digits() digits
+        raise DesignError(key, f"the value cannot be read (an integer of more than "
+                               f"{_max_digits()} digits?): {text[:40]}...") from None
     except RecursionError:
         v = None
     if v is None or _depth_over(v):
         raise DesignError(key, f"the value is nested too deeply (more than {MAX_NESTING} levels)")
     return v
+
+
+def _max_digits() -> int:
+    import sys
+    return sys.get_int_max_str_digits()
 
 
 def _depth_over(v) -> bool:

@@ -244,6 +244,10 @@ def read_toml(path: str | Path, key: str = "design") -> dict:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise DesignError(key, f"{p.name}: invalid TOML: {exc}") from None
+    except ValueError as exc:     # an integer of more than sys.get_int_max_str_digits() digits
+        import sys
+        raise DesignError(key, f"{p.name}: cannot be read: a number has more than "
+                               f"{sys.get_int_max_str_digits()} digits ({type(exc).__name__})") from None
     except RecursionError:
         raise DesignError(key, f"{p.name}: tables or arrays nested too deeply "
                                f"(more than {MAX_NESTING} levels)") from None
