@@ -124,8 +124,8 @@ def check(design, out: str | Path = "out", *, poses: int | None = None, cache: b
 def _output_folder(out: str | Path, name: str) -> Path:
     """``out/<name>``, refused (DesignError naming the path) when ``out`` is not a folder or
     ``out/<name>`` is a symbolic link: outputs are never written through a link."""
-    from .fileio import ensure_dir, refuse_symlink, remove_stale
-    folder = refuse_symlink(ensure_dir(out) / name)
+    from .fileio import design_folder, remove_stale
+    folder = design_folder(out, name)
     remove_stale(folder, prefixes=())     # temporaries of a killed check or report
     return folder
 

@@ -19,7 +19,7 @@ import uuid
 from pathlib import Path
 
 __all__ = ["atomic_write", "current_umask", "file_mode", "dir_mode", "owner_tag", "owner_dead",
-           "temp_sibling", "make_temp_dir", "named", "remove_stale", "ensure_dir", "refuse_symlink",
+           "temp_sibling", "make_temp_dir", "named", "remove_stale", "ensure_dir", "refuse_symlink", "design_folder",
            "TAG_RE"]
 
 #: ``.<pid>@<host>.`` inside a temporary's name (host: letters, digits and '-')
@@ -186,3 +186,15 @@ def refuse_symlink(path: str | Path) -> Path:
         raise DesignError(str(p), "is a symbolic link: cadgen replaces this folder whole and does "
                                   "not write through links (remove the link, or give -o a real folder)")
     return p
+
+
+def design_folder(out: str | Path, name: str) -> Path:
+    """``out/<name>`` for a design's outputs: ``out`` made a folder if missing
+    (:func:`ensure_dir`), ``out/<name>`` refused when it is a symbolic link
+    (:func:`refuse_symlink`) or exists and is not a folder (DesignError naming the path)."""
+    from .errors import DesignError
+    folder = refuse_symlink(ensure_dir(out) / name)
+    if folder.exists() and not folder.is_dir():
+        raise DesignError(str(folder), "exists and is not a folder (cadgen writes a design's "
+                                       "outputs into the folder <out>/<name>/)")
+    return folder

@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..fileio import (ensure_dir, make_temp_dir, named, owner_dead, owner_tag, refuse_symlink,
+from ..fileio import (design_folder, make_temp_dir, named, owner_dead, owner_tag, refuse_symlink,
                       remove_stale)
 from ..hardware.layout import layout, start_transforms
 from ..hardware.specs import GearSpec
@@ -349,8 +349,8 @@ def _build(design, out, formats, *, cache: bool, fail_after) -> BuildResult:
     if bad:
         from ..errors import DesignError
         raise DesignError("--format", f"unknown format {bad[0]!r} (use {', '.join(FORMATS)})")
-    out = ensure_dir(out)
-    final = refuse_symlink(out / design.name)
+    final = design_folder(out, design.name)
+    out = final.parent
     lay = layout(design)
     code = code_hash()
     its = items_of(lay, code)

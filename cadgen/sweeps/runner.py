@@ -45,7 +45,7 @@ from typing import Iterable
 
 from ..design import SLUG, apply_overrides, from_dict, read_toml
 from ..errors import CadgenError, DesignError
-from ..fileio import atomic_write, ensure_dir, refuse_symlink, remove_stale
+from ..fileio import atomic_write, design_folder, refuse_symlink, remove_stale
 from .execute import check_address, run_tasks
 from .plan import (Vary, base_digest, make_plan, parse_steps, parse_vary, resolve_vary,
                    variant_key, variant_overrides)
@@ -189,9 +189,8 @@ def run_sweep(design_path: str | Path, vary: Iterable[str | Vary], *, sample: st
     jobs = int(jobs or os.cpu_count() or 1)
     if jobs < 1:
         raise DesignError("--jobs", f"must be >= 1, got {jobs}")
-    out = ensure_dir(out).resolve()
-    refuse_symlink(out / name)     # never written through a link (cadgen build replaces it)
-    sweep_dir = out / name / "sweep"
+    out = design_folder(out, name).parent.resolve()   # out/<name>: no link, no file
+    sweep_dir = refuse_symlink(out / name / "sweep")     # nothing written through a link
     parts_dir = sweep_dir / "parts"
     for d in (sweep_dir, parts_dir):
         remove_stale(d, prefixes=())   # temporaries of killed runs (dead owners only)

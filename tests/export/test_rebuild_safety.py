@@ -210,6 +210,32 @@ def test_a_symlinked_output_folder_is_refused_and_its_target_untouched(tmp_path,
     assert _leftovers(out) == []
 
 
+def test_a_file_at_the_design_folder_is_refused(tmp_path, capsys):
+    """A file where out/<name>/ goes: refused naming it (the swap would have renamed the file
+    aside and left it behind as an .old- leftover that no run could remove)."""
+    out = _out_with_cache(tmp_path)
+    (out / "hoeken").write_text("not a folder")
+    for argv in (["build", str(HOEKEN), "-o", str(out), "--format", "stl"],
+                 ["check", str(HOEKEN), "-o", str(out), "--poses", "2"],
+                 ["sweep", str(HOEKEN), "--vary", "linkage.crank=18:22:2", "-o", str(out), "-j", "1",
+                  "--no-progress"]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and f"{out / 'hoeken'}: exists and is not a folder" in err, err
+    assert (out / "hoeken").read_text() == "not a folder" and _leftovers(out) == []
+
+
+def test_a_symlinked_sweep_folder_is_not_written_through(tmp_path, capsys):
+    out = _out_with_cache(tmp_path)
+    (out / "hoeken").mkdir()
+    (tmp_path / "elsewhere").mkdir()
+    os.symlink(tmp_path / "elsewhere", out / "hoeken" / "sweep")
+    assert main(["sweep", str(HOEKEN), "--vary", "linkage.crank=18:22:2", "-o", str(out), "-j", "1",
+                 "--no-progress"]) == 2
+    assert "sweep: is a symbolic link" in capsys.readouterr().err
+    assert list((tmp_path / "elsewhere").iterdir()) == []
+
+
 @pytest.mark.parametrize("kind", ["file", "dangling link"])
 def test_output_option_not_a_folder_is_one_line(kind, tmp_path, capsys):
     o = tmp_path / "o"
