@@ -1,6 +1,8 @@
 """The export stage: a design's parts as files. It knows the part cache (keyed by the spec and
-by the source of the part-building code), meshing at the design's tolerance, the STEP, STL, 3MF,
-DXF and SVG writers, the bill of materials, the manifest and the atomic build of ``out/<name>/``;
+by the source of the part-building code, every file sealed with its SHA-256 and verified when
+read), meshing at the design's tolerance, the STEP, STL, 3MF,
+DXF and SVG writers, the bill of materials, the manifest and the atomic build of ``out/<name>/`` (:mod:`.folder`: the swap that keeps
+``sweep/``, leftovers of killed builds);
 plus the same parts as a CadQuery assembly. It may import :mod:`cadgen.hardware`,
 :mod:`cadgen.analysis`, :mod:`cadgen.design`, :mod:`cadgen.kinematics`, :mod:`cadgen.standards`
 and the ground floor (errors, fileio, planar, tolerances, limits, version); only

@@ -20,7 +20,7 @@ pytest.importorskip("build123d")
 
 from cadgen.cli import main
 from cadgen.design.schema import load_design
-from cadgen.export import pipeline
+from cadgen.export import folder as folder_mod
 from cadgen.export.pipeline import build
 
 from _builds import built
@@ -97,8 +97,8 @@ def test_a_failing_final_rename_is_undone(tmp_path, monkeypatch):
         if Path(src).name.startswith(".build-") and Path(dst) == folder:
             raise OSError(errno.EIO, "Input/output error", str(dst))
         return real_rename(src, dst, *a, **k)
-    monkeypatch.setattr(pipeline.os, "rename", failing)
-    monkeypatch.setattr(pipeline.os, "replace", lambda s, d, *a, **k: failing(s, d) if Path(d) == folder
+    monkeypatch.setattr(folder_mod.os, "rename", failing)
+    monkeypatch.setattr(folder_mod.os, "replace", lambda s, d, *a, **k: failing(s, d) if Path(d) == folder
                         else real_replace(s, d, *a, **k))
     with pytest.raises(OSError):
         build(load_design(HOEKEN), out, ["stl"])
