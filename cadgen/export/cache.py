@@ -14,6 +14,7 @@ CI example restores this folder from a CI cache, where a truncated file is a rea
 """
 from __future__ import annotations
 
+import errno
 import hashlib
 import importlib.util
 import json
@@ -234,7 +235,7 @@ class PartCache:
                 tmp = tmp_name(brep)
                 try:
                     if export_brep(part, str(tmp)) is False:
-                        raise OSError(f"cannot write {tmp}")
+                        raise OSError(errno.EIO, "OpenCascade could not write the BREP file", str(tmp))
                     os.replace(tmp, brep)
                 except BaseException:
                     _unlink(tmp)

@@ -6,6 +6,7 @@ Knows: the STEP writer's fixed timestamp, OCCT placements from 4x4 matrices and 
 """
 from __future__ import annotations
 
+import errno
 import io
 import os
 import zipfile
@@ -42,7 +43,7 @@ def write_step(path: Path, shape, label: str) -> None:
     tmp = tmp_name(path)
     try:
         if export_step(shape, str(tmp), timestamp=STEP_TIMESTAMP) is False:
-            raise OSError(f"cannot write the STEP file {tmp}")
+            raise OSError(errno.EIO, "OpenCascade could not write the STEP file", str(tmp))
         os.replace(tmp, path)
     except BaseException:   # a full disk leaves no temporary behind
         try:

@@ -14,7 +14,8 @@ Layout of ``out/<name>/``::
     assembly.step   assembly.3mf   bom.csv   bom.json   layout.json   manifest.json
     step/<item>.step   stl/<item>.stl   dxf/<item>.dxf   svg/<item>.svg   (dxf/svg: flat parts)
 
-Knows: the BOM items of a layout and the orchestration of a build. May import the other export modules, :mod:`cadgen.hardware` and the ground floor.
+Knows: the BOM items of a layout and the orchestration of a build. May import the other export
+modules, :mod:`cadgen.hardware` and the ground floor.
 """
 from __future__ import annotations
 
@@ -41,7 +42,6 @@ from .outlines import drawing_of, write_dxf, write_gear_drawing, write_svg
 
 __all__ = ["KEEP_ON_REBUILD", "clean_leftovers", "BuildResult", "Item", "build", "items", "items_of",
            "part_meshes"]
-
 
 
 # ----------------------------------------------------------------------------- items (BOM lines)
