@@ -19,7 +19,7 @@ import uuid
 from pathlib import Path
 
 __all__ = ["atomic_write", "current_umask", "file_mode", "dir_mode", "owner_tag", "owner_dead",
-           "temp_sibling", "make_temp_dir", "named", "remove_stale", "ensure_dir", "refuse_symlink", "design_folder",
+           "temp_sibling", "make_temp_dir", "named", "remove_stale", "ensure_dir", "refuse_symlink", "design_folder", "read_json",
            "TAG_RE"]
 
 #: ``.<pid>@<host>.`` inside a temporary's name (host: letters, digits and '-')
@@ -198,3 +198,17 @@ def design_folder(out: str | Path, name: str) -> Path:
         raise DesignError(str(folder), "exists and is not a folder (cadgen writes a design's "
                                        "outputs into the folder <out>/<name>/)")
     return folder
+
+
+def read_json(path: str | Path):
+    """The JSON value in the file ``path`` (an earlier command's output read back); a file that
+    is not JSON (torn, edited) is a DesignError naming the path, not a traceback."""
+    import json
+
+    from .errors import DesignError
+    p = Path(path)
+    try:
+        return json.loads(p.read_bytes())
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise DesignError(str(p), f"is not valid JSON ({exc}); run the command that writes it "
+                                  f"again") from None

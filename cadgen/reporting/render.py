@@ -5,7 +5,6 @@ the validation stage (check), :mod:`.data`, :mod:`.html`, :mod:`.animation` and 
 """
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -37,7 +36,7 @@ def write_report(design, out: str | Path = "out", *, run_build: bool = True, run
     ``out/<name>/report.html`` and ``animation.svg`` atomically. Returns (result, check report
     or None)."""
     import time
-    from ..fileio import atomic_write
+    from ..fileio import atomic_write, read_json
     t0 = time.perf_counter()
     out = Path(out)
     folder = out / design.name
@@ -55,9 +54,9 @@ def write_report(design, out: str | Path = "out", *, run_build: bool = True, run
     elif (folder / "bom.json").is_file():
         build = {"status": "read from an earlier cadgen build (--no-build)"}
     if build is not None:
-        build["bom"] = json.loads((folder / "bom.json").read_text())
+        build["bom"] = read_json(folder / "bom.json")
         mf = folder / "manifest.json"
-        build["manifest"] = json.loads(mf.read_text()) if mf.is_file() else {}
+        build["manifest"] = read_json(mf) if mf.is_file() else {}
     check = None
     crep = None
     status = "not run"
@@ -70,7 +69,7 @@ def write_report(design, out: str | Path = "out", *, run_build: bool = True, run
         write_svg(crep, folder / "check.svg")
         timings["check_s"] = time.perf_counter() - t
         status = "run by cadgen report"
-        check = {"report": json.loads((folder / "check.json").read_text()),
+        check = {"report": read_json(folder / "check.json"),
                  "series": {k: [jnum(v) for v in np.asarray(a, float)] for k, a in crep.series.items()},
                  "poses_deg": [float(x) for x in crep.poses_deg]}
         if log:
@@ -79,7 +78,7 @@ def write_report(design, out: str | Path = "out", *, run_build: bool = True, run
         cj = folder / "check.json"
         if cj.is_file() and not run_build:
             status = "read from an earlier check.json (--no-check)"
-            rep = json.loads(cj.read_text())
+            rep = read_json(cj)
             check = {"report": rep, "series": rep.get("series"), "poses_deg": rep.get("poses_deg")}
             if not (isinstance(check["series"], dict) and isinstance(check["poses_deg"], list)
                     and check["series"] and all(len(v) == len(check["poses_deg"]) for v in check["series"].values())):

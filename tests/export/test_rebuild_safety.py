@@ -273,6 +273,18 @@ def test_a_read_only_file_system_is_one_line(tmp_path, capsys):
         subprocess.run(["umount", "-l", str(disk)], capture_output=True)
 
 
+@pytest.mark.parametrize("torn", ["bom.json", "check.json"])
+def test_a_torn_earlier_output_read_back_is_one_line(torn, tmp_path, capsys):
+    """`cadgen report --no-build` reads bom.json / check.json of earlier runs: a torn one was
+    a JSONDecodeError traceback."""
+    folder = tmp_path / "hoeken"
+    folder.mkdir()
+    (folder / torn).write_text('{"items": [')
+    assert main(["report", str(HOEKEN), "-o", str(tmp_path), "--no-build", "--no-check"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"{folder / torn}: is not valid JSON" in err, err
+
+
 # ----------------------------------------------------------------------------- modes
 def _modes(folder: Path) -> set:
     return {(p.is_dir(), stat.S_IMODE(p.lstat().st_mode)) for p in [folder, *folder.rglob("*")]
