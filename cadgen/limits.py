@@ -25,3 +25,5 @@ MAX_MAGNITUDE = 1e12
 MIN_INTERVAL_DEG = 1e-6
 #: deepest nesting of tables and arrays in a design or spec file (a design has 3 levels)
 MAX_NESTING = 32
+#: largest design or spec file read (bytes): a design is a few hundred bytes; /dev/zero is none
+MAX_INPUT_BYTES = 16 * 2**20

@@ -284,3 +284,10 @@ def test_fuzz_reached_valid_results_too():
         pytest.skip("run with the fuzz tests")
     print({k: dict(sorted(v.items())) for k, v in SEEN.items()})
     assert SEEN.get("analyze", {}).get(0, 0) > 0, SEEN
+
+
+@pytest.mark.skipif(not Path("/dev/zero").exists(), reason="no /dev/zero")
+def test_an_endless_design_file_is_refused(capsys):
+    """/dev/zero used to be read whole (memory without end): the read is bounded."""
+    rc, out, err = _run(["analyze", "/dev/zero"], capsys)
+    assert rc == 2 and "larger than 16 MiB" in err and err.count("\n") == 1, err

@@ -21,7 +21,7 @@ from typing import Any
 
 from ..errors import DesignError
 from ..kinematics import CardanPair, FourBar
-from ..limits import MAX_NESTING, MAX_RING_TEETH, MAX_SAMPLES, MIN_INTERVAL_DEG
+from ..limits import MAX_INPUT_BYTES, MAX_NESTING, MAX_RING_TEETH, MAX_SAMPLES, MIN_INTERVAL_DEG
 from .overrides import apply_overrides
 from .tables import TABLE_KEYS, Checks, Gears, Hardware, check_tables
 from .values import REQUIRED, fmt, integer, number, one_of, pair, positive, read_table, string
@@ -229,13 +229,17 @@ def read_toml(path: str | Path, key: str = "design") -> dict:
     """Read a TOML file; every failure is a :class:`DesignError` naming ``key`` (the file's role)."""
     p = Path(path)
     try:
-        raw = p.read_bytes()
+        with open(p, "rb") as fh:       # bounded: /dev/zero or a huge file is no design
+            raw = fh.read(MAX_INPUT_BYTES + 1)
     except FileNotFoundError:
         raise DesignError(key, f"no such file: {str(path)!r}") from None
     except IsADirectoryError:
         raise DesignError(key, f"is a directory, not a TOML file: {str(path)!r}") from None
     except OSError as exc:
         raise DesignError(key, f"cannot read {str(path)!r}: {exc.strerror}") from None
+    if len(raw) > MAX_INPUT_BYTES:
+        raise DesignError(key, f"{p.name}: larger than {MAX_INPUT_BYTES // 2**20} MiB: not a "
+                               f"{key} file")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
