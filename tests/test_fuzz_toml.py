@@ -93,19 +93,30 @@ def _apply(base: dict, edits) -> dict:
         if op == "drop-table":
             d.pop(where, None)
             continue
-        table, key = where
+        *tables, key = [w for w in where if w is not None]
         node = d
-        if table is not None:
-            if not isinstance(d.get(table), dict):
+        for t in tables:        # (table, ..., key): a missing or non-table step is made a table
+            if not isinstance(node.get(t), dict):
                 if op == "drop":
-                    continue
-                d[table] = {}
-            node = d[table]
-        if op == "set":
-            node[key] = val
+                    break
+                node[t] = {}
+            node = node[t]
         else:
-            node.pop(key, None)
+            if op == "set":
+                node[key] = val
+            else:
+                node.pop(key, None)
     return d
+
+
+def _paths(doc: dict, prefix=()) -> set:
+    """Every key path of a parsed document (tables followed to their keys)."""
+    got = set()
+    for k, v in doc.items():
+        got.add(prefix + (k,))
+        if isinstance(v, dict):
+            got |= _paths(v, prefix + (k,))
+    return got
 
 
 def _document(base: dict, edits, tail: str) -> str:
@@ -251,9 +262,12 @@ def test_fuzz_hostile_set(sets, stem, capsys):
 
 
 # ----------------------------------------------------------------------------- synth
-SPEC_KEYS = [("synthesis", k) for k in ("method", "seed", "family", "branch", "samples",
-                                        "output_samples", "window_deg", "stroke", "crank")] \
-    + [(None, k) for k in ("schema", "name", "description")]
+#: every key path of every shipped spec (sub-tables such as synthesis.line or
+#: synthesis.constraints.ratio_bounds included), plus the top-level keys
+SPEC_KEYS = sorted(set().union(*(_paths(d) for d in SPECS.values()))
+                   | {(k,) for k in ("schema", "name", "description")}
+                   | {("synthesis", k) for k in ("method", "seed", "family", "branch", "samples",
+                                                 "output_samples")})
 spec_edit = st.one_of(
     st.tuples(st.just("set"), st.sampled_from(SPEC_KEYS), values),
     st.tuples(st.just("set"), st.tuples(st.just("synthesis"), st.text(min_size=1, max_size=8)), values),
