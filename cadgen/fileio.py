@@ -95,7 +95,10 @@ def atomic_write(path: str | Path, data: bytes | str) -> None:
         path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.{owner_tag()}.", suffix=".tmp")
     try:
-        os.fchmod(fd, file_mode())
+        if hasattr(os, "fchmod"):
+            os.fchmod(fd, file_mode())
+        else:   # pragma: no cover - Windows before Python 3.13
+            os.chmod(tmp, file_mode())
         with os.fdopen(fd, "wb") as f:
             f.write(data.encode("utf-8") if isinstance(data, str) else data)
         os.replace(tmp, path)
