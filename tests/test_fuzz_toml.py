@@ -301,7 +301,49 @@ def test_fuzz_reached_valid_results_too():
 
 
 @pytest.mark.skipif(not Path("/dev/zero").exists(), reason="no /dev/zero")
-def test_an_endless_design_file_is_refused(capsys):
-    """/dev/zero used to be read whole (memory without end): the read is bounded."""
-    rc, out, err = _run(["analyze", "/dev/zero"], capsys)
-    assert rc == 2 and "larger than 16 MiB" in err and err.count("\n") == 1, err
+def test_an_endless_design_file_is_refused():
+    """/dev/zero used to be read whole (memory without end): the read is bounded. Run in a
+    child with its address space capped at 4 GiB, so that a regression fails this test
+    instead of exhausting the machine."""
+    import resource
+    import subprocess
+    import sys
+
+    def cap():
+        resource.setrlimit(resource.RLIMIT_AS, (4 * 2**30, 4 * 2**30))
+    r = subprocess.run([sys.executable, "-m", "cadgen.cli", "analyze", "/dev/zero"], cwd=ROOT,
+                       capture_output=True, text=True, timeout=120, preexec_fn=cap)
+    assert r.returncode == 2 and "larger than 16 MiB" in r.stderr and r.stderr.count("\n") == 1, r.stderr
+
+
+# ----------------------------------------------------------------------------- the issue's cases
+@pytest.mark.parametrize("sets, where", [
+    (["linkage.tracer=[1e308, 0]"], "linkage.tracer[0]: must be at most 1e+12 in magnitude"),
+    (["linkage.crank=1e308"], "linkage.crank: must be at most 1e+12 in magnitude"),
+    ([f"linkage.crank={10**400}"], "linkage.crank: must be at most 1e+12 in magnitude, got an integer of 401 digits"),
+    (["motion.start_deg=0", "motion.end_deg=1e-300"], "motion.end_deg: the interval 0..1e-300 deg is shorter than 1e-06 deg"),
+    (["linkage.crank=" + "[" * 1000 + "]" * 1000], "linkage.crank: the value is nested too deeply"),
+    (["linkage.crank=" + "9" * 5000], "linkage.crank: the value cannot be read"),
+    (["hardware.link_width=1979-05-27T07:32:00Z"], "hardware.link_width: must be a number, got datetime.datetime"),
+])
+def test_the_hostile_values_of_the_issue_are_one_line(sets, where, capsys):
+    """Each was a traceback (OverflowError, NaN into JSON, 'all points coincide',
+    RecursionError, ValueError of the int digit limit)."""
+    argv = ["analyze", str(ROOT / "designs" / "hoeken.toml"), "--json"]
+    for x in sets:
+        argv += ["--set", x]
+    rc, out, err = _run(argv, capsys)
+    assert rc == 2 and err.startswith(f"cadgen analyze: {where}") and err.count("\n") == 1, err[:300]
+
+
+@pytest.mark.parametrize("body, where", [
+    ("x = " + "[" * 1000 + "]" * 1000, "design: d.toml: tables or arrays nested too deeply"),
+    ("[a]\nb = " + "{c = " * 999 + "1" + "}" * 999, "design: d.toml: tables or arrays nested too deeply"),
+    ("[" + ".".join(["t"] * 40) + "]\nx = 1", "t.t.t.t.t.t.t.t.t.t.t.t.t.t.t.t.t.t.t.t.t.t.t.t.t.t.t.t.t.t.t.t.t: tables or arrays nested too deeply"),
+    ("x = " + "9" * 5000, "design: d.toml: cannot be read: a number has more than 4300 digits"),
+])
+def test_deep_or_unreadable_documents_are_one_line(body, where, tmp_path, capsys):
+    p = tmp_path / "d.toml"
+    p.write_text(f'schema = 1\nname = "hoeken"\n{body}\n')
+    rc, out, err = _run(["analyze", str(p)], capsys)
+    assert rc == 2 and err.startswith(f"cadgen analyze: {where}") and err.count("\n") == 1, err[:300]
