@@ -9,7 +9,7 @@ A cache that cannot lie: every file is *sealed* when it is written (:func:`seal`
 and size in ``<file>.sha256`` beside it) and verified when it is read (:func:`verify`). A file
 without its seal (a run killed between the two writes) counts as missing; a file whose bytes
 differ from its seal, or that does not parse (a BREP that does not load, a ``props.json``
-without a positive volume), is removed and rebuilt with a warning, never shipped. (The README's
+without a positive volume), is unsealed and rebuilt with a warning, never shipped. (The README's
 CI example restores this folder from a CI cache, where a truncated file is a real event.)
 """
 from __future__ import annotations
@@ -21,6 +21,7 @@ import json
 import math
 import os
 import pkgutil
+import time
 from pathlib import Path
 
 from ..fileio import atomic_write, remove_stale, temp_sibling
@@ -186,6 +187,13 @@ class PartCache:
             self._swept.add(path.parent)
             remove_stale(path.parent, prefixes=())
         why = verify(path)
+        for _ in range(3):
+            if why != "corrupt":
+                break
+            # a concurrent writer may be between renaming its file into place and sealing it:
+            # look again before calling the entry corrupt
+            time.sleep(0.1)
+            why = verify(path)
         if why is None:
             self._good.add(path)
             return True
@@ -194,10 +202,12 @@ class PartCache:
         return False
 
     def bad(self, path: Path, why: str) -> None:
-        """Drop the cache file ``path`` (and its seal) with a warning: it is rebuilt."""
-        self.warnings.append(f"{path}: corrupt cache entry ({why}); removed and rebuilt")
+        """Unseal the cache file ``path`` with a warning: no reader uses it again, and its
+        rebuild replaces it (atomically: a concurrent build that is copying the file meanwhile
+        still finds one)."""
+        self.warnings.append(f"{path}: corrupt cache entry ({why}); rebuilt")
         self._good.discard(Path(path))
-        _unlink(path, path.with_name(path.name + SEAL_SUFFIX))
+        _unlink(path.with_name(path.name + SEAL_SUFFIX))
 
     def sealed(self, path: Path) -> None:
         """Seal a cache file this process has just written."""
