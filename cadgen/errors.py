@@ -46,8 +46,9 @@ class CheckFailed(Exception):
 
 
 def os_error_text(exc: OSError) -> str:
-    """A file-system error on one line naming the path: ``out/x: Permission denied``
-    (both paths for a rename; cut like every message to :data:`MAX_SHOWN`)."""
+    """A file-system error on one line naming the path: ``'out/x': Permission denied`` (for a
+    failed rename the destination, the path the user gave; cut like every message to
+    :data:`MAX_SHOWN`)."""
     what = exc.strerror or str(exc) or type(exc).__name__
-    paths = [str(p) for p in (exc.filename, getattr(exc, "filename2", None)) if p is not None]
-    return _one_line(f"{' -> '.join(repr(p) for p in paths)}: {what}" if paths else what)
+    path = getattr(exc, "filename2", None) or exc.filename
+    return _one_line(f"{str(path)!r}: {what}" if path is not None else what)

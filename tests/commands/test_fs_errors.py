@@ -1,0 +1,39 @@
+"""File-system errors of every command are one line naming the path, exit 2 (issue 14): an
+output that is a folder where a file goes, a file where a folder goes; nothing half-written
+(no temporary left beside the target)."""
+from pathlib import Path
+
+import pytest
+
+from cadgen.cli import main
+from cadgen.errors import os_error_text
+
+from conftest import ROOT
+
+D = ROOT / "designs"
+
+
+@pytest.mark.parametrize("argv, target, what", [
+    (["synth", str(D / "specs" / "rau.toml"), "--no-progress", "-o", "{dir}"], "{dir}", "Is a directory"),
+    (["nomogram", "rau", "-o", "{file}"], "{file}/rau.csv", "Not a directory"),
+])
+def test_an_output_of_the_wrong_kind_is_one_line(argv, target, what, tmp_path, capsys):
+    (tmp_path / "d").mkdir()
+    (tmp_path / "f").write_text("x")
+    fill = {"dir": str(tmp_path / "d"), "file": str(tmp_path / "f")}
+    argv = [a.format(**fill) for a in argv]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err == f"cadgen {argv[0]}: {target.format(**fill)!r}: {what}\n", err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["d", "f"]      # no temporary left
+    assert list((tmp_path / "d").iterdir()) == []
+
+
+def test_os_error_text_names_the_destination_of_a_rename():
+    exc = OSError(21, "Is a directory")
+    exc.filename, exc.filename2 = "/tmp/.x.tmp", "out/x"
+    assert os_error_text(exc) == "'out/x': Is a directory"
+    e2 = OSError(28, "No space left on device")
+    assert os_error_text(e2) == "No space left on device"
+    e2.filename = "p" * 5000
+    assert len(os_error_text(e2)) == 1000 and "\n" not in os_error_text(e2)
