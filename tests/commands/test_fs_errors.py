@@ -1,7 +1,6 @@
 """File-system errors of every command are one line naming the path, exit 2 (issue 14): an
 output that is a folder where a file goes, a file where a folder goes; nothing half-written
 (no temporary left beside the target)."""
-from pathlib import Path
 
 import pytest
 

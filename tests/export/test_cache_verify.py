@@ -15,7 +15,6 @@ import pytest
 pytest.importorskip("build123d")
 
 from cadgen.cli import main
-from cadgen.design.schema import load_design
 from cadgen.export.cache import SEAL_SUFFIX, seal, verify
 from cadgen.export.pipeline import build
 
