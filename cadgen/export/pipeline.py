@@ -1,7 +1,8 @@
 """Write a design's parts into ``out/<name>/``: STEP, STL, 3MF, DXF, SVG, BOM and manifest.
 
-The build is atomic: everything is written into a temporary folder under ``out/`` and renamed
-into ``out/<name>/`` at the end; a failed build leaves a previous ``out/<name>/`` untouched.
+The build is atomic: everything is written into a temporary folder under ``out/`` and swapped
+into ``out/<name>/`` at the end (:mod:`cadgen.export.folder`: what it keeps, the two renames,
+leftovers of killed runs); a failed build leaves a previous ``out/<name>/`` untouched.
 
 Parts are cached by the hash of their spec (and of the part-building code) under
 ``out/.cache/`` (see :mod:`cadgen.export.cache`): a BREP of the solid, its measured properties
@@ -13,36 +14,34 @@ Layout of ``out/<name>/``::
     assembly.step   assembly.3mf   bom.csv   bom.json   layout.json   manifest.json
     step/<item>.step   stl/<item>.stl   dxf/<item>.dxf   svg/<item>.svg   (dxf/svg: flat parts)
 
-Knows: the BOM items of a layout, the orchestration of a build and the atomic swap of the
-output folder. May import the other export modules, :mod:`cadgen.hardware` and the ground floor.
+Knows: the BOM items of a layout and the orchestration of a build. May import the other export
+modules, :mod:`cadgen.hardware` and the ground floor.
 """
 from __future__ import annotations
 
 import hashlib
 import json
-import os
+import logging
 import shutil
-import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from ..fileio import design_folder, make_temp_dir, named
 from ..hardware.layout import layout, start_transforms
 from ..hardware.specs import GearSpec
 from .bom import bom_rows, write_bom
 from .cache import PartCache, code_hash, spec_hash
+from .folder import KEEP_ON_REBUILD, clean_leftovers, hook as _hook, swap_in as _swap_in
 from .formats import FORMATS, write_3mf, write_assembly_step, write_step
 from .manifest import build_manifest, write_manifest
 from .meshes import cached_mesh, mesh_key, mesh_tolerance, part_mesh, store_mesh, to_trimesh
 from .outlines import drawing_of, write_dxf, write_gear_drawing, write_svg
 
-__all__ = ["KEEP_ON_REBUILD", "BuildResult", "Item", "build", "items", "items_of", "part_meshes"]
-
-#: entries of out/<name>/ that a rebuild keeps (a sweep's variants live in their own folders);
-#: check and report outputs describe the previous parts and are replaced by the rebuild
-KEEP_ON_REBUILD = ("sweep",)
+__all__ = ["KEEP_ON_REBUILD", "clean_leftovers", "BuildResult", "Item", "build", "items", "items_of",
+           "part_meshes"]
 
 
 # ----------------------------------------------------------------------------- items (BOM lines)
@@ -107,6 +106,7 @@ def part_meshes(design, lay=None, out: str | Path = "out", *, cache: bool = True
     Read from the part cache ``out/.cache/parts/<spec hash>/part-<mesh key>.npz`` (what
     ``cadgen build`` writes); a missing part is built (its BREP stored), meshed and stored there
     (npz and STL), so a later ``cadgen build`` reuses it. ``lay`` defaults to ``layout(design)``.
+    A corrupt cache entry is rebuilt, with a warning on the ``cadgen.cache`` logger.
     """
     if by not in ("item", "part"):
         raise ValueError(f"by must be 'item' or 'part', got {by!r}")
@@ -116,6 +116,9 @@ def part_meshes(design, lay=None, out: str | Path = "out", *, cache: bool = True
     res = {}
     for it in items(lay):
         v, f = cached_mesh(pc, it, mk, tol, store=True)
+        for w in pc.warnings:
+            logging.getLogger("cadgen.cache").warning("warning: %s", w)
+        pc.warnings.clear()
         mesh = (np.asarray(v, float), np.asarray(f, np.int64))
         if by == "item":
             res[it.name] = mesh
@@ -192,37 +195,27 @@ def _assembly_hash(lay, its, T0, mk: str) -> str:
     return asm.hexdigest()[:24]
 
 
-def _swap_in(tmpdir: Path, final: Path, out: Path, name: str) -> None:
-    """Rename the finished ``tmpdir`` into ``final`` (keeping :data:`KEEP_ON_REBUILD`)."""
-    old = None
-    if final.exists():
-        # results of other commands that do not describe these parts survive a rebuild
-        for keep in KEEP_ON_REBUILD:
-            if (final / keep).exists() and not (tmpdir / keep).exists():
-                os.replace(final / keep, tmpdir / keep)
-        old = out / f".old-{name}-{os.getpid()}"
-        if old.exists():
-            shutil.rmtree(old)
-        os.replace(final, old)
-    os.replace(tmpdir, final)
-    if old is not None:
-        shutil.rmtree(old, ignore_errors=True)
-
-
 def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = True,
           fail_after: str | None = None) -> BuildResult:
     """Build every part of ``design`` and write the requested formats into ``out/<name>/``.
 
     ``fail_after`` (tests only): raise after writing that many files into the temp folder.
     """
+    try:
+        return _build(design, out, formats, cache=cache, fail_after=fail_after)
+    except OSError as exc:       # a write that names no path (a full disk): name the folder
+        raise named(exc, Path(out) / design.name)
+
+
+def _build(design, out, formats, *, cache: bool, fail_after) -> BuildResult:
     t_start = time.perf_counter()
     formats = tuple(dict.fromkeys(f.lower() for f in formats))
     bad = [f for f in formats if f not in FORMATS]
     if bad:
         from ..errors import DesignError
         raise DesignError("--format", f"unknown format {bad[0]!r} (use {', '.join(FORMATS)})")
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    final = design_folder(out, design.name)
+    out = final.parent
     lay = layout(design)
     code = code_hash()
     its = items_of(lay, code)
@@ -243,6 +236,7 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
             path = pc.file(it.hash, fname)
             path.parent.mkdir(parents=True, exist_ok=True)
             _make_part_file(pc, it, fname, path, mk, tol)
+            pc.sealed(path)
         it.props = pc.props(it)
     timings["parts"] = time.perf_counter() - t
 
@@ -250,12 +244,13 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
     adir = out / ".cache" / "assembly" / _assembly_hash(lay, its, T0, mk)
     t = time.perf_counter()
     item_of = {n: it for it in its for n in it.instances}
-    if "step" in formats and not (cache and (adir / "assembly.step").is_file()):
+    if "step" in formats and not pc.usable(adir / "assembly.step"):
         built_any = True
         write_assembly_step(adir / "assembly.step", design.name,
                             [(name, pc.shape(item_of[name]), T0[name], p.colour)
                              for name, p in lay.parts.items()])
-    if "3mf" in formats and not (cache and (adir / "assembly.3mf").is_file()):
+        pc.sealed(adir / "assembly.step")
+    if "3mf" in formats and not pc.usable(adir / "assembly.3mf"):
         built_any = True
         objs = []
         for name, p in lay.parts.items():
@@ -264,10 +259,12 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
                          "matrix": T0[name]})
         adir.mkdir(parents=True, exist_ok=True)
         write_3mf(adir / "assembly.3mf", objs)
+        pc.sealed(adir / "assembly.3mf")
     timings["assembly"] = time.perf_counter() - t
 
     # ---- assemble the output folder
-    tmpdir = Path(tempfile.mkdtemp(dir=out, prefix=f".build-{design.name}-"))
+    clean_leftovers(out)
+    tmpdir = make_temp_dir(out, f".build-{design.name}")
     n_written = 0
     try:
         files = {}
@@ -295,11 +292,12 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
         files["layout.json"] = None
         manifest = build_manifest(design, lay, tmpdir, files, formats, its, code)
         write_manifest(tmpdir, manifest)
-        final = out / design.name
+        _hook("written")
         _swap_in(tmpdir, final, out, design.name)
     except BaseException:
         shutil.rmtree(tmpdir, ignore_errors=True)
         raise
     timings["total"] = time.perf_counter() - t_start
     return BuildResult(name=design.name, out_dir=final, files=manifest["files"], items=its,
-                       timings=timings, cached=not built_any, warnings=lay.warnings)
+                       timings=timings, cached=not built_any,
+                       warnings=tuple(lay.warnings) + tuple(pc.warnings))
