@@ -32,6 +32,14 @@ def load_design(path: str | Path, overrides: dict[str, Any] | None = None):
     return _load(path, overrides)
 
 
+def envelope(design, samples: int | None = None) -> dict:
+    """The swept envelope of every part over the motion interval (linkage frame), the least
+    plate that holds them, and with ``hardware.plate_size`` how they sit on it (edge slack,
+    keep-out clearance; mm, bounds). See :func:`cadgen.analysis.envelope.envelope`."""
+    from .analysis.envelope import envelope as _envelope
+    return _envelope(design, samples)
+
+
 def analyze(design, at: Iterable[float] = (), samples: int | None = None,
             within: float | None = None):
     """Kinematic analysis: classification, transmission, events, the pole geometry at the crank
@@ -42,10 +50,13 @@ def analyze(design, at: Iterable[float] = (), samples: int | None = None,
 
 
 def load_spec(path: str | Path, overrides: dict[str, Any] | None = None, *,
-              method: str | None = None, seed: int | None = None):
-    """Read and validate a synthesis spec (a TOML file with a ``[synthesis]`` table)."""
+              method: str | None = None, seed: int | None = None, starts: int | None = None,
+              time_budget: float | None = None):
+    """Read and validate a synthesis spec (a TOML file with a ``[synthesis]`` table);
+    ``starts`` and ``time_budget`` (s) override ``synthesis.starts`` / ``time_budget_s``."""
     from .synthesis import load_spec as _load_spec
-    return _load_spec(path, overrides, method=method, seed=seed)
+    return _load_spec(path, overrides, method=method, seed=seed, starts=starts,
+                      time_budget=time_budget)
 
 
 def synthesize(spec, *, overrides: dict[str, Any] | None = None, method: str | None = None,
@@ -167,6 +178,6 @@ def to_cadquery(design):
     return _to_cq(design)
 
 
-__all__ = ["parse_set_args", "load_design", "analyze", "load_spec", "synthesize",
+__all__ = ["parse_set_args", "load_design", "analyze", "envelope", "load_spec", "synthesize",
            "synthesize_from_nomogram", "build", "check", "check_poses", "check_inputs",
            "write_junit", "parse_formats", "nomogram", "report", "sweep", "to_cadquery", "FORMATS"]

@@ -40,10 +40,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     from .api import parse_set_args
-    from .errors import CadgenError, CheckFailed
+    from .errors import CadgenError, CheckFailed, DesignError
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
+        if args.set and not getattr(args._module, "TAKES_SET", True):
+            raise DesignError("--set", f"{args.command} reads no design or spec: there is no key "
+                                       "to override")
         args.overrides = parse_set_args(args.set)
         return int(args._module.run(args) or 0)
     except CadgenError as exc:

@@ -43,3 +43,13 @@ class CheckFailed(Exception):
     """A verdict, not an input error (exit 1): a check or search that did not succeed."""
 
     exit_code = 1
+
+
+class RequirementFailed(CheckFailed):
+    """A synthesis that could not meet its requirements (exit 1). ``details`` says which
+    requirement binds and by how much, and what the best compromise found was (plain data, for
+    ``--json``)."""
+
+    def __init__(self, message: str, details: dict | None = None):
+        self.details = dict(details or {})
+        super().__init__(message)

@@ -10,7 +10,7 @@ HELP = "build the parts: STEP, STL, 3MF, DXF, SVG, BOM and manifest into OUT/<na
 
 def add_arguments(p) -> None:
     p.add_argument("design", help="design TOML file")
-    p.add_argument("-o", "--out", default="out", metavar="DIR",
+    p.add_argument("-o", "--out", "--output", dest="out", default="out", metavar="DIR",
                    help="output folder (default out/); the parts go to DIR/<name>/")
     p.add_argument("--format", default=",".join(FORMATS), metavar="LIST",
                    help="comma-separated formats from step,stl,3mf,dxf,svg (default all)")

@@ -12,7 +12,7 @@ def add_arguments(p) -> None:
     p.add_argument("--poses", type=int, default=None, metavar="N",
                    help="sampled poses (default checks.samples, 360: a full turn, or the design "
                         "interval when the crank does not turn fully)")
-    p.add_argument("-o", "--out", default="out", metavar="DIR",
+    p.add_argument("-o", "--out", "--output", dest="out", default="out", metavar="DIR",
                    help="output folder (default out/): parts from DIR/.cache/, the results into "
                         "DIR/<name>/check.json and check.svg")
     p.add_argument("--json", action="store_true", help="print the reports as JSON")

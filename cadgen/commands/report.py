@@ -8,7 +8,7 @@ HELP = ("one self-contained HTML report (mechanism with its pole geometry over a
 
 def add_arguments(p) -> None:
     p.add_argument("design", help="design TOML file")
-    p.add_argument("-o", "--out", default="out", metavar="DIR",
+    p.add_argument("-o", "--out", "--output", dest="out", default="out", metavar="DIR",
                    help="output folder (default out/): DIR/<name>/report.html and animation.svg")
     p.add_argument("--at", type=float, default=None, metavar="DEG",
                    help="crank angle the page opens at (default the middle of the motion interval; "

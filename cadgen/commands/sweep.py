@@ -1,6 +1,8 @@
 """cadgen sweep DESIGN --vary KEY=LO:HI:N ... [--sample grid|lhs] [--steps analyze,build,check]"""
 from __future__ import annotations
 
+import argparse
+
 HELP = ("design variants at scale: vary keys over ranges (grid or Latin hypercube), run "
         "analyze/build/check for each, write OUT/<name>/sweep/sweep.csv, sweep.parquet and a "
         "ranked summary.md (resumable; local process pool or a Dask cluster)")
@@ -14,13 +16,15 @@ def add_arguments(p) -> None:
                         "repeatable (N may be left out with --sample lhs)")
     p.add_argument("--sample", choices=("grid", "lhs"), default="grid",
                    help="grid: every combination of the N values (default); lhs: a Latin "
-                        "hypercube of --samples points over the ranges")
-    p.add_argument("--samples", type=int, default=None, metavar="M",
+                        "hypercube of --variants points over the ranges")
+    p.add_argument("--variants", type=int, default=None, metavar="M",
                    help="number of variants for --sample lhs")
-    p.add_argument("--seed", type=int, default=0, help="random seed for --sample lhs (default 0)")
+    p.add_argument("--samples", type=int, default=None, help=argparse.SUPPRESS,
+                   dest="old_samples")   # renamed --variants: refused with a pointer
+    p.add_argument("--seed", type=int, default=None, help="random seed for --sample lhs (default 0)")
     p.add_argument("--steps", default="analyze", metavar="LIST",
                    help="comma-separated steps from analyze,build,check (default analyze)")
-    p.add_argument("-o", "--out", default="out", metavar="DIR",
+    p.add_argument("-o", "--out", "--output", dest="out", default="out", metavar="DIR",
                    help="output folder (default out/): the sweep goes to DIR/<name>/sweep/, parts "
                         "are cached in DIR/.cache/")
     p.add_argument("--scheduler", metavar="ADDRESS", default=None,
@@ -30,7 +34,7 @@ def add_arguments(p) -> None:
                    help="local worker processes (default: all cores; 1 runs in this process)")
     p.add_argument("--limit", type=int, default=None, metavar="K",
                    help="run at most K variants not done yet (run again to continue)")
-    p.add_argument("--format", default="stl", metavar="LIST",
+    p.add_argument("--format", default=None, metavar="LIST",
                    help="build formats per variant (default stl: the meshes check uses; any of "
                         "step,stl,3mf,dxf,svg)")
     p.add_argument("--poses", type=int, default=None, metavar="N",
@@ -44,11 +48,12 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     from ..api import parse_formats, sweep
     from ..errors import CheckFailed, DesignError
-    formats = parse_formats(args.format.split(","))
+    _refuse(args)
+    formats = parse_formats((args.format or "stl").split(","))
     if args.top < 1:
         raise DesignError("--top", f"must be >= 1, got {args.top}")
-    res = sweep(args.design, args.vary, sample=args.sample, samples=args.samples,
-                seed=args.seed, steps=args.steps, out=args.out, overrides=args.overrides,
+    res = sweep(args.design, args.vary, sample=args.sample, samples=args.variants,
+                seed=0 if args.seed is None else args.seed, steps=args.steps, out=args.out, overrides=args.overrides,
                 scheduler=args.scheduler, jobs=args.jobs, limit=args.limit, formats=formats,
                 poses=args.poses, progress=not args.no_progress, top=args.top)
     c = res.counts
@@ -62,3 +67,25 @@ def run(args) -> int:
     if res.rows and c["ok"] == 0 and c["pending"] == 0:
         raise CheckFailed("no variant passes")
     return 0
+
+
+def _refuse(args) -> None:
+    """Options that do not apply to this sweep are refused (exit 2), never silently ignored."""
+    from ..errors import DesignError
+    from ..sweeps import parse_steps
+    if args.old_samples is not None:
+        raise DesignError("--samples", "is --variants in sweep (the number of variants for "
+                                       "--sample lhs); --samples means path samples (analyze)")
+    if args.sample == "grid":
+        for flag, v in (("--variants", args.variants), ("--seed", args.seed)):
+            if v is not None:
+                raise DesignError(flag, "applies to --sample lhs only (a grid is every "
+                                        "combination of the N values)")
+    steps = parse_steps(args.steps)
+    if args.poses is not None and "check" not in steps:
+        raise DesignError("--poses", "applies to the check step only (add check to --steps)")
+    if args.format is not None and "build" not in steps and "check" not in steps:
+        raise DesignError("--format", "applies to the build step only (add build to --steps)")
+    if args.scheduler is not None and args.jobs is not None:
+        raise DesignError("--jobs", "sets the local process pool; with --scheduler the Dask "
+                                    "cluster decides")

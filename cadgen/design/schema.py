@@ -24,7 +24,8 @@ from ..kinematics import CardanPair, FourBar
 from ..limits import MAX_RING_TEETH, MAX_SAMPLES
 from .overrides import apply_overrides
 from .tables import TABLE_KEYS, Checks, Gears, Hardware, check_tables
-from .values import REQUIRED, fmt, integer, number, one_of, pair, positive, read_table, string
+from .values import (REQUIRED, fmt, integer, number, one_of, pair, positive, read_table, string,
+                     unknown_key)
 
 SCHEMA = 1
 #: \A and \Z: "$" would also match before a trailing newline ("hoeken\n" is no slug)
@@ -151,7 +152,7 @@ def from_dict(data: dict, *, source: str | None = None) -> Design:
         raise DesignError("", "a design must be a TOML table")
     for k in data:
         if k not in TOP_KEYS and k not in EXTRA_TABLES:
-            raise DesignError(k, "unknown key")
+            raise DesignError(k, unknown_key(k, TOP_KEYS | set(EXTRA_TABLES)))
     if "schema" not in data:
         raise DesignError("schema", "is required (schema = 1)")
     schema = integer("schema", data["schema"])

@@ -74,6 +74,30 @@ def up_down(key: str, v: Any) -> str:
     return v
 
 
+def plate_size(key: str, v: Any) -> tuple[float, float]:
+    """[width, height] of the base plate (mm), or [0, 0]: sized around the pivots."""
+    w, h = pair(key, v)
+    if (w, h) != (0.0, 0.0) and (w <= 0 or h <= 0):
+        raise DesignError(key, f"must be [width, height] > 0 mm (or [0, 0]: sized to the "
+                               f"pivots), got [{w:g}, {h:g}]")
+    return (w, h)
+
+
+def keepout_boxes(key: str, v: Any) -> tuple:
+    """A list of [xmin, ymin, xmax, ymax] boxes (mm, plate frame)."""
+    if not isinstance(v, list):
+        raise DesignError(key, f"must be a list of [xmin, ymin, xmax, ymax] boxes, got {v!r}")
+    out = []
+    for i, b in enumerate(v):
+        if not isinstance(b, list) or len(b) != 4:
+            raise DesignError(f"{key}[{i}]", f"must be [xmin, ymin, xmax, ymax] (mm), got {b!r}")
+        x0, y0, x1, y1 = (number(f"{key}[{i}][{j}]", x) for j, x in enumerate(b))
+        if x1 <= x0 or y1 <= y0:
+            raise DesignError(f"{key}[{i}]", f"is an empty box: {b!r}")
+        out.append((x0, y0, x1, y1))
+    return tuple(out)
+
+
 # ----------------------------------------------------------------------------- the tables
 def key(check: Callable[[str, Any], Any], default: Any):
     """A table field: its value check and default, declared once."""
@@ -123,6 +147,10 @@ class Hardware(_Table):
     plate_screw_diameter: float = key(positive, 2.7)     # screws fixing the tracer plate (M2.5)
     layer_order: Any = key(layer_order, "auto")          # four-bar links bottom-up, or "auto"
     pin_extension: dict = key(pin_extension, {})         # {joint: mm} extra pin length at its top
+    plate_size: tuple[float, float] = key(plate_size, (0.0, 0.0))   # base plate W x H (0: auto)
+    plate_origin: tuple[float, float] = key(pair, (0.0, 0.0))       # A0 / O on the plate (mm)
+    plate_angle_deg: float = key(number, 0.0)            # linkage x axis on the plate (deg)
+    plate_keepout: tuple = key(keepout_boxes, ())        # plate-frame boxes no part may enter
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -364,8 +392,36 @@ def check_checks(kind: str, c: Checks, g: Gears) -> None:
         raise DesignError("checks.mesh_angular_deg", f"must be < 90, got {_f(c.mesh_angular_deg)}")
 
 
+def check_plate(kind: str, lk, hw: Hardware) -> None:
+    """A set plate (hardware.plate_size) must hold its corner radius and the fixed pivots."""
+    w, h = hw.plate_size
+    if (w, h) == (0.0, 0.0):
+        for name in ("plate_keepout", "plate_origin", "plate_angle_deg"):
+            if getattr(hw, name) != Hardware.keys()[name][1]:
+                raise DesignError(f"hardware.{name}", "needs hardware.plate_size (the plate it "
+                                                      "places the mechanism on)")
+        return
+    R = hw.base_margin
+    if 2 * R >= min(w, h):
+        raise DesignError("hardware.plate_size", f"[{_f(w)}, {_f(h)}] mm is too small for its "
+                                                 f"corner radius hardware.base_margin {_f(R)} mm")
+    ang = math.radians(hw.plate_angle_deg)
+    ox, oy = hw.plate_origin
+    pivots = [("A0" if kind == "fourbar" else "O", 0.0)]
+    if kind == "fourbar":
+        pivots.append(("B0", lk.ground))
+    r = max(hw.hub_diameter, hw.boss_diameter, hw.spacer_diameter) / 2
+    for name, x in pivots:
+        px, py = ox + x * math.cos(ang), oy + x * math.sin(ang)
+        if not (r <= px <= w - r and r <= py <= h - r):
+            raise DesignError("hardware.plate_origin",
+                              f"puts the fixed pivot {name} at ({_f(px)}, {_f(py)}) mm, off the "
+                              f"[{_f(w)}, {_f(h)}] mm plate (or within {_f(r)} mm of its edge)")
+
+
 def check_tables(kind: str, linkage, hw: Hardware, g: Gears, c: Checks) -> None:
     """The cross-table rules, in order: hardware, gears, checks (DesignError names the key)."""
     check_hardware(kind, linkage, hw)
+    check_plate(kind, linkage, hw)
     check_gears(kind, linkage, hw, g)
     check_checks(kind, c, g)

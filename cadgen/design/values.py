@@ -7,8 +7,9 @@ of ``key -> (check, default)`` is read (:func:`read_table`). Imports only the gr
 """
 from __future__ import annotations
 
+import difflib
 import math
-from typing import Any, Callable
+from typing import Any, Callable, Iterable
 
 from ..errors import DesignError
 from ..limits import MAX_POSES
@@ -96,6 +97,19 @@ pos_int = int_range(1)
 poses_count = int_range(1, MAX_POSES)
 
 
+def unknown_key(key: str, known: Iterable[str]) -> str:
+    """The message for an unknown key: "unknown key" and, when a known key is close to its last
+    part (difflib's ratio >= 0.6), "; did you mean 'crank'?" (up to three, closest first)."""
+    known = sorted({str(k) for k in known})
+    last = key.rsplit(".", 1)[-1]
+    close = difflib.get_close_matches(last, known, n=3, cutoff=0.6)
+    if not close:     # a differently cased key is still a near miss
+        close = [k for k in known if k.lower() == last.lower()]
+    if not close:
+        return "unknown key"
+    return "unknown key; did you mean " + " or ".join(repr(c) for c in close) + "?"
+
+
 def read_table(data: dict, name: str, keys: dict, *, allowed_extra: set[str] = frozenset()) -> dict:
     """The checked values of table ``name`` of ``data`` for ``keys`` (key -> (check, default)):
     unknown keys and missing required keys are errors; an absent key takes its default."""
@@ -104,7 +118,7 @@ def read_table(data: dict, name: str, keys: dict, *, allowed_extra: set[str] = f
         raise DesignError(name, f"must be a table, got {raw!r}")
     for k in raw:
         if k not in keys and k not in allowed_extra:
-            raise DesignError(f"{name}.{k}", "unknown key")
+            raise DesignError(f"{name}.{k}", unknown_key(k, set(keys) | set(allowed_extra)))
     out = {}
     for k, (check, default) in keys.items():
         if k in raw:

@@ -94,13 +94,35 @@ class Builder:
 
 
 def base_plate(hw, centres, holes, margin_r):
-    """Rounded-rectangle base around points with mounting holes at its corner centres."""
+    """Rounded-rectangle base around points with mounting holes at its corner centres; with
+    ``hardware.plate_size`` set, the plate of that size (corner radius base_margin) placed by
+    plate_origin / plate_angle_deg (the linkage frame's origin and x axis on the plate)."""
+    if hw.plate_size[0] > 0:
+        return _sized_plate(hw, holes)
     xs = [c[0] for c in centres]
     ys = [c[1] for c in centres]
     x0, x1 = min(xs) - margin_r, max(xs) + margin_r
     y0, y1 = min(ys) - margin_r, max(ys) + margin_r
     R = hw.base_margin
     corners = [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
+    mh = tuple(Hole(x, y, hw.mount_hole_diameter, "mount") for x, y in corners)
+    return PlateSpec(bosses=tuple((x, y, R) for x, y in corners), holes=tuple(holes) + mh,
+                     thickness=hw.base_thickness, shape="hull")
+
+
+def _sized_plate(hw, holes):
+    """The plate of hardware.plate_size in the linkage frame: its corner centres (inset by the
+    corner radius base_margin) taken from the plate frame by p = rot(-angle) (q - origin)."""
+    w, h = hw.plate_size
+    R = hw.base_margin
+    a = math.radians(hw.plate_angle_deg)
+    ox, oy = hw.plate_origin
+    ca, sa = math.cos(a), math.sin(a)
+
+    def to_link(x, y):
+        dx, dy = x - ox, y - oy
+        return (round(ca * dx + sa * dy, 9), round(-sa * dx + ca * dy, 9))
+    corners = [to_link(x, y) for x, y in ((R, R), (w - R, R), (w - R, h - R), (R, h - R))]
     mh = tuple(Hole(x, y, hw.mount_hole_diameter, "mount") for x, y in corners)
     return PlateSpec(bosses=tuple((x, y, R) for x, y in corners), holes=tuple(holes) + mh,
                      thickness=hw.base_thickness, shape="hull")

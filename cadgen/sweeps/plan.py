@@ -142,6 +142,17 @@ def schema_of(raw: dict, dotted: str):
     return keys.get(key)
 
 
+def _did_you_mean(raw: dict, dotted: str) -> str:
+    """"; did you mean 'linkage.crank'?" for a near miss of a design key (difflib), else ""."""
+    kind = (raw.get("linkage") or {}).get("kind") if isinstance(raw.get("linkage"), dict) else None
+    known = [f"linkage.{k}" for k in dict(D.LINKAGE_COMMON, **(D.CARDAN_KEYS if kind == "cardan"
+                                                              else D.FOURBAR_KEYS))]
+    known += [f"motion.{k}" for k in D.MOTION_KEYS]
+    known += [f"{t}.{k}" for t, keys in D.EXTRA_TABLES.items() for k in keys]
+    msg = V.unknown_key(dotted.replace(".", "/"), [k.replace(".", "/") for k in known])
+    return msg[len("unknown key"):].replace("/", ".")
+
+
 def resolve_vary(varies: list[Vary], raw: dict) -> list[Vary]:
     """Check every swept key against the design's schema (known, numeric, an element of a pair
     given as ``key[0]`` / ``key[1]``); integer keys get integer values. DesignError names the key."""
@@ -154,7 +165,8 @@ def resolve_vary(varies: list[Vary], raw: dict) -> list[Vary]:
         seen.add(v.key)
         sch = schema_of(raw, v.base)
         if sch is None:
-            raise DesignError(where, "unknown key (use table.key of the design, e.g. linkage.crank; "
+            hint = _did_you_mean(raw, v.base)
+            raise DesignError(where, "unknown key" + hint + " (use table.key of the design, e.g. linkage.crank; "
                                      "see `cadgen analyze` and docs/hardware.md)")
         kind = _check_kind(sch[0])
         if kind == "pair":
@@ -205,9 +217,9 @@ def make_plan(varies: list[Vary], sample: str = "grid", samples: int | None = No
         return [dict(zip((v.key for v in varies), combo)) for combo in itertools.product(*axes)]
     if sample == "lhs":
         if samples is None or samples < 1:
-            raise DesignError("--samples", f"--sample lhs needs --samples M >= 1, got {samples}")
+            raise DesignError("--variants", f"--sample lhs needs --variants M >= 1, got {samples}")
         if samples > MAX_VARIANTS:
-            raise DesignError("--samples", f"must be <= {MAX_VARIANTS}, got {samples}")
+            raise DesignError("--variants", f"must be <= {MAX_VARIANTS}, got {samples}")
         from scipy.stats import qmc   # only for lhs
         u = qmc.LatinHypercube(d=len(varies), rng=np.random.default_rng(seed)).random(samples)
         plan = []

@@ -36,6 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from ..design import integer, one_of, parse_value, positive, string
+from ..design.values import unknown_key
 from ..errors import DesignError
 from ..kinematics.straightness import minimum_zone
 from .kernels import batch_pose, window_cos_mu
@@ -324,7 +325,8 @@ def synth_from_nomogram(chart: str, pairs: list[str], *, output_samples: int = S
     allowed = RAU_KEYS if chart == "rau" else HOEKEN_KEYS
     for key in kv:
         if key not in allowed:
-            raise DesignError(f"{k}.{key}", f"unknown key (allowed: {', '.join(sorted(allowed))})")
+            raise DesignError(f"{k}.{key}", unknown_key(key, allowed)
+                              + f" (allowed: {', '.join(sorted(allowed))})")
     if chart == "rau":
         for req in ("e_over_r", "span_deg"):
             if req not in kv:

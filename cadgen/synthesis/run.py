@@ -27,7 +27,10 @@ from .rau import rau
 from .spec import Spec
 
 
-def _progress_factory(enabled: bool):
+def _progress_factory(enabled: bool, label: str = ""):
+    """A tqdm bar on a terminal (generations of the search; the best so far as zone / stroke
+    in %, or "none feasible yet" while the penalty (> 10) rules); nothing otherwise (the
+    multi-start prints one line per start instead)."""
     if not enabled:
         return None, lambda: None
     import sys
@@ -37,10 +40,11 @@ def _progress_factory(enabled: bool):
 
     def cb(k, total, best):
         if bar["b"] is None:
-            bar["b"] = tqdm(total=total, file=sys.stderr, desc="synth", leave=False,
-                            disable=None, unit="gen")
+            bar["b"] = tqdm(total=total, file=sys.stderr, desc=f"synth {label}".strip(),
+                            leave=False, disable=None, unit="gen")
         bar["b"].n = k
-        bar["b"].set_postfix_str(f"best {best:.4g}", refresh=False)
+        bar["b"].set_postfix_str(f"best {100 * best:.4g} % of stroke" if best < 10
+                                 else "none feasible yet", refresh=False)
         bar["b"].refresh()
 
     def close():
@@ -116,18 +120,26 @@ def _finish_line(spec: Spec, prob, a, b, c_, d, tracer, t0, scale):
 
 
 def synthesize(spec: Spec, *, progress: bool = False) -> Outcome:
-    """Run the spec's method; verify; return the design data and its re-measured figures."""
+    """Run the spec's method from every start of its seed list, keep the best verified design
+    that meets the spec's requirements (straightness basis, plate): :func:`.requirements.meet`."""
+    from .requirements import meet
+    return meet(spec, lambda s, label: _synthesize_one(s, progress=progress, label=label),
+                progress=progress)
+
+
+def _synthesize_one(spec: Spec, *, progress: bool = False, label: str = "") -> Outcome:
+    """Run the spec's method once (its seed); verify; the design data and its figures."""
     if spec.method == "rau":
         return _run_rau(spec)
     if spec.method == "ball":
-        cb, close = _progress_factory(progress)
+        cb, close = _progress_factory(progress, label)
         try:
             return _run_ball(spec, cb)
         finally:
             close()
     if spec.method == "positions":
         return _run_positions(spec)
-    cb, close = _progress_factory(progress)
+    cb, close = _progress_factory(progress, label)
     try:
         if spec.line is not None:
             return _run_line(spec, cb)

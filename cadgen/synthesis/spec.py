@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from ..design import SLUG, apply_overrides, integer, number, one_of, positive, read_toml, string
+from ..design.values import unknown_key
 from ..errors import DesignError
 from .kernels import LINKS
 
@@ -30,7 +31,7 @@ def _table(raw: Any, key: str, allowed: set[str]) -> dict:
         raise DesignError(key, f"must be a table, got {raw!r}")
     for k in raw:
         if k not in allowed:
-            raise DesignError(f"{key}.{k}", "unknown key")
+            raise DesignError(f"{key}.{k}", unknown_key(k, allowed))
     return raw
 
 
@@ -70,13 +71,25 @@ class Spec:
     rau: dict | None
     ball: dict | None
     positions: dict | None
+    starts: int = 1           # multi-start: seeds seed, seed+1, ... (optimize and ball)
+    time_budget: float | None = None   # s: no new start after this
+    plate: dict | None = None  # [synthesis.plate]: the plate the mechanism must fit on
+    tables: dict = field(default_factory=dict)   # [hardware] / [checks] passed to the design
     source: str | None = None
     data: dict = field(default_factory=dict, repr=False)
 
 
 SYN_KEYS = {"method", "seed", "family", "branch", "samples", "output_samples", "maxiter",
-            "popsize", "line", "points", "constraints", "rau", "ball", "positions"}
-LINE_KEYS = {"stroke", "tolerance", "window_deg", "window_fraction", "start_deg"}
+            "popsize", "line", "points", "constraints", "rau", "ball", "positions", "starts",
+            "time_budget_s", "plate"}
+LINE_KEYS = {"stroke", "tolerance", "basis", "window_deg", "window_fraction", "start_deg"}
+#: what a straightness tolerance bounds: the path's minimum zone alone, or the zone plus the
+#: worst-case joint play of the fitted joints (the budget ``cadgen check`` verifies)
+BASES = ("path", "path+play")
+PLATE_KEYS = {"width", "height", "keepout", "margin", "orientation"}
+#: design tables a spec may carry into the design it writes (checked by the design loader)
+PASS_TABLES = ("hardware", "checks")
+DEFAULT_STARTS = 4
 POINTS_KEYS = {"xy", "crank_deg"}
 CONS_KEYS = {"crank_rotates", "transmission_deg", "transmission_over", "footprint",
              "max_velocity_variation", "length_step", "tracer_radius", "ratio_bounds", "bounds",
@@ -89,7 +102,8 @@ POS_POINT_KEYS = {"at", "tangent_deg", "path", "radius", "joint", "pivot"}
 
 
 def load_spec(path: str | Path, overrides: dict | None = None,
-              method: str | None = None, seed: int | None = None) -> Spec:
+              method: str | None = None, seed: int | None = None, starts: int | None = None,
+              time_budget: float | None = None) -> Spec:
     p = Path(path)
     data = read_toml(p, "spec")
     data = apply_overrides(data, overrides)
@@ -97,13 +111,24 @@ def load_spec(path: str | Path, overrides: dict | None = None,
         data.setdefault("synthesis", {})["method"] = method
     if seed is not None:
         data.setdefault("synthesis", {})["seed"] = seed
+    if starts is not None:
+        data.setdefault("synthesis", {})["starts"] = starts
+    if time_budget is not None:
+        data.setdefault("synthesis", {})["time_budget_s"] = time_budget
     return spec_from_dict(data, source=str(p))
 
 
 def spec_from_dict(data: dict, source: str | None = None) -> Spec:
     for k in data:
-        if k not in ("schema", "name", "description", "synthesis"):
-            raise DesignError(k, "unknown key")
+        if k not in ("schema", "name", "description", "synthesis", *PASS_TABLES):
+            raise DesignError(k, unknown_key(k, ("schema", "name", "description", "synthesis",
+                                                 *PASS_TABLES)))
+    tables = {}
+    for t in PASS_TABLES:
+        if t in data:
+            if not isinstance(data[t], dict):
+                raise DesignError(t, f"must be a table, got {data[t]!r}")
+            tables[t] = data[t]
     if "schema" in data and integer("schema", data["schema"]) != 1:
         raise DesignError("schema", f"must be 1, got {data['schema']}")
     name = string("name", data.get("name", "synth"))
@@ -130,6 +155,17 @@ def spec_from_dict(data: dict, source: str | None = None) -> Spec:
     if not 4 <= popsize <= 1000:
         raise DesignError("synthesis.popsize", f"must be in 4..1000, got {popsize}")
 
+    default_starts = DEFAULT_STARTS if method in ("optimize", "ball") else 1
+    starts = integer("synthesis.starts", syn.get("starts", default_starts))
+    if not 1 <= starts <= 64:
+        raise DesignError("synthesis.starts", f"must be in 1..64, got {starts}")
+    if starts > 1 and method not in ("optimize", "ball"):
+        raise DesignError("synthesis.starts", f"method {method!r} is a construction, not a "
+                                              "search: it has no starts")
+    budget = None
+    if "time_budget_s" in syn:
+        budget = positive("synthesis.time_budget_s", syn["time_budget_s"])
+    plate = _parse_plate(syn.get("plate")) if "plate" in syn else None
     cons = _parse_constraints(syn.get("constraints"))
     line = points = rau = ball = pos = None
     if method in ("optimize", "ball"):
@@ -154,7 +190,8 @@ def spec_from_dict(data: dict, source: str | None = None) -> Spec:
     return Spec(name=name, description=desc, method=method, seed=seed, family=family,
                 branch=branch, samples=samples, output_samples=out_samples, maxiter=maxiter,
                 popsize=popsize, line=line, points=points, constraints=cons, rau=rau, ball=ball,
-                positions=pos, source=source, data=data)
+                positions=pos, starts=starts, time_budget=budget, plate=plate, tables=tables,
+                source=source, data=data)
 
 
 def _parse_line(raw) -> dict:
@@ -182,6 +219,10 @@ def _parse_line(raw) -> dict:
         raise DesignError("synthesis.line.window_deg", "is required (or window_fraction)")
     out["window_deg"] = w
     out["start_deg"] = number("synthesis.line.start_deg", t["start_deg"]) if "start_deg" in t else None
+    out["basis"] = one_of(*BASES)("synthesis.line.basis", t.get("basis", "path"))
+    if "basis" in t and out["tolerance"] is None:
+        raise DesignError("synthesis.line.basis", "needs a tolerance (mm): the basis says what "
+                                                  "the straightness tolerance bounds")
     if out["tolerance"] is not None and out["tolerance"] >= out["stroke"]:
         raise DesignError("synthesis.line.tolerance",
                           f"a straightness tolerance of {out['tolerance']:g} mm is not less than "
@@ -304,6 +345,12 @@ def _parse_rau(raw) -> dict:
     vertex = one_of("major", "minor")(f"{k}.vertex", t.get("vertex", "major"))
     if "tolerance" in t and "span_deg" in t:
         raise DesignError(f"{k}.span_deg", "give tolerance (mm) or span_deg, not both")
+    if "tolerance" not in t and "span_deg" not in t:
+        raise DesignError(f"{k}.tolerance", "is required (mm; or span_deg): the usable interval "
+                                            "is where the deviation from the Cardan line (+ the "
+                                            "joint play, with clearance) stays within it, the "
+                                            "paper's criterion; without it the whole branch "
+                                            "would be used")
     tol = positive(f"{k}.tolerance", t["tolerance"]) if "tolerance" in t else None
     span = positive(f"{k}.span_deg", t["span_deg"]) if "span_deg" in t else None
     if span is not None and span >= 360:
@@ -410,6 +457,45 @@ def _parse_positions(raw) -> dict:
             raise DesignError(f"{k}.window_deg", f"must be < 360 deg, got {w:g}")
     out["window_deg"] = w          # None: the largest symmetric window up to 20 deg on the branch
     return out
+
+
+def _box(key: str, v: Any) -> tuple[float, float, float, float]:
+    if not isinstance(v, list) or len(v) != 4:
+        raise DesignError(key, f"must be [xmin, ymin, xmax, ymax] (mm), got {v!r}")
+    b = tuple(number(f"{key}[{i}]", x) for i, x in enumerate(v))
+    if b[2] <= b[0] or b[3] <= b[1]:
+        raise DesignError(key, f"is an empty box: {list(b)}")
+    return b
+
+
+def _parse_plate(raw) -> dict:
+    """[synthesis.plate]: the plate (width x height, mm) the mechanism must fit on, in the
+    plate's frame (origin at its lower left corner, x along the width); keep-out boxes on it
+    that no part may enter; the margin every part keeps from the plate's edge (default: the
+    design's hardware.base_margin); the stroke's direction on the plate."""
+    k = "synthesis.plate"
+    t = _table(raw, k, PLATE_KEYS)
+    for req in ("width", "height"):
+        if req not in t:
+            raise DesignError(f"{k}.{req}", "is required (mm)")
+    w, h = positive(f"{k}.width", t["width"]), positive(f"{k}.height", t["height"])
+    keep = t.get("keepout", [])
+    if not isinstance(keep, list):
+        raise DesignError(f"{k}.keepout", "must be a list of [xmin, ymin, xmax, ymax] boxes (mm)")
+    boxes = tuple(_box(f"{k}.keepout[{i}]", b) for i, b in enumerate(keep))
+    for i, b in enumerate(boxes):
+        if b[2] <= 0 or b[3] <= 0 or b[0] >= w or b[1] >= h:
+            raise DesignError(f"{k}.keepout[{i}]", f"{list(b)} lies off the {w:g} x {h:g} mm plate")
+    margin = None
+    if "margin" in t:
+        margin = number(f"{k}.margin", t["margin"])
+        if margin < 0:
+            raise DesignError(f"{k}.margin", f"must be >= 0 mm, got {margin:g}")
+        if 2 * margin >= min(w, h):
+            raise DesignError(f"{k}.margin", f"{margin:g} mm on both sides leaves nothing of the "
+                                             f"{w:g} x {h:g} mm plate")
+    orient = one_of("any", "x", "y")(f"{k}.orientation", t.get("orientation", "any"))
+    return {"width": w, "height": h, "keepout": boxes, "margin": margin, "orientation": orient}
 
 
 def _cross_checks(method, family, line, points, cons, ball=None):

@@ -72,7 +72,7 @@ def test_bad_vary_exits_2_naming_the_key(vary, where, tmp_path, capsys):
 
 @pytest.mark.parametrize("argv, where", [
     (["--steps", "analyze,mill"], "--steps: unknown step 'mill'"),
-    (["--sample", "lhs"], "--samples: --sample lhs needs --samples M"),
+    (["--sample", "lhs"], "--variants: --sample lhs needs --variants M"),
     (["--vary", "linkage.crank=18:22:3"], "--vary linkage.crank: is given twice"),
     (["--format", "obj"], "--format: unknown format 'obj'"),
     (["--limit", "-1"], "--limit: must be >= 0"),

@@ -1,0 +1,264 @@
+"""The designer's requirements around a synthesis run: multi-start, the straightness basis, the
+plate the mechanism must fit on, and the message that names the binding requirement.
+
+:func:`meet` runs a spec's method from every seed of its start list (``synthesis.seed``,
+``seed + 1``, ... ``synthesis.starts`` of them; no new start after ``synthesis.time_budget_s``),
+keeps every verified design, ranks them by straightness (zone / stroke; largest distance to
+the target points for a path through points), and returns the best that meets the
+requirements:
+
+- ``[synthesis.line] basis = "path+play"``: the minimum zone plus twice the linearised
+  worst-case joint-play displacement normal to the line, with every joint's clearance at least
+  material (:func:`cadgen.design.joints.joint_play`), must be within the tolerance; the design
+  gets ``checks.tracer_tolerance`` so that ``cadgen check`` verifies the same budget.
+- ``[synthesis.plate]``: the parts' swept envelope (:mod:`cadgen.analysis.envelope`) placed on
+  the plate (orientation and position searched, :func:`~cadgen.analysis.envelope.place`); the
+  design gets ``hardware.plate_size``, ``plate_origin``, ``plate_angle_deg``, ``plate_keepout``.
+
+When no design meets them, :class:`cadgen.errors.RequirementFailed` names the binding
+requirement, by how much, and the best compromise (its figures). The spread of the starts is
+reported (``figures["starts"]``). May import the package's modules, :mod:`cadgen.analysis`,
+:mod:`cadgen.design`, :mod:`cadgen.kinematics` and the ground floor; no CAD.
+"""
+from __future__ import annotations
+
+import copy
+import dataclasses
+import math
+import sys
+import time
+
+import numpy as np
+
+from ..errors import CheckFailed, DesignError, RequirementFailed
+from .output import Outcome
+
+
+# ----------------------------------------------------------------------------- multi-start
+def seeds_of(spec) -> list[int]:
+    """The start list: seed, seed + 1, ..., ``starts`` seeds."""
+    return [spec.seed + k for k in range(spec.starts)]
+
+
+def run_starts(spec, run_one, *, progress: bool = False, clock=time.perf_counter):
+    """[(seed, Outcome or CheckFailed, seconds)] for the start list, within the time budget
+    (the first start always runs; a start is never cut once begun)."""
+    out = []
+    t0 = clock()
+    seeds = seeds_of(spec)
+    lines = progress and not sys.stderr.isatty()
+    for k, s in enumerate(seeds):
+        if k and spec.time_budget is not None and clock() - t0 >= spec.time_budget:
+            break
+        t = clock()
+        label = f"start {k + 1}/{len(seeds)} (seed {s})" if len(seeds) > 1 else f"seed {s}"
+        try:
+            res = run_one(dataclasses.replace(spec, seed=s), label)
+        except CheckFailed as exc:
+            res = exc
+        dt = clock() - t
+        out.append((s, res, dt))
+        if lines:
+            what = (f"{_quality(res) * 100:.4g} % zone/stroke" if isinstance(res, Outcome)
+                    else "no feasible design")
+            print(f"synth: {label}: {what} [{dt:.1f} s]", file=sys.stderr)
+    return out
+
+
+def _quality(o: Outcome) -> float:
+    """Rank key of a verified design (smaller is better)."""
+    f = o.figures
+    if "max_point_error_mm" in f:
+        return f["max_point_error_mm"]
+    z, s = f.get("zone_width_mm"), f.get("stroke_mm")
+    return z / s if z is not None and s else math.inf
+
+
+# ----------------------------------------------------------------------------- requirements
+def play_budget(design) -> dict:
+    """Straightness with joint play (mm): the minimum zone + 2 x the linearised worst-case
+    displacement normal to the zone line, every clearance at least material."""
+    from ..design.joints import joint_play
+    from ..kinematics import joint_play as jp
+    from ..kinematics.straightness import minimum_zone
+    th = np.linspace(design.motion.start, design.motion.end, 361)
+    mech = design.mechanism()
+    path = mech.motion(th).tracer.position
+    zone = minimum_zone(np.stack([path.real, path.imag], axis=1))
+    play = joint_play(design, "least_material")
+    if design.kind == "fourbar":
+        deltas = {j: play.get(j, 0.0) for j in ("A0", "B0", "A", "B", "T")}
+        tracer = jp.fourbar_tracer_fn(mech, th)
+    else:
+        deltas = {"O": play.get("O", 0.0), "A": play.get("A", 0.0), "T": play.get("T", 0.0),
+                  "phi": design.gears.backlash / 2}
+        tracer = jp.cardan_tracer_fn(th, planet_radius=design.linkage.ring_radius / 2,
+                                     tracer=complex(*design.linkage.tracer))
+    J = jp.jacobian(tracer, list(deltas))
+    normal = float(np.nanmax(jp.worst_case(J, deltas, complex(*zone.normal))))
+    return {"zone_mm": zone.width, "play_normal_max_mm": normal,
+            "budget_mm": zone.width + 2 * normal, "basis": "least_material",
+            "joint_play_mm": deltas}
+
+
+def _angles(spec, design) -> list[float]:
+    """Orientations to try (deg): the stroke along the plate's x or y (per ``orientation``),
+    then, for "any" when those do not fit, every degree."""
+    th = np.linspace(design.motion.start, design.motion.end, 181)
+    path = design.mechanism().motion(th).tracer.position
+    from ..kinematics.straightness import minimum_zone
+    line = math.degrees(minimum_zone(np.stack([path.real, path.imag], axis=1)).angle)
+    o = spec.plate["orientation"]
+    along_x = [(-line) % 360, (180 - line) % 360]
+    along_y = [(90 - line) % 360, (270 - line) % 360]
+    first = along_x if o == "x" else along_y if o == "y" else along_x + along_y
+    return first, ([] if o != "any" else [float(a) for a in range(360)])
+
+
+def place_on_plate(spec, design) -> dict:
+    """The best placement of the design on the spec's plate (see
+    :func:`cadgen.analysis.envelope.place`)."""
+    from ..analysis.envelope import bodies, place
+    pl = spec.plate
+    margin = design.hardware.base_margin if pl["margin"] is None else pl["margin"]
+    if margin <= 0:
+        raise DesignError("synthesis.plate.margin", "must be > 0 mm (it is the plate's corner "
+                                                    "radius, hardware.base_margin)")
+    bs, pad = bodies(design)
+    coarse = [dataclasses.replace(b, centres=b.centres[::max(1, len(b.centres) // 180)])
+              if b.moving else b for b in bs]
+    first, rest = _angles(spec, design)
+    kw = dict(width=pl["width"], height=pl["height"], margin=margin, keepout=pl["keepout"])
+    best = place(coarse, pad, angles_deg=first, **kw)
+    if not best["fits"] and rest:
+        if pl["keepout"]:
+            rest = rest[::5]
+        alt = place(coarse, pad, angles_deg=rest, **kw)
+        if (alt["fits"], alt["score_mm"]) > (best["fits"], best["score_mm"]):
+            best = alt
+    best["margin_mm"] = margin
+    return best
+
+
+def _with_tables(spec, data: dict) -> dict:
+    data = copy.deepcopy(data)
+    for t, tab in spec.tables.items():
+        data.setdefault(t, {}).update(copy.deepcopy(tab))
+    return data
+
+
+def _assess(spec, o: Outcome) -> tuple[dict, list[dict]]:
+    """(the design data with the requirements written into it, the unmet requirements)."""
+    from ..design import from_dict
+    data = _with_tables(spec, o.data)
+    try:
+        design = from_dict(data)
+    except DesignError as exc:
+        raise DesignError(exc.key, exc.message + " (in the spec's [hardware] / [checks] tables, "
+                                                 "applied to the synthesised design)") from None
+    unmet, req = [], {}
+    ln = spec.line
+    if ln is not None and ln.get("basis") == "path+play":
+        b = play_budget(design)
+        req["straightness"] = {**b, "tolerance_mm": ln["tolerance"]}
+        data.setdefault("checks", {})["tracer_tolerance"] = ln["tolerance"]
+        if b["budget_mm"] > ln["tolerance"]:
+            unmet.append({"requirement": "synthesis.line.tolerance (basis path+play)",
+                          "wanted_mm": ln["tolerance"], "got_mm": b["budget_mm"],
+                          "by_mm": b["budget_mm"] - ln["tolerance"],
+                          "text": f"straightness with joint play {b['zone_mm']:.4g} + 2 x "
+                                  f"{b['play_normal_max_mm']:.4g} mm = {b['budget_mm']:.4g} mm "
+                                  f"exceeds {ln['tolerance']:g} mm by "
+                                  f"{b['budget_mm'] - ln['tolerance']:.4g} mm"})
+    if spec.plate is not None:
+        pl = spec.plate
+        p = place_on_plate(spec, design)
+        req["plate"] = {"width_mm": pl["width"], "height_mm": pl["height"], **p}
+        hw = data.setdefault("hardware", {})
+        hw["plate_size"] = [pl["width"], pl["height"]]
+        hw["plate_origin"] = [round(p["origin_mm"][0], 6), round(p["origin_mm"][1], 6)]
+        hw["plate_angle_deg"] = round(p["angle_deg"], 6)
+        if pl["keepout"]:
+            hw["plate_keepout"] = [list(b) for b in pl["keepout"]]
+        if pl["margin"] is not None:      # the margin is the plate's corner radius too
+            hw["base_margin"] = pl["margin"]
+        if not p["fits"]:
+            sw, sh = p["short_mm"]
+            if sw > 0 or sh > 0:
+                text = (f"the parts need a {p['needed_mm'][0]:.1f} x {p['needed_mm'][1]:.1f} mm "
+                        f"plate (best orientation {p['angle_deg']:g} deg, margin "
+                        f"{p['margin_mm']:g} mm); the plate is {pl['width']:g} x {pl['height']:g} "
+                        f"mm: {sw:.1f} mm too narrow, {sh:.1f} mm too low")
+                by = max(sw, sh)
+            else:
+                text = (f"no position keeps every part out of the keep-outs: the best enters one "
+                        f"by {-p['score_mm']:.2f} mm")
+                by = -p["score_mm"]
+            unmet.append({"requirement": "synthesis.plate", "by_mm": by, "text": text,
+                          "needed_mm": p["needed_mm"], "short_mm": p["short_mm"]})
+    return data, unmet, req
+
+
+def meet(spec, run_one, *, progress: bool = False) -> Outcome:
+    """Multi-start ``run_one(spec, label)`` over the spec's seeds; the best verified design that
+    meets the requirements, or RequirementFailed / the first CheckFailed."""
+    runs = run_starts(spec, run_one, progress=progress)
+    good = sorted([(s, o, dt) for s, o, dt in runs if isinstance(o, Outcome)],
+                  key=lambda r: (_quality(r[1]), r[0]))
+    fails = [(s, o) for s, o, _ in runs if not isinstance(o, Outcome)]
+    spread = {"seeds": [s for s, _, _ in runs], "planned": seeds_of(spec),
+              "feasible": len(good), "failed": len(fails),
+              "seconds": round(sum(dt for _, _, dt in runs), 3)}
+    if good:
+        q = [_quality(o) for _, o, _ in good]
+        unit = "mm" if "max_point_error_mm" in good[0][1].figures else "zone/stroke"
+        spread.update(quality=unit, best=q[0], median=float(np.median(q)), worst=q[-1],
+                      by_seed={str(s): _quality(o) for s, o, _ in good})
+    if not good:
+        s, exc = fails[0]
+        if len(runs) > 1:
+            raise type(exc)(f"{exc} (all {len(runs)} starts, seeds {runs[0][0]}.."
+                            f"{runs[-1][0]})", getattr(exc, "details", None)) \
+                if isinstance(exc, RequirementFailed) else CheckFailed(
+                    f"{exc} (all {len(runs)} starts, seeds {runs[0][0]}..{runs[-1][0]})")
+        raise exc
+    assessed = []
+    for s, o, _ in good:
+        data, unmet, req = _assess(spec, o)
+        assessed.append((s, o, data, unmet, req))
+        if not unmet:
+            break
+    s, o, data, unmet, req = assessed[-1]
+    if unmet:       # none meets the requirements: the compromise that misses them least
+        s, o, data, unmet, req = min(assessed, key=lambda a: (max(u["by_mm"] for u in a[3]),
+                                                              _quality(a[1])))
+        binding = max(unmet, key=lambda u: u["by_mm"])
+        f = o.figures
+        raise RequirementFailed(
+            f"{binding['requirement']} binds: {binding['text']}; best compromise (seed {s}): "
+            f"straightness {f['zone_width_mm']:.4g} mm over {f['stroke_mm']:.4g} mm; nothing "
+            "written", {"binding": binding, "unmet": unmet, "requirements": req,
+                        "compromise": {"seed": s, "design": data, "figures": f},
+                        "starts": spread})
+    fig = dict(o.figures)
+    fig["starts"] = spread
+    if req:
+        fig["requirements"] = req
+    header = list(o.header)
+    if len(runs) > 1:
+        header.append(f"Multi-start: seeds {runs[0][0]}..{runs[-1][0]} ({len(good)} feasible); "
+                      f"best seed {s}, " + (f"largest point error best {spread['best']:.4g}, worst "
+                                            f"{spread['worst']:.4g} mm" if spread["quality"] == "mm"
+                                            else f"zone/stroke best {100 * spread['best']:.4g} %, "
+                                            f"worst {100 * spread['worst']:.4g} %") + ".")
+    if "plate" in req:
+        p = req["plate"]
+        header.append(f"Placed on a {p['width_mm']:g} x {p['height_mm']:g} mm plate: A0/O at "
+                      f"({p['origin_mm'][0]:.2f}, {p['origin_mm'][1]:.2f}) mm, turned "
+                      f"{p['angle_deg']:g} deg; least slack {p['score_mm']:.2f} mm.")
+    if "straightness" in req:
+        b = req["straightness"]
+        header.append(f"Straightness with joint play (least material): {b['zone_mm']:.4g} + 2 x "
+                      f"{b['play_normal_max_mm']:.4g} = {b['budget_mm']:.4g} mm <= "
+                      f"{b['tolerance_mm']:g} mm.")
+    return Outcome(data=data, figures=fig, header=header)
