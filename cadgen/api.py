@@ -40,6 +40,14 @@ def envelope(design, samples: int | None = None) -> dict:
     return _envelope(design, samples)
 
 
+def design_warnings(design) -> list[str]:
+    """Sentences where a valid design is poor: transmission angle below 40 deg (or the design's
+    checks.transmission_angle minimum), a toggle or change point within 5 deg of the interval.
+    See :mod:`cadgen.analysis.warnings`."""
+    from .analysis.warnings import design_warnings as _w
+    return _w(design)
+
+
 def analyze(design, at: Iterable[float] = (), samples: int | None = None,
             within: float | None = None):
     """Kinematic analysis: classification, transmission, events, the pole geometry at the crank
@@ -84,6 +92,12 @@ def nomogram(chart: str, out_dir: str | Path, *, window_deg: float = 140.0) -> d
     ``out_dir`` atomically; returns {"rows": [...], "files": [...]}."""
     from .synthesis import make_chart
     return make_chart(chart, out_dir, window_deg=window_deg)
+
+
+def design_text(outcome) -> str:
+    """A synthesis outcome's design as the TOML text ``synth`` writes (header comments)."""
+    from .synthesis import dump_design
+    return dump_design(outcome.data, outcome.header)
 
 
 def _written(outcome, output):
@@ -172,12 +186,19 @@ def sweep(design_path: str | Path, vary: Iterable[str], **options):
     return run_sweep(design_path, vary, **options)
 
 
+def parse_steps(steps):
+    """A sweep's steps (comma-separated text or a list) in analyze, build, check order; a
+    DesignError naming ``--steps`` for an unknown one."""
+    from .sweeps import parse_steps as _parse
+    return _parse(steps)
+
+
 def to_cadquery(design):
     """The design's parts as a ``cadquery.Assembly`` on the same OpenCascade binding."""
     from .export import to_cadquery as _to_cq
     return _to_cq(design)
 
 
-__all__ = ["parse_set_args", "load_design", "analyze", "envelope", "load_spec", "synthesize",
-           "synthesize_from_nomogram", "build", "check", "check_poses", "check_inputs",
-           "write_junit", "parse_formats", "nomogram", "report", "sweep", "to_cadquery", "FORMATS"]
+__all__ = ["parse_set_args", "load_design", "analyze", "envelope", "design_warnings", "load_spec", "synthesize",
+           "synthesize_from_nomogram", "design_text", "build", "check", "check_poses", "check_inputs",
+           "write_junit", "parse_formats", "parse_steps", "nomogram", "report", "sweep", "to_cadquery", "FORMATS"]

@@ -133,6 +133,18 @@ def search_domain(design: Design) -> tuple[float, float, bool]:
     return lo, hi, False
 
 
+def translation_poses(th: np.ndarray, omega: np.ndarray) -> tuple[float, ...]:
+    """Crank angles (rad) inside the samples where the coupler's angular velocity changes sign
+    (linear interpolation between the two samples): the coupler translates for an instant and
+    its inflection circle degenerates to a line, d_w infinite."""
+    w = np.asarray(omega, float)
+    ok = np.isfinite(w[:-1]) & np.isfinite(w[1:])
+    i = np.nonzero(ok & (np.sign(w[:-1]) * np.sign(w[1:]) < 0))[0]
+    t = th[i] + (th[i + 1] - th[i]) * w[i] / (w[i] - w[i + 1])
+    exact = np.nonzero(np.isfinite(w) & (w == 0))[0]
+    return tuple(sorted(float(x) for x in np.r_[t, th[exact]]))
+
+
 def longest_within(design: Design, tolerance: float, samples: int = 3600) -> dict:
     """The longest crank interval (over :func:`search_domain`) whose tracer path stays within a
     minimum-zone straightness of ``tolerance`` mm."""
@@ -200,9 +212,11 @@ def analyze(design: Design, at=(), samples: int | None = None,
         vv = velocity_variation(speed[finite])
     d_w = inflection_diameter(body)
     defined = np.isfinite(d_w).any()
+    inf_at = translation_poses(th, body.omega)
     turning = TurningCircle(extrema=tuple(extrema(th, d_w)),
                             min=float(np.nanmin(d_w)) if defined else math.nan,
-                            max=float(np.nanmax(d_w)) if defined else math.nan,
+                            max=(math.inf if inf_at else float(np.nanmax(d_w)) if defined
+                                 else math.nan), infinite_at=inf_at,
                             theta=None if samples is None else th,
                             d_w=None if samples is None else d_w)
     if pool:

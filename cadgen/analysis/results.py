@@ -261,11 +261,15 @@ class TurningCircle:
     max: float
     theta: np.ndarray | None = None
     d_w: np.ndarray | None = None
+    #: crank angles (rad) where the coupler's angular velocity passes through 0 (it translates
+    #: for an instant): d_w is infinite there, and ``max`` is inf
+    infinite_at: tuple[float, ...] = ()
 
     def to_dict(self, crank_deg: list | None = None) -> dict:
         d = {"extrema": [{"kind": e.kind, "crank_deg": math.degrees(e.theta), "d_w": e.value}
                          for e in self.extrema],
-             "min": num(self.min), "max": num(self.max)}
+             "min": num(self.min), "max": num(self.max),
+             "infinite_at_deg": [math.degrees(t) for t in self.infinite_at]}
         if self.theta is not None:
             d["crank_deg"] = list(crank_deg) if crank_deg is not None else np.degrees(self.theta).tolist()
             d["d_w"] = num_list(self.d_w)

@@ -21,7 +21,7 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     import math
 
-    from ..api import analyze, load_design
+    from ..api import analyze, design_warnings, envelope, load_design
     from ..errors import DesignError
     for a in args.at:
         if not math.isfinite(a):
@@ -29,11 +29,19 @@ def run(args) -> int:
     design = load_design(args.design, args.overrides)
     res = analyze(design, at=args.at, samples=args.samples, within=args.within)
     d = res.to_dict()
+    d["envelope"] = envelope(design)
+    d["warnings"] = design_warnings(design)
     if args.json:
         print(json.dumps(d, indent=1, allow_nan=False))
     else:
         print(format_table(d))
     return 0
+
+
+def _deg(a: float) -> float:
+    """A crank angle in [0, 360) deg (an interval's end is its start + its span)."""
+    r = a % 360.0
+    return 0.0 if r >= 360.0 - 1e-9 else r
 
 
 def _p(v, nd=3):
@@ -58,7 +66,8 @@ def format_table(d: dict) -> str:
         t = d["transmission_angle_deg"]
         lines.append(f"  transmission angle  min {t['min']:.2f} deg at crank {t['min_at_deg']:.2f}, "
                      f"max {t['max']:.2f} deg at crank {t['max_at_deg']:.2f}")
-        lines.append("  crank range  " + ", ".join(f"{a:.2f}..{b:.2f}" for a, b in d["crank_ranges_deg"])
+        lines.append("  crank range  " + ", ".join(f"{_deg(a):.2f}..{_deg(a) + b - a:.2f}"
+                                                   for a, b in d["crank_ranges_deg"])
                      + " deg")
         if d["limit_positions"]:
             lp = d["limit_positions"]
@@ -80,12 +89,21 @@ def format_table(d: dict) -> str:
                  f"velocity variation {_p(vv, 4)}")
     if "longest_within" in d:
         lw = d["longest_within"]
-        lines.append(f"  longest interval within {lw['tolerance']} mm: crank {lw['start_deg']:.3f}.."
-                     f"{lw['end_deg']:.3f} deg ({lw['span_deg']:.3f} deg), zone {lw['width']:.6g} mm, "
+        a0 = _deg(lw["start_deg"])
+        lines.append(f"  longest interval within {lw['tolerance']} mm: crank {a0:.3f}.."
+                     f"{a0 + lw['span_deg']:.3f} deg ({lw['span_deg']:.3f} deg), zone {lw['width']:.6g} mm, "
                      f"stroke {lw['stroke']:.4f} mm")
     tc = d["turning_circle"]
-    lines.append(f"  turning circle d_w over the interval: min {_p(tc['min'])} max {_p(tc['max'])} mm; "
-                 + ", ".join(f"{x['kind']} {x['d_w']:.3f} at {x['crank_deg']:.2f} deg" for x in tc["extrema"]))
+    inf_at = tc.get("infinite_at_deg") or []
+    top = (f"infinite at crank {', '.join(f'{_deg(a):.2f}' for a in inf_at)} deg (the coupler "
+           "translates there)" if inf_at else f"{_p(tc['max'])} mm")
+    lines.append(f"  turning circle d_w over the interval: min {_p(tc['min'])} mm, max {top}; "
+                 + ", ".join(f"{x['kind']} {x['d_w']:.3f} at {_deg(x['crank_deg']):.2f} deg"
+                             for x in tc["extrema"]))
+    if "envelope" in d:
+        lines += envelope_lines(d["envelope"])
+    for w in d.get("warnings", []):
+        lines.append(f"  warning: {w}")
     for pose in d["poses"]:
         lines.append(f"  at crank {pose['crank_deg']} deg  [{pose['state']}]")
         tr = pose["tracer"]
@@ -104,3 +122,26 @@ def format_table(d: dict) -> str:
         for k, v in rows:
             lines.append(f"    {k:<22} {_p(v) if not isinstance(v, str) else v}")
     return "\n".join(lines)
+
+
+def envelope_lines(env: dict, indent: str = "  ") -> list[str]:
+    """The swept envelope of every part, the plate it needs and, with a plate, how it sits."""
+    out = []
+    for name, p in env["parts"].items():
+        b = p["box_mm"]
+        out.append(f"{indent}envelope {name:<13} x {b[0]:.2f}..{b[2]:.2f}  y {b[1]:.2f}..{b[3]:.2f} mm"
+                   + ("" if p["moving"] else " (fixed)"))
+    n = env["plate_needed"]
+    out.append(f"{indent}plate needed {n['width_mm']:.1f} x {n['height_mm']:.1f} mm (turned "
+               f"{n['angle_deg']:g} deg, margin {n['margin_mm']:g} mm, + "
+               f"{env['between_samples_mm']:.3f} mm between-samples bound over {env['poses']} poses)")
+    pl = env.get("plate")
+    if pl:
+        s = pl["edge_slack_mm"]
+        out.append(f"{indent}plate {pl['width_mm']:g} x {pl['height_mm']:g} mm: "
+                   f"{'fits' if pl['fits'] else 'DOES NOT FIT'}; slack left {s['left']:.2f}, "
+                   f"bottom {s['bottom']:.2f}, right {s['right']:.2f}, top {s['top']:.2f} mm")
+        for k in pl["keepouts"]:
+            out.append(f"{indent}  keep-out {k['keepout']}: clearance {k['clearance_mm']:.2f} mm "
+                       f"({k['part']})")
+    return out

@@ -27,12 +27,18 @@ def run(args) -> int:
         d = res.to_dict()
         d["items"] = [{"item": i.name, "quantity": i.quantity, "volume_mm3": i.props["volume"]}
                       for i in res.items]
+        from ..api import envelope
+        d["envelope"] = envelope(design)
         print(json.dumps(d, indent=1))
         return 0
     print(f"{design.name}: {sum(i.quantity for i in res.items)} parts ({len(res.items)} distinct) "
           f"-> {res.out_dir}/  [{res.timings['total']:.2f} s{', all cached' if res.cached else ''}]")
     for i in res.items:
         print(f"  {i.quantity:3d} x {i.name:18s} {i.props['volume']:12.2f} mm^3  {i.description}")
+    from ..api import envelope
+    from .analyze import envelope_lines
+    for line in envelope_lines(envelope(design)):
+        print(line)
     for w in res.warnings:
         print(f"  warning: {w}")
     return 0

@@ -48,8 +48,8 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     from ..api import parse_formats, sweep
     from ..errors import CheckFailed, DesignError
-    _refuse(args)
     formats = parse_formats((args.format or "stl").split(","))
+    _refuse(args)
     if args.top < 1:
         raise DesignError("--top", f"must be >= 1, got {args.top}")
     res = sweep(args.design, args.vary, sample=args.sample, samples=args.variants,
@@ -71,8 +71,8 @@ def run(args) -> int:
 
 def _refuse(args) -> None:
     """Options that do not apply to this sweep are refused (exit 2), never silently ignored."""
+    from ..api import parse_steps
     from ..errors import DesignError
-    from ..sweeps import parse_steps
     if args.old_samples is not None:
         raise DesignError("--samples", "is --variants in sweep (the number of variants for "
                                        "--sample lhs); --samples means path samples (analyze)")

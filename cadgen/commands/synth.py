@@ -77,8 +77,8 @@ def _report(args, out, name) -> int:
                           "output": args.out}, indent=1, allow_nan=False, default=str))
         return 0
     if args.out is None:         # the design itself on stdout, the summary on stderr
-        from ..synthesis import dump_design
-        sys.stdout.write(dump_design(out.data, out.header))
+        from ..api import design_text
+        sys.stdout.write(design_text(out))
         if args.quiet:
             return 0
         stream = sys.stderr

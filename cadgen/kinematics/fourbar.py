@@ -322,13 +322,41 @@ class FourBar:
         set or crosses a toggle or change point; a design's motion interval must not."""
         gaps = self.unassembled_in(start, end)
         if gaps:
-            lo, hi = gaps[0]
-            raise ValueError(f"the linkage cannot be assembled for crank {math.degrees(lo):.3f}"
-                             f"..{math.degrees(hi):.3f} deg")
+            raise ValueError(self._assembly_text(gaps))
         for ev in self.events_in(start, end):
             if ev.kind in ("toggle", "change_point"):
                 raise ValueError(f"the motion interval crosses a {ev.kind.replace('_', ' ')} at crank "
                                  f"{math.degrees(ev.crank):.3f} deg ({ev.detail})")
+
+    def _assembly_text(self, gaps) -> str:
+        """Every crank range of the interval where the loop does not close, every range where it
+        does (the whole turn, [0, 360) deg), and which length is short: the diagonal A-B0 must
+        lie within |coupler - walker| .. coupler + walker."""
+        deg = math.degrees
+        no = ", ".join(f"{deg(lo):.3f}..{deg(hi):.3f}" for lo, hi in gaps)
+        parts = []
+        for lo, hi in self.crank_ranges():          # in [0, 360), split where one crosses 0
+            a, span = deg(lo) % 360.0, deg(hi - lo)
+            parts += ([(a, a + span)] if a + span <= 360.0 + 1e-9 or span >= 360.0 - 1e-9
+                      else [(a, 360.0), (0.0, a + span - 360.0)])
+        yes = ", ".join(f"{a:.3f}..{b:.3f}" for a, b in sorted(parts)) or "nowhere"
+        b, c = self.coupler, self.walker
+        s_max = s_min = None
+        for lo, hi in gaps:
+            th = np.linspace(lo, hi, 721)
+            s = np.abs(self.crank * np.exp(1j * th) - self.ground)
+            s_max = float(s.max()) if s_max is None else max(s_max, float(s.max()))
+            s_min = float(s.min()) if s_min is None else min(s_min, float(s.min()))
+        why = []
+        if s_max > b + c:
+            why.append(f"the diagonal A-B0 reaches {s_max:.4g} mm, more than coupler + walker "
+                       f"{b + c:.4g} mm (coupler + walker short by {s_max - b - c:.4g} mm)")
+        if s_min < abs(b - c):
+            lng, sht = ("coupler", "walker") if b > c else ("walker", "coupler")
+            why.append(f"the diagonal A-B0 falls to {s_min:.4g} mm, less than {lng} - {sht} "
+                       f"{abs(b - c):.4g} mm ({sht} short by {abs(b - c) - s_min:.4g} mm)")
+        return (f"the linkage cannot be assembled for crank {no} deg (it assembles for "
+                f"{yes} deg); " + "; ".join(why))
 
     def limit_positions(self) -> dict | None:
         """Walker limit positions on this branch and the time ratio (crank CCW at constant speed).

@@ -71,6 +71,8 @@ def verify_design(spec: Spec, data: dict, *, check_line: bool = True) -> dict:
            "velocity_variation": st["velocity_variation"],
            "transmission_deg": [tr["min"], tr["max"]],
            "classification": res["classification"]["class"], "samples": st["samples"]}
+    from ..analysis.warnings import design_warnings
+    fig["warnings"] = design_warnings(design)
     bad = []
     eps = 1e-9
     if check_line and spec.line is not None:

@@ -241,6 +241,11 @@ def _run_rau(spec: Spec) -> Outcome:
                           deviation_plus_play_mm=r.budget)
     if p["ring_teeth"] is not None:
         fig["rau"].update(ring_teeth=p["ring_teeth"], module=p["module"])
+    if p["tolerance"] is None:
+        fig.setdefault("warnings", []).append(
+            f"synthesis.rau.span_deg {p['span_deg']:g} deg without a tolerance: nothing bounds the "
+            f"straightness ({fig['zone_width_mm']:.4g} mm, {fig['straightness_per_stroke_percent']:.3g} "
+            "% of the stroke); state synthesis.rau.tolerance (with clearance: the paper's criterion)")
     return Outcome(data=data, figures=fig, header=header_lines(spec, fig))
 
 
@@ -368,6 +373,11 @@ def _run_positions(spec: Spec) -> Outcome:
             if abs(got - want) > 1e-6 / scale:
                 bad.append(f"point {key}'s path curvature {got:.6g} /mm is not {want:.6g} /mm")
         checks[key] = ch
+        if not ch["moves_along_tangent"]:
+            fig.setdefault("warnings", []).append(
+                f"point {key} runs against its stated tangent direction "
+                f"({math.degrees(p['tangent']):g} deg) at the design pose, for the crank turning "
+                "counter-clockwise (the crank must turn the other way, or give tangent_deg + 180)")
     if ps["third"] == "finite":
         A3, B3, ok = fb.positions(np.array([r.crank3]))
         A3w, B3w = complex(r.to_world(A3)[0]), complex(r.to_world(B3)[0])
