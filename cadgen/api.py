@@ -109,11 +109,14 @@ def _written(outcome, output):
 
 
 def build(design, out: str | Path = "out", formats: Iterable[str] = FORMATS, *,
-          cache: bool = True):
+          cache: bool = True, progress=None):
     """Build every part and write ``formats`` into ``out/<name>/`` atomically (parts cached in
-    ``out/.cache``). Returns :class:`cadgen.export.BuildResult`."""
+    ``out/.cache``); ``progress(stage, done, total)`` is told of the stages. Returns
+    :class:`cadgen.export.BuildResult`."""
     from .export import build as _build
-    return _build(design, out, parse_formats(formats), cache=cache)
+    if progress is None:
+        return _build(design, out, parse_formats(formats), cache=cache)
+    return _build(design, out, parse_formats(formats), cache=cache, progress=progress)
 
 
 def parse_formats(formats: Iterable[str]) -> list[str]:
@@ -129,14 +132,15 @@ def parse_formats(formats: Iterable[str]) -> list[str]:
 
 
 def check(design, out: str | Path = "out", *, poses: int | None = None, cache: bool = True,
-          plot: bool = True):
+          plot: bool = True, progress=None):
     """Validate the assembled motion (interference, clearances, fits, backlash, tracer path,
     transmission angle, error budget) over ``poses`` poses and write ``out/<name>/check.json``
     (and ``check.svg`` unless ``plot`` is False). Returns :class:`cadgen.validation.CheckReport`;
     ``report.passed`` is the verdict (the CLI exits 1 when it is False)."""
     from .validation import check_design, write_json, write_svg
     check_inputs(design, poses=poses)
-    report = check_design(design, out, poses=poses, cache=cache)
+    report = (check_design(design, out, poses=poses, cache=cache) if progress is None else
+              check_design(design, out, poses=poses, cache=cache, progress=progress))
     folder = Path(out) / design.name
     folder.mkdir(parents=True, exist_ok=True)
     write_json(report, folder / "check.json")

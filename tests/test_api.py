@@ -47,7 +47,10 @@ def test_analyze_api_equals_cli(capsys):
     rc = main(["analyze", str(ROOT / "designs" / "hoeken.toml"), "--json", "--at", "120"])
     assert rc == 0
     cli = json.loads(capsys.readouterr().out)
-    api = cadgen.analyze(cadgen.load_design(ROOT / "designs" / "hoeken.toml"), at=[120]).to_dict()
+    d = cadgen.load_design(ROOT / "designs" / "hoeken.toml")
+    api = cadgen.analyze(d, at=[120]).to_dict()
+    api["envelope"] = cadgen.envelope(d)          # the CLI adds the envelope and the warnings
+    api["warnings"] = cadgen.design_warnings(d)
     assert json.loads(json.dumps(api)) == cli
 
 

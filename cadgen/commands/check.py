@@ -20,6 +20,10 @@ def add_arguments(p) -> None:
                                                    "per pair)")
     p.add_argument("--no-plot", action="store_true", help="do not write check.svg")
     p.add_argument("--no-cache", action="store_true", help="rebuild the parts' meshes")
+    p.add_argument("--no-progress", action="store_true",
+                   help="no progress on stderr (a bar on a terminal, else one line per stage)")
+    p.add_argument("-q", "--quiet", action="store_true",
+                   help="no progress and a one-line summary")
 
 
 def run(args) -> int:
@@ -32,12 +36,19 @@ def run(args) -> int:
     for d in designs:        # layout errors (hardware.pin_protrusion, spacer_diameter) too
         check_inputs(d, poses=args.poses)
     reports = []
+    from .progress import Stages
     for d in designs:
-        r = check(d, args.out, poses=args.poses, cache=not args.no_cache, plot=not args.no_plot)
+        stages = Stages(f"check {d.name}", quiet=args.quiet or args.no_progress or args.json)
+        try:
+            r = check(d, args.out, poses=args.poses, cache=not args.no_cache,
+                      plot=not args.no_plot, progress=stages)
+        finally:
+            stages.close()
         folder = Path(args.out) / d.name
         reports.append(r)
         if not args.json:
-            print(_summary(r, folder))
+            s = _summary(r, folder)
+            print(s.splitlines()[0] if args.quiet else s)
     if args.junit:
         write_junit(reports, Path(args.junit))
     if args.json:

@@ -23,6 +23,8 @@ def add_arguments(p) -> None:
                    help="poses for the check (default checks.samples)")
     p.add_argument("--no-cache", action="store_true", help="rebuild the parts' meshes")
     p.add_argument("--no-animation", action="store_true", help="do not write animation.svg")
+    p.add_argument("-q", "--quiet", action="store_true",
+                   help="no progress lines on stderr (one line per stage: build, check)")
 
 
 def run(args) -> int:
@@ -36,7 +38,8 @@ def run(args) -> int:
     design = load_design(args.design, args.overrides)
     res, crep = report(design, args.out, build=not args.no_build, check=not args.no_check,
                        cache=not args.no_cache, at_deg=args.at, poses=args.poses,
-                       animation=not args.no_animation, log=lambda s: print(s, file=sys.stderr))
+                       animation=not args.no_animation,
+                       log=None if args.quiet else lambda s: print(s, file=sys.stderr, flush=True))
     print(f"{design.name}: report -> {res.path} ({res.bytes / 1e6:.2f} MB, {res.frames} poses, "
           f"opens at {res.start_deg:g} deg) [{res.timings['total_s']:.2f} s]"
           + (f"; animation -> {res.animation}" if res.animation else ""))

@@ -210,11 +210,14 @@ def _swap_in(tmpdir: Path, final: Path, out: Path, name: str) -> None:
 
 
 def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = True,
-          fail_after: str | None = None) -> BuildResult:
+          fail_after: str | None = None, progress=None) -> BuildResult:
     """Build every part of ``design`` and write the requested formats into ``out/<name>/``.
 
     ``fail_after`` (tests only): raise after writing that many files into the temp folder.
+    ``progress(stage, done, total)``: told of the stages ("parts": part files made of the
+    total, "assembly", "files").
     """
+    report = progress or (lambda *a: None)
     t_start = time.perf_counter()
     formats = tuple(dict.fromkeys(f.lower() for f in formats))
     bad = [f for f in formats if f not in FORMATS]
@@ -235,10 +238,15 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
     # ---- per-part files into the cache
     want = _wanted_files(its, formats, mk)
     t = time.perf_counter()
+    todo = sum(1 for it in its for f in want[it.hash] if not pc.has(it.hash, f))
+    report("parts", 0, todo)
+    done = 0
     for it in its:
         for fname in want[it.hash]:
             if pc.has(it.hash, fname):
                 continue
+            report("parts", done, todo)
+            done += 1
             built_any = True
             path = pc.file(it.hash, fname)
             path.parent.mkdir(parents=True, exist_ok=True)
@@ -247,7 +255,9 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
     timings["parts"] = time.perf_counter() - t
 
     # ---- assembly files (cached by the hash of items, names, poses, colours, mesh tolerance)
+    report("parts", done, todo)
     adir = out / ".cache" / "assembly" / _assembly_hash(lay, its, T0, mk)
+    report("assembly", 0, 0)
     t = time.perf_counter()
     item_of = {n: it for it in its for n in it.instances}
     if "step" in formats and not (cache and (adir / "assembly.step").is_file()):
@@ -267,6 +277,7 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
     timings["assembly"] = time.perf_counter() - t
 
     # ---- assemble the output folder
+    report("files", 0, 0)
     tmpdir = Path(tempfile.mkdtemp(dir=out, prefix=f".build-{design.name}-"))
     n_written = 0
     try:

@@ -160,9 +160,13 @@ def run_sweep(design_path: str | Path, vary: Iterable[str | Vary], *, sample: st
 
     bar = None
     if progress:
+        import shutil
+
         from tqdm import tqdm
+        size = shutil.get_terminal_size((80, 24))   # a pty of unknown size (0 x 0) hid the bar
         bar = tqdm(total=len(seen), initial=reused, unit="variant", file=sys.stderr,
-                   desc=f"sweep {name}", dynamic_ncols=True, smoothing=0.1)
+                   desc=f"sweep {name}", ncols=size.columns or 80, nrows=size.lines or 24,
+                   smoothing=0.1)
     ran = 0
 
     def on_done(task, res):

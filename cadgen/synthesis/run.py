@@ -40,8 +40,11 @@ def _progress_factory(enabled: bool, label: str = ""):
 
     def cb(k, total, best):
         if bar["b"] is None:
+            import shutil   # a pty of unknown width (0 columns) would hide the bar: 80 then
             bar["b"] = tqdm(total=total, file=sys.stderr, desc=f"synth {label}".strip(),
-                            leave=False, disable=None, unit="gen")
+                            leave=False, disable=None, unit="gen",
+                            ncols=shutil.get_terminal_size((80, 24)).columns or 80,
+                            nrows=shutil.get_terminal_size((80, 24)).lines or 24)
         bar["b"].n = k
         bar["b"].set_postfix_str(f"best {100 * best:.4g} % of stroke" if best < 10
                                  else "none feasible yet", refresh=False)

@@ -32,16 +32,23 @@ __all__ = ["check_design"]
 
 
 def check_design(design, out: str | Path = "out", *, poses: int | None = None, asm: Assembly | None = None,
-                 cache: bool = True) -> CheckReport:
-    """Every check of ``design`` over ``poses`` sampled crank angles (default checks.samples)."""
+                 cache: bool = True, progress=None) -> CheckReport:
+    """Every check of ``design`` over ``poses`` sampled crank angles (default checks.samples).
+    ``progress(stage, done, total)``: told of the stages ("meshes", "motion" with its poses,
+    "verdicts")."""
+    report = progress or (lambda *a: None)
     t0 = time.perf_counter()
+    report("meshes", 0, 0)
     asm = assemble(design, out, cache=cache) if asm is None else asm
     chk = design.checks
     theta = poses_of(design, poses)
     pdeg = np.degrees(theta)
     t1 = time.perf_counter()
+    report("motion", 0, len(theta))
     rep, T = run_motion(asm, theta)
+    report("motion", len(theta), len(theta))
     t2 = time.perf_counter()
+    report("verdicts", 0, 0)
     V = pair_verdicts(rep) + pin_fit_verdicts(asm, rep, pdeg)
     series = {"min_clearance_free": least_free_clearance(rep)}
     info = mesh_info(asm, rep)

@@ -210,7 +210,7 @@ def test_tables_are_typed_frozen_with_their_declared_defaults():
 
 
 def test_unknown_table_key_names_it():
-    with pytest.raises(DesignError, match=r"^hardware\.pin_diam: unknown key$"):
+    with pytest.raises(DesignError, match=r"^hardware\.pin_diam: unknown key; did you mean 'pin_diameter'"):
         load_design(HOEKEN, {"hardware.pin_diam": 4})
     with pytest.raises(DesignError, match=r"^gears\.face_width: must be > 0, got -1$"):
         load_design(CARDAN, {"gears.face_width": -1})
