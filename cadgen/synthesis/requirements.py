@@ -40,7 +40,7 @@ def seeds_of(spec) -> list[int]:
     return [spec.seed + k for k in range(spec.starts)]
 
 
-def run_starts(spec, run_one, *, progress: bool = False, clock=time.perf_counter):
+def run_starts(spec, run_one, *, progress: bool = False, clock=time.perf_counter, tag: str = ""):
     """[(seed, Outcome or CheckFailed, seconds)] for the start list, within the time budget
     (the first start always runs; a start is never cut once begun)."""
     out = []
@@ -52,6 +52,7 @@ def run_starts(spec, run_one, *, progress: bool = False, clock=time.perf_counter
             break
         t = clock()
         label = f"start {k + 1}/{len(seeds)} (seed {s})" if len(seeds) > 1 else f"seed {s}"
+        label = f"{tag}, {label}" if tag else label
         try:
             res = run_one(dataclasses.replace(spec, seed=s), label)
         except CheckFailed as exc:
@@ -199,6 +200,46 @@ def _assess(spec, o: Outcome) -> tuple[dict, list[dict]]:
     return data, unmet, req
 
 
+def _plate_starts(spec, best: Outcome, run_one, progress):
+    """Starts of the search with a footprint from the plate for the four axis orientations
+    (the placement of the best design so far at each gives the pivot's position)."""
+    from ..analysis.envelope import bodies, box_of, union_box
+    from ..design import from_dict
+    pl = spec.plate
+    design = from_dict(_with_tables(spec, best.data))
+    margin = design.hardware.base_margin if pl["margin"] is None else pl["margin"]
+    bs, pad = bodies(design)
+    r = max(b.radius for b in bs)
+    inset = margin + r + pad + 0.5          # 0.5 mm: the footprint sees sampled joints only
+    out = []
+    for phi in (0.0, 90.0, 180.0, 270.0):
+        # the pivot where it sits, relatively, in the best design's envelope at this angle
+        x0, y0, x1, y1 = union_box(box_of(b, math.radians(phi)) for b in bs)
+        fx = min(max(-x0 / (x1 - x0), 0.1), 0.9)
+        fy = min(max(-y0 / (y1 - y0), 0.1), 0.9)
+        ox = inset + fx * (pl["width"] - 2 * inset)
+        oy = inset + fy * (pl["height"] - 2 * inset)
+        if pl["width"] <= 2 * inset or pl["height"] <= 2 * inset:
+            return out
+        corners = [complex(x, y) for x in (inset, pl["width"] - inset)
+                   for y in (inset, pl["height"] - inset)]
+        rot = complex(math.cos(math.radians(-phi)), math.sin(math.radians(-phi)))
+        q = [rot * (z - complex(ox, oy)) for z in corners]
+        box = [min(z.real for z in q), min(z.imag for z in q),
+               max(z.real for z in q), max(z.imag for z in q)]
+        old = spec.constraints["footprint"]
+        if old is not None:
+            box = [max(box[0], old[0]), max(box[1], old[1]), min(box[2], old[2]),
+                   min(box[3], old[3])]
+        if not (box[0] < 0 < box[2] and box[1] < 0 < box[3]):
+            continue
+        cons = dict(spec.constraints, footprint=tuple(round(v, 6) for v in box))
+        sp = dataclasses.replace(spec, constraints=cons, starts=1, time_budget=None)
+        out += run_starts(sp, run_one, progress=progress,
+                          tag=f"steered by the plate at {phi:g} deg")
+    return out
+
+
 def meet(spec, run_one, *, progress: bool = False) -> Outcome:
     """Multi-start ``run_one(spec, label)`` over the spec's seeds; the best verified design that
     meets the requirements, or RequirementFailed / the first CheckFailed."""
@@ -216,6 +257,15 @@ def meet(spec, run_one, *, progress: bool = False) -> Outcome:
                       by_seed={str(s): _quality(o) for s, o, _ in good})
     if not good:
         s, exc = fails[0]
+        if spec.method == "optimize" and spec.line is not None and \
+                not isinstance(exc, RequirementFailed):
+            from .diagnose import diagnose_line
+            from .run import line_problem
+            diag = diagnose_line(line_problem(spec), seed=spec.seed)
+            raise RequirementFailed(
+                f"{exc}" + (f" (all {len(runs)} starts)" if len(runs) > 1 else "")
+                + f"; {diag['text']}", {"binding": diag.get("binding"), "diagnosis": diag,
+                                        "starts": spread})
         if len(runs) > 1:
             raise type(exc)(f"{exc} (all {len(runs)} starts, seeds {runs[0][0]}.."
                             f"{runs[-1][0]})", getattr(exc, "details", None)) \
@@ -229,6 +279,19 @@ def meet(spec, run_one, *, progress: bool = False) -> Outcome:
         if not unmet:
             break
     s, o, data, unmet, req = assessed[-1]
+    if unmet and spec.plate is not None and spec.method in ("optimize", "ball") and \
+            spec.line is not None and any(u["requirement"] == "synthesis.plate" for u in unmet):
+        # steer the search by the plate: one more start per orientation with the plate, less
+        # its margin and the bosses, as the footprint of the joints in the linkage frame
+        for s2, o2, dt2 in _plate_starts(spec, good[0][1], run_one, progress):
+            runs.append((s2, o2, dt2))
+            spread["steered_by_plate"] = spread.get("steered_by_plate", 0) + 1
+            if isinstance(o2, Outcome):
+                d2, u2, r2 = _assess(spec, o2)
+                assessed.append((s2, o2, d2, u2, r2))
+        ok = [a for a in assessed if not a[3]]
+        if ok:
+            s, o, data, unmet, req = min(ok, key=lambda a: _quality(a[1]))
     if unmet:       # none meets the requirements: the compromise that misses them least
         s, o, data, unmet, req = min(assessed, key=lambda a: (max(u["by_mm"] for u in a[3]),
                                                               _quality(a[1])))
@@ -245,12 +308,20 @@ def meet(spec, run_one, *, progress: bool = False) -> Outcome:
     if req:
         fig["requirements"] = req
     header = list(o.header)
-    if len(runs) > 1:
-        header.append(f"Multi-start: seeds {runs[0][0]}..{runs[-1][0]} ({len(good)} feasible); "
-                      f"best seed {s}, " + (f"largest point error best {spread['best']:.4g}, worst "
-                                            f"{spread['worst']:.4g} mm" if spread["quality"] == "mm"
-                                            else f"zone/stroke best {100 * spread['best']:.4g} %, "
-                                            f"worst {100 * spread['worst']:.4g} %") + ".")
+    steered = o not in [g[1] for g in good]
+    if len(spread["seeds"]) > 1 or steered:
+        sd = spread["seeds"]
+        header.append(f"Multi-start: seeds {sd[0]}..{sd[-1]} ({len(good)} feasible, "
+                      + (f"largest point error best {spread['best']:.4g}, worst "
+                         f"{spread['worst']:.4g} mm" if spread["quality"] == "mm"
+                         else f"zone/stroke best {100 * spread['best']:.4g} %, "
+                         f"worst {100 * spread['worst']:.4g} %") + ")"
+                      + (f"; {spread['steered_by_plate']} more starts steered by the plate"
+                         if spread.get("steered_by_plate") else "")
+                      + f"; written: seed {s}" + (" steered by the plate" if steered else "")
+                      + ".")
+    fig["starts"]["written_seed"] = s
+    fig["starts"]["steered_by_plate_written"] = steered
     if "plate" in req:
         p = req["plate"]
         header.append(f"Placed on a {p['width_mm']:g} x {p['height_mm']:g} mm plate: A0/O at "

@@ -198,7 +198,7 @@ def test_multistart_is_the_best_of_its_seeds_and_repeatable():
     assert st["best"] == pytest.approx(min(singles.values()), rel=1e-12)
     assert st["worst"] == pytest.approx(max(singles.values()), rel=1e-12)
     best_seed = min(singles, key=singles.get)
-    assert f"best seed {best_seed}" in " ".join(one.header)
+    assert f"written: seed {best_seed}" in " ".join(one.header)
 
 
 def test_time_budget_stops_new_starts():
@@ -281,3 +281,25 @@ def test_unmet_straightness_with_play_names_it_and_by_how_much(tmp_path):
     b = ei.value.details["binding"]
     assert b["requirement"] == "synthesis.line.tolerance (basis path+play)"
     assert b["by_mm"] == pytest.approx(b["got_mm"] - 0.1, rel=1e-12) and b["by_mm"] > 0
+
+
+def test_infeasible_search_names_the_binding_constraint(capsys, tmp_path):
+    # a Hoeken crank is stroke / 3.6 = 20 mm over a 140 deg window centred on 180 deg, so its
+    # joint A reaches x = -20 cos(20 deg) = -18.8 mm: a footprint from x = -5 mm cannot hold it
+    spec = tmp_path / "s.toml"
+    spec.write_text((SPECS / "hoeken140.toml").read_text().replace("maxiter = 150", "maxiter = 30")
+                    + "\n[synthesis.constraints]\nfootprint = [-5, -5, 150, 150]\n")
+    rc, out, err = run(capsys, "synth", str(spec), "--json", "--no-progress", "--starts", "2")
+    assert rc == 1, err
+    j = json.loads(out)
+    assert j["ok"] is False
+    assert j["binding"]["constraint"] == "synthesis.constraints.footprint"
+    assert "synthesis.constraints.footprint binds" in err and "(all 2 starts)" in err
+    d = j["diagnosis"]
+    assert d["binding"]["feasible_without"] > 0
+    xmin = [r for r in d["constraints"] if r["constraint"].endswith("footprint (xmin)")][0]
+    assert xmin["share"] == 0.0
+    # without the footprint the same spec is solved (the binding constraint was the only one)
+    rc, out, err = run(capsys, "synth", str(SPECS / "hoeken140.toml"), "--json", "--no-progress",
+                       "--starts", "1", "--set", "synthesis.maxiter=30")
+    assert rc == 0 and json.loads(out)["ok"] is True
