@@ -1,4 +1,5 @@
-"""Swept envelope of every part over the motion interval, the plate it needs, and how it sits on
+"""Swept envelope of every part over the motion it makes (the whole turn of a crank that turns
+fully, else the motion interval), the plate it needs, and how it sits on
 a given plate (edge slack, keep-out clearance); the placement search synthesis uses.
 
 The parts' plan outlines are those of the hardware layout: every link is the convex hull of
@@ -25,19 +26,28 @@ from dataclasses import dataclass
 
 import numpy as np
 
-#: least number of poses the envelope samples over the motion interval
-MIN_POSES = 721
+#: least number of poses the envelope samples
+MIN_POSES = 1441
 
 
 @dataclass(frozen=True)
 class Body:
-    """One part's plan shape over the poses: the convex hull of circles of ``radius`` around
-    ``centres`` (P poses x k centres, complex, linkage frame). ``moving`` False: a fixed part."""
+    """One part's plan shape over the poses: the convex hull of circles around ``centres``
+    (P poses x k centres, complex, linkage frame), of ``radius`` (one for all, or one per
+    centre). ``moving`` False: a fixed part."""
 
     name: str
     centres: np.ndarray
-    radius: float
+    radius: float | tuple
     moving: bool = True
+
+    @property
+    def radii(self) -> np.ndarray:
+        return np.broadcast_to(np.asarray(self.radius, float), (self.centres.shape[1],))
+
+    @property
+    def rmax(self) -> float:
+        return float(np.max(self.radii))
 
 
 def fourbar_bodies(fb, th: np.ndarray, hw) -> list[Body]:
@@ -50,7 +60,7 @@ def fourbar_bodies(fb, th: np.ndarray, hw) -> list[Body]:
     A0 = np.zeros_like(A)
     B0 = np.full_like(A, complex(fb.ground, 0.0))
     cpl = [A, B] + ([T] if fb.tracer not in ((0.0, 0.0), (fb.coupler, 0.0)) else [])
-    return [Body("crank", np.stack([A0, A], axis=1), max(Rh, Rb)),
+    return [Body("crank", np.stack([A0, A], axis=1), (Rh, Rb)),
             Body("walker", np.stack([B0, B], axis=1), Rb),
             Body("coupler", np.stack(cpl, axis=1), Rb),
             Body("pivots", np.stack([A0[:1], B0[:1]], axis=1), max(Rh, Rb, Rs), moving=False)]
@@ -70,7 +80,7 @@ def cardan_bodies(design, th: np.ndarray) -> list[Body]:
     tip = pair.planet.tip_radius
     R_fl = pair.ring.root_radius + g.rim_thickness + g.flange_width
     Rb, Rh = hw.boss_diameter / 2, hw.hub_diameter / 2
-    out = [Body("carrier", np.stack([np.zeros_like(C), C], axis=1), max(Rh, Rb)),
+    out = [Body("carrier", np.stack([np.zeros_like(C), C], axis=1), (Rh, Rb)),
            Body("planet", C[:, None], tip)]
     out.append(Body("tracer_plate", np.stack([C, T], axis=1), Rb))
     out.append(Body("ring", np.zeros((1, 1), complex), R_fl, moving=False))
@@ -78,9 +88,15 @@ def cardan_bodies(design, th: np.ndarray) -> list[Body]:
 
 
 def bodies(design, samples: int | None = None) -> tuple[list[Body], float]:
-    """The design's parts over its motion interval and the between-samples bound (mm)."""
+    """The design's parts over the motion they make and the between-samples bound (mm): the
+    whole turn when the crank turns fully (a crank-rocker driven round, the Cardan carrier),
+    else the motion interval, as ``cadgen check`` samples them."""
     n = max(MIN_POSES, samples or design.motion.samples)
-    th = np.linspace(design.motion.start, design.motion.end, n)
+    lo, hi = design.motion.start, design.motion.end
+    full = design.kind == "cardan" or design.mechanism().crank_ranges() == [(0.0, 2 * math.pi)]
+    if full:
+        hi = lo + 2 * math.pi
+    th = np.linspace(lo, hi, n)
     if design.kind == "fourbar":
         bs = fourbar_bodies(design.mechanism(), th, design.hardware)
     else:
@@ -103,8 +119,9 @@ def box_of(b: Body, angle: float = 0.0, origin: complex = 0j) -> tuple[float, fl
     """(xmin, ymin, xmax, ymax) of a body's swept region in the frame where a linkage point p
     is ``origin + rot(angle) p``."""
     c = origin + _rot(angle) * b.centres
-    return (float(c.real.min()) - b.radius, float(c.imag.min()) - b.radius,
-            float(c.real.max()) + b.radius, float(c.imag.max()) + b.radius)
+    r = b.radii
+    return (float((c.real - r).min()), float((c.imag - r).min()),
+            float((c.real + r).max()), float((c.imag + r).max()))
 
 
 def union_box(boxes):
@@ -147,7 +164,8 @@ def _segment_hits_box(a: np.ndarray, b: np.ndarray, box) -> np.ndarray:
 
 def hull_box_distance(c: np.ndarray, box) -> np.ndarray:
     """Exact distance (P,) between a box and the convex hull of each pose's centres
-    ``c`` (P, k), 0 where they meet (k = 1, 2 or 3: a point, a segment, a triangle)."""
+    ``c`` (P, k), 0 where they meet (k = 1, 2: a point, a segment; k >= 3: a convex polygon
+    with its vertices in order, e.g. a triangle)."""
     k = c.shape[1]
     d = _point_box(c, box).min(axis=1)
     if k == 1:
@@ -158,9 +176,9 @@ def hull_box_distance(c: np.ndarray, box) -> np.ndarray:
     for a, b in edges:
         d = np.minimum(d, np.min([_point_segment(q, a, b) for q in corners], axis=0))
         d = np.where(_segment_hits_box(a, b, box), 0.0, d)
-    if k == 3:                                # a box corner inside the triangle: they overlap
+    if k >= 3:                                # a box corner inside the polygon: they overlap
         for q in corners:
-            s = [((c[:, (i + 1) % 3] - c[:, i]) * np.conj(q - c[:, i])).imag for i in range(3)]
+            s = [((c[:, (i + 1) % k] - c[:, i]) * np.conj(q - c[:, i])).imag for i in range(k)]
             inside = (np.all([x >= 0 for x in s], axis=0) | np.all([x <= 0 for x in s], axis=0))
             d = np.where(inside, 0.0, d)
     return d
@@ -174,7 +192,7 @@ def keepout_clearance(bs: list[Body], boxes, angle: float, origin: complex) -> l
     for i, box in enumerate(boxes):
         best = (math.inf, "")
         for b in bs:
-            gap = float(np.min(hull_box_distance(origin + R * b.centres, box))) - b.radius
+            gap = float(np.min(hull_box_distance(origin + R * b.centres, box))) - b.rmax
             if gap < best[0]:
                 best = (gap, b.name)
         out.append({"keepout": list(box), "clearance_mm": best[0], "part": best[1]})

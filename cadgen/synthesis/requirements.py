@@ -209,7 +209,7 @@ def _plate_starts(spec, best: Outcome, run_one, progress):
     design = from_dict(_with_tables(spec, best.data))
     margin = design.hardware.base_margin if pl["margin"] is None else pl["margin"]
     bs, pad = bodies(design)
-    r = max(b.radius for b in bs)
+    r = max(b.rmax for b in bs)
     inset = margin + r + pad + 0.5          # 0.5 mm: the footprint sees sampled joints only
     out = []
     for phi in (0.0, 90.0, 180.0, 270.0):

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .assembly import Assembly, assemble, poses_of
+from .assembly import Assembly, assemble, assembly_transforms, poses_of
 from .budget import tracer_budget
 from .motion import backlash_sweep, run_motion
 from .verdicts import (CheckReport, backlash_verdicts, budget_verdicts, least_free_clearance, mesh_info,
@@ -65,6 +65,9 @@ def check_design(design, out: str | Path = "out", *, poses: int | None = None, a
         V += transmission_verdicts(mu, chk.transmission_angle, pdeg)
         series["transmission_angle_deg"] = mu
     V += watertight_verdicts(asm)
+    from .plate import PLATE_POSES, plate_verdicts
+    th_p = theta if len(theta) >= PLATE_POSES else poses_of(design, PLATE_POSES)
+    V += plate_verdicts(design, asm.meshes, assembly_transforms(asm, th_p), np.degrees(th_p))
     tb = tracer_budget(design)
     info["tracer_budget"] = scalars(tb)
     V += budget_verdicts(tb, chk.tracer_tolerance)

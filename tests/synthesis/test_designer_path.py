@@ -70,8 +70,8 @@ def test_synth_without_output_prints_the_design(capsys, tmp_path):
 def test_synth_json_on_failure_names_the_binding_requirement(capsys, tmp_path):
     spec = tmp_path / "s.toml"
     spec.write_text((SPECS / "plate.toml").read_text()
-                    .replace("width = 190.0", "width = 100.0").replace("starts = 3", "starts = 1")
-                    .replace("keepout = [[150.0, 0.0, 190.0, 30.0]]", "keepout = []"))
+                    .replace("width = 200.0", "width = 100.0").replace("starts = 3", "starts = 1")
+                    .replace("keepout = [[160.0, 0.0, 200.0, 30.0]]", "keepout = []"))
     rc, out, err = run(capsys, "synth", str(spec), "--json", "--no-progress")
     assert rc == 1 and "synthesis.plate binds" in err
     j = json.loads(out)
@@ -229,7 +229,7 @@ def test_envelope_bounds_a_dense_sample():
     d = load_design(HOEKEN)
     e = envelope(d)
     fb = d.mechanism()
-    th = np.linspace(d.motion.start, d.motion.end, 40001)
+    th = np.linspace(d.motion.start, d.motion.start + 2 * math.pi, 40001)   # the crank turns fully
     T = fb.tracer_path(th)
     r = d.hardware.boss_diameter / 2
     x0, y0, x1, y1 = e["parts"]["coupler"]["box_mm"]
@@ -245,7 +245,7 @@ def test_requirement_driven_spec_fits_its_plate_and_passes_check(tmp_path):
     out = synthesize(load_spec(SPECS / "plate.toml"))
     d = from_dict(out.data)
     hw = d.hardware
-    assert hw.plate_size == (190.0, 180.0) and d.checks.tracer_tolerance == 0.3
+    assert hw.plate_size == (200.0, 200.0) and d.checks.tracer_tolerance == 0.3
     e = envelope(d)
     assert e["plate"]["fits"], e["plate"]
     assert all(k["clearance_mm"] > 0 for k in e["plate"]["keepouts"])
@@ -259,10 +259,33 @@ def test_requirement_driven_spec_fits_its_plate_and_passes_check(tmp_path):
     rot = np.exp(1j * math.radians(hw.plate_angle_deg))
     corners = sorted((round(z.real, 6), round(z.imag, 6)) for z in
                      (complex(*hw.plate_origin) + rot * complex(x, y) for x, y, _ in base.bosses))
-    assert corners == sorted([(R, R), (190 - R, R), (190 - R, 180 - R), (R, 180 - R)])
+    assert corners == sorted([(R, R), (200 - R, R), (200 - R, 200 - R), (R, 200 - R)])
     rep = check(d, tmp_path / "out", poses=24, plot=False)
     v = [x for x in rep.verdicts if x.check == "tracer_tolerance"]
     assert v and v[0].passed and rep.passed, [x.check for x in rep.failures()]
+    # the check measures the plate on the meshes: it agrees with the envelope's bound
+    pv = [x for x in rep.verdicts if x.check == "plate"][0]
+    assert pv.passed
+    pad = e["between_samples_mm"] + pv.detail["between_poses_mm"]
+    for side, s in e["plate"]["edge_slack_mm"].items():
+        mesh = pv.detail["edge_slack_mm"][side]
+        assert s + hw.base_margin <= mesh + pad + 1e-6          # the envelope is a bound
+        assert s + hw.base_margin == pytest.approx(mesh, abs=pad + 0.05)
+
+
+def test_keepout_entered_is_reported_and_fails_the_plate():
+    d = load_design(HOEKEN, {"hardware.plate_size": [200, 200], "hardware.plate_origin": [50, 60],
+                             "hardware.plate_keepout": [[100, 120, 120, 160]]})
+    e = envelope(d)
+    k = e["plate"]["keepouts"][0]
+    assert not e["plate"]["fits"] and k["clearance_mm"] < 0 and k["part"] == "coupler"
+    # independently: the tracer's boss enters the box (plate frame) at some crank angle
+    fb = d.mechanism()
+    T = fb.tracer_path(np.linspace(0, 2 * math.pi, 3601)) + complex(50, 60)
+    r = d.hardware.boss_diameter / 2
+    dx = np.maximum(np.maximum(100 - T.real, 0), T.real - 120)
+    dy = np.maximum(np.maximum(120 - T.imag, 0), T.imag - 160)
+    assert np.min(np.hypot(dx, dy)) - r < 0
 
 
 def test_plate_keys_need_a_plate_and_hold_the_pivots():
