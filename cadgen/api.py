@@ -174,12 +174,13 @@ def write_junit(reports, path: str | Path) -> None:
 
 def report(design, out: str | Path = "out", *, at_deg: float | None = None,
            poses: int | None = None, build: bool = True, check: bool = True, cache: bool = True,
-           animation: bool = True, log=None):
+           animation: bool = True, log=None, progress=None):
     """Build and check (unless told not to), then write ``out/<name>/report.html`` and
     ``animation.svg``. Returns ``(ReportResult, CheckReport or None)``."""
     from .reporting import write_report
     return write_report(design, out, run_build=build, run_check=check, cache=cache,
-                        at_deg=at_deg, poses=poses, animation=animation, log=log)
+                        at_deg=at_deg, poses=poses, animation=animation, log=log,
+                        **({} if progress is None else {"progress": progress}))
 
 
 def sweep(design_path: str | Path, vary: Iterable[str], **options):

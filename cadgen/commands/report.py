@@ -23,8 +23,10 @@ def add_arguments(p) -> None:
                    help="poses for the check (default checks.samples)")
     p.add_argument("--no-cache", action="store_true", help="rebuild the parts' meshes")
     p.add_argument("--no-animation", action="store_true", help="do not write animation.svg")
+    p.add_argument("--no-progress", action="store_true",
+                   help="no progress on stderr (a bar on a terminal, else one line per stage)")
     p.add_argument("-q", "--quiet", action="store_true",
-                   help="no progress lines on stderr (one line per stage: build, check)")
+                   help="no progress and no stage lines on stderr")
 
 
 def run(args) -> int:
@@ -35,11 +37,17 @@ def run(args) -> int:
     check_poses(args.poses)
     if args.at is not None and not (-1e6 < args.at < 1e6):
         raise DesignError("--at", f"must be a crank angle in degrees, got {args.at}")
+    from .progress import Stages
     design = load_design(args.design, args.overrides)
-    res, crep = report(design, args.out, build=not args.no_build, check=not args.no_check,
-                       cache=not args.no_cache, at_deg=args.at, poses=args.poses,
-                       animation=not args.no_animation,
-                       log=None if args.quiet else lambda s: print(s, file=sys.stderr, flush=True))
+    stages = Stages(f"report {design.name}", quiet=args.quiet or args.no_progress)
+    try:
+        res, crep = report(design, args.out, build=not args.no_build, check=not args.no_check,
+                           cache=not args.no_cache, at_deg=args.at, poses=args.poses,
+                           animation=not args.no_animation, progress=stages,
+                           log=None if args.quiet else lambda s: print(s, file=sys.stderr,
+                                                                       flush=True))
+    finally:
+        stages.close()
     print(f"{design.name}: report -> {res.path} ({res.bytes / 1e6:.2f} MB, {res.frames} poses, "
           f"opens at {res.start_deg:g} deg) [{res.timings['total_s']:.2f} s]"
           + (f"; animation -> {res.animation}" if res.animation else ""))

@@ -32,10 +32,10 @@ class ReportResult:
 
 def write_report(design, out: str | Path = "out", *, run_build: bool = True, run_check: bool = True,
                  cache: bool = True, at_deg: float | None = None, poses: int | None = None,
-                 animation: bool = True, log=None) -> tuple[ReportResult, object]:
+                 animation: bool = True, log=None, progress=None) -> tuple[ReportResult, object]:
     """Build (unless ``run_build`` is False), check (unless ``run_check`` is False), then write
     ``out/<name>/report.html`` and ``animation.svg`` atomically. Returns (result, check report
-    or None)."""
+    or None). ``progress(stage, done, total)``: told of the build's and the check's stages."""
     import time
     from ..fileio import atomic_write
     t0 = time.perf_counter()
@@ -46,7 +46,8 @@ def write_report(design, out: str | Path = "out", *, run_build: bool = True, run
     if run_build:
         from ..export.pipeline import build as do_build
         t = time.perf_counter()
-        res = do_build(design, out, cache=cache)
+        res = (do_build(design, out, cache=cache) if progress is None
+               else do_build(design, out, cache=cache, progress=progress))
         timings["build_s"] = time.perf_counter() - t
         build = {"status": "run by cadgen report" + (" (all parts cached)" if res.cached else "")}
         if log:
@@ -64,7 +65,8 @@ def write_report(design, out: str | Path = "out", *, run_build: bool = True, run
     if run_check:
         from ..validation import check_design, write_json, write_svg
         t = time.perf_counter()
-        crep = check_design(design, out, poses=poses, cache=cache)
+        crep = (check_design(design, out, poses=poses, cache=cache) if progress is None
+                else check_design(design, out, poses=poses, cache=cache, progress=progress))
         folder.mkdir(parents=True, exist_ok=True)
         write_json(crep, folder / "check.json")
         write_svg(crep, folder / "check.svg")
