@@ -35,6 +35,11 @@ def run(args) -> int:
     from ..api import check_poses, load_design, report
     from ..errors import CheckFailed, DesignError
     check_poses(args.poses)
+    if args.no_check and args.poses is not None:
+        raise DesignError("--poses", "applies to the check, and --no-check skips it")
+    if args.no_build and args.no_check and args.no_cache:
+        raise DesignError("--no-cache", "applies to the build and the check, and --no-build "
+                                        "--no-check skip both")
     if args.at is not None and not (-1e6 < args.at < 1e6):
         raise DesignError("--at", f"must be a crank angle in degrees, got {args.at}")
     from .progress import Stages

@@ -1,6 +1,7 @@
 """The designer's path (issue 15, first half): requirements and placement, multi-start,
 warnings, flags, did-you-mean, the cannot-assemble message, d_w at a translation."""
 import json
+import os
 import math
 import re
 import tomllib
@@ -92,6 +93,16 @@ def test_nomogram_refuses_set_and_window_for_other_charts(capsys, tmp_path):
     assert not (tmp_path / "n").exists()
 
 
+@pytest.mark.parametrize("extra, where", [
+    (["--no-check", "--poses", "12"], "--poses: applies to the check"),
+    (["--no-check", "--no-build", "--no-cache"], "--no-cache: applies to the build and the check"),
+])
+def test_report_refuses_options_that_do_not_apply(extra, where, capsys, tmp_path):
+    rc, _, err = run(capsys, "report", str(HOEKEN), "-o", str(tmp_path), *extra)
+    assert rc == 2 and where in err
+    assert not any(tmp_path.iterdir())
+
+
 def test_from_nomogram_refuses_set(capsys, tmp_path):
     rc, _, err = run(capsys, "synth", "--from-nomogram", "rau", "e_over_r=0.25", "span_deg=40",
                      "--set", "synthesis.seed=2")
@@ -105,6 +116,7 @@ def test_from_nomogram_refuses_set(capsys, tmp_path):
     (["--poses", "10"], "--poses: applies to the check step only"),
     (["--format", "step"], "--format: applies to the build step only"),
     (["--sample", "lhs"], "--variants: --sample lhs needs --variants M"),
+    (["--scheduler", "tcp://127.0.0.1:1", "--jobs", "2"], "--jobs: sets the local process pool"),
 ])
 def test_sweep_refuses_options_that_do_not_apply(extra, where, capsys, tmp_path):
     rc, _, err = run(capsys, "sweep", str(HOEKEN), "--vary", "linkage.crank=18:22:3", "-o",
@@ -326,3 +338,53 @@ def test_infeasible_search_names_the_binding_constraint(capsys, tmp_path):
     rc, out, err = run(capsys, "synth", str(SPECS / "hoeken140.toml"), "--json", "--no-progress",
                        "--starts", "1", "--set", "synthesis.maxiter=30")
     assert rc == 0 and json.loads(out)["ok"] is True
+
+
+# ----------------------------------------------------------------------------- progress
+class _Stream:
+    def __init__(self, tty):
+        self.tty, self.text = tty, ""
+
+    def isatty(self):
+        return self.tty
+
+    def write(self, s):
+        self.text += s
+
+    def flush(self):
+        pass
+
+
+@pytest.mark.parametrize("tty", [False, True])
+def test_progress_lines_or_bar(tty, monkeypatch):
+    from cadgen.commands.progress import Stages
+    # a terminal of unknown size (a pty with 0 x 0) must still get its bar
+    monkeypatch.setattr("shutil.get_terminal_size", lambda fallback=(80, 24): os.terminal_size((0, 0)))
+    s = _Stream(tty)
+    st = Stages("check x", stream=s)
+    st("meshes")
+    st("motion", 0, 50)
+    st("motion", 50, 50)
+    st("verdicts")
+    st.close()
+    if tty:
+        assert "check x: motion" in s.text and "50/50" in s.text and "pose" in s.text
+    else:
+        assert s.text.splitlines() == ["check x: meshes ...", "check x: motion (50 poses) ...",
+                                       "check x: verdicts ..."]
+    q = _Stream(tty)
+    st = Stages("check x", quiet=True, stream=q)
+    st("motion", 0, 5)
+    st.close()
+    assert q.text == ""
+
+
+def test_check_prints_its_stages_and_quiet_one_line(capsys, tmp_path):
+    rc, out, err = run(capsys, "check", str(CHEBYSHEV), "-o", str(tmp_path), "--poses", "6",
+                       "--no-plot")
+    assert rc == 0
+    assert "check chebyshev: meshes ..." in err and "check chebyshev: motion (6 poses) ..." in err
+    rc, out, err = run(capsys, "check", str(CHEBYSHEV), "-o", str(tmp_path), "--poses", "6",
+                       "--no-plot", "-q")
+    assert rc == 0 and err == "" and len(out.strip().splitlines()) == 1
+    assert out.startswith("chebyshev: PASS")
