@@ -30,8 +30,17 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
+    from ..errors import CadgenError, CheckFailed
+    try:
+        return _run(args)
+    except (CheckFailed, CadgenError) as exc:
+        _fail_json(args, exc)
+        raise
+
+
+def _run(args) -> int:
     from ..api import load_spec, synthesize, synthesize_from_nomogram
-    from ..errors import CheckFailed, DesignError
+    from ..errors import DesignError
     if args.from_nomogram:
         if args.spec:
             raise DesignError("spec", "--from-nomogram takes no spec file (the chart point is the "
@@ -44,30 +53,24 @@ def run(args) -> int:
             raise DesignError("--set", "a chart point has no spec keys to override (give the "
                                        "values as KEY=VALUE after the chart name)")
         chart, *pairs = args.from_nomogram
-        try:
-            out = synthesize_from_nomogram(chart, pairs, output=args.out)
-        except CheckFailed as exc:
-            _fail_json(args, exc)
-            raise
+        out = synthesize_from_nomogram(chart, pairs, output=args.out)
         return _report(args, out, out.data["name"])
     if not args.spec:
         raise DesignError("spec", "is required (a synthesis spec TOML file)")
     spec = load_spec(args.spec, args.overrides, method=args.method, seed=args.seed,
                      starts=args.starts, time_budget=args.time_budget)
-    try:
-        out = synthesize(spec, progress=not (args.no_progress or args.quiet), output=args.out)
-    except CheckFailed as exc:
-        _fail_json(args, exc)
-        raise
+    out = synthesize(spec, progress=not (args.no_progress or args.quiet), output=args.out)
     return _report(args, out, spec.name)
 
 
 def _fail_json(args, exc) -> None:
-    """With --json a failed search still prints one JSON object: the reason, the binding
-    requirement and the best compromise (when the search found one)."""
+    """With --json a failure still prints one JSON object: the reason (and the key of a bad
+    input, exit 2), the binding requirement and the best compromise (when the search found
+    one)."""
     if args.json:
-        print(json.dumps({"ok": False, "error": str(exc), **getattr(exc, "details", {})},
-                         indent=1, allow_nan=False, default=str))
+        extra = {"key": exc.key} if getattr(exc, "key", None) else {}
+        print(json.dumps({"ok": False, "exit_code": exc.exit_code, "error": str(exc), **extra,
+                          **getattr(exc, "details", {})}, indent=1, allow_nan=False, default=str))
 
 
 def _report(args, out, name) -> int:

@@ -46,7 +46,7 @@ def run_starts(spec, run_one, *, progress: bool = False, clock=time.perf_counter
     out = []
     t0 = clock()
     seeds = seeds_of(spec)
-    lines = progress and not sys.stderr.isatty()
+    lines = progress and not sys.stderr.isatty() and spec.method in ("optimize", "ball")
     for k, s in enumerate(seeds):
         if k and spec.time_budget is not None and clock() - t0 >= spec.time_budget:
             break
@@ -60,8 +60,9 @@ def run_starts(spec, run_one, *, progress: bool = False, clock=time.perf_counter
         dt = clock() - t
         out.append((s, res, dt))
         if lines:
-            what = (f"{_quality(res) * 100:.4g} % zone/stroke" if isinstance(res, Outcome)
-                    else "no feasible design")
+            what = ("no feasible design" if not isinstance(res, Outcome) else
+                    f"{_quality(res):.4g} mm from the points" if "max_point_error_mm" in res.figures
+                    else f"{_quality(res) * 100:.4g} % zone/stroke")
             print(f"synth: {label}: {what} [{dt:.1f} s]", file=sys.stderr)
     return out
 

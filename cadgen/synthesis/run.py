@@ -376,11 +376,14 @@ def _run_positions(spec: Spec) -> Outcome:
             if abs(got - want) > 1e-6 / scale:
                 bad.append(f"point {key}'s path curvature {got:.6g} /mm is not {want:.6g} /mm")
         checks[key] = ch
-        if not ch["moves_along_tangent"]:
+        # the sense the crank turns in: towards position 3 (finite), else counter-clockwise
+        ccw = ps["third"] != "finite" or d3 > 0
+        if ch["moves_along_tangent"] != ccw:
             fig.setdefault("warnings", []).append(
                 f"point {key} runs against its stated tangent direction "
-                f"({math.degrees(p['tangent']):g} deg) at the design pose, for the crank turning "
-                "counter-clockwise (the crank must turn the other way, or give tangent_deg + 180)")
+                f"({math.degrees(p['tangent']):g} deg) at the design pose, the crank turning "
+                + ("towards position 3" if ps["third"] == "finite" else "counter-clockwise")
+                + " (give tangent_deg + 180, or turn the crank the other way)")
     if ps["third"] == "finite":
         A3, B3, ok = fb.positions(np.array([r.crank3]))
         A3w, B3w = complex(r.to_world(A3)[0]), complex(r.to_world(B3)[0])

@@ -388,3 +388,34 @@ def test_check_prints_its_stages_and_quiet_one_line(capsys, tmp_path):
                        "--no-plot", "-q")
     assert rc == 0 and err == "" and len(out.strip().splitlines()) == 1
     assert out.startswith("chebyshev: PASS")
+
+
+@pytest.mark.parametrize("a3, against", [((3.0, 10.0), False), ((-3.0, -10.0), True)])
+def test_positions_warn_when_the_motion_runs_against_the_tangent(a3, against, tmp_path):
+    """Position 3 of point a at a3: the chord from position 1 (0, 0) to it runs along the stated
+    tangent (90 deg) when a3.y > 0, against it when a3.y < 0; point b's position 3 follows the
+    rigid coupler (the same rotation about a)."""
+    text = (SPECS / "positions_finite.toml").read_text()
+    a0, b0 = complex(0, 0), complex(50, 10)
+    a3_o, b3_o = complex(3, 10), complex(53.417630209, 17.619879536)
+    rot = (b3_o - a3_o) / (b0 - a0)
+    b3 = complex(*a3) + (b0 - a0) * (rot.conjugate() if against else rot)
+    p = tmp_path / "p.toml"
+    p.write_text(text.replace("a = [3.0, 10.0]", f"a = [{a3[0]}, {a3[1]}]")
+                 .replace("b = [53.417630209, 17.619879536]", f"b = [{b3.real:.9f}, {b3.imag:.9f}]"))
+    out = synthesize(load_spec(p))
+    chord = complex(*a3) - a0
+    assert (chord.imag < 0) == against                       # tangent 90 deg: +y
+    w = [x for x in out.figures["warnings"] if "runs against its stated tangent" in x]
+    assert bool(w) == against, out.figures["warnings"]
+
+
+def test_synth_json_on_a_bad_spec(capsys, tmp_path):
+    p = tmp_path / "p.toml"
+    p.write_text((SPECS / "positions.toml").read_text().replace("tangent_deg = 90.0", "tangent_deg = 0")
+                 .replace("tangent_deg = 10.0", "tangent_deg = 180"))
+    rc, out, err = run(capsys, "synth", str(p), "--json")
+    assert rc == 2
+    j = json.loads(out)
+    assert j == {"ok": False, "exit_code": 2, "error": err.strip()[len("cadgen synth: "):],
+                 "key": "synthesis.positions.point_b.tangent_deg"}
