@@ -198,6 +198,10 @@ def _assess(spec, o: Outcome) -> tuple[dict, list[dict]]:
                 by = -p["score_mm"]
             unmet.append({"requirement": "synthesis.plate", "by_mm": by, "text": text,
                           "needed_mm": p["needed_mm"], "short_mm": p["short_mm"]})
+        try:                              # the plate keys must make a valid design too
+            from_dict(data)
+        except DesignError as exc:
+            raise DesignError("synthesis.plate", f"the placed design is not valid: {exc}") from None
     return data, unmet, req
 
 
