@@ -4,8 +4,10 @@ line, ``points``: path generation through points, ``rau``: Rau's approximate-Car
 ``ball``: Ball's-point lines, ``positions``: infinitely close positions) sit on one module of
 shared batch kernels (``kernels``: batch poses, zone widths, tracer fits, constraint values;
 it imports no method); the spec side parses specs (``spec``), runs a method (``run``) and writes
-and verifies the design by re-analysis (``output``); ``nomogram`` draws construction tables and
-turns a chart point back into a design. The stage sits beside hardware: it may import
+and verifies the design by re-analysis (``output``); ``requirements`` runs the multi-start and
+meets the spec's requirements (straightness basis with joint play, the plate: placement, the
+binding requirement and the best compromise), ``diagnose`` says which constraint stopped a
+search; ``nomogram`` draws construction tables and turns a chart point back into a design. The stage sits beside hardware: it may import
 standards, kinematics, design, analysis and the ground floor (errors, fileio, planar,
 tolerances, limits, version); never a part builder, the hardware layout or a CAD or mesh
 library. Note: ``cadgen.synthesis.rau`` and ``cadgen.synthesis.positions`` name the re-exported

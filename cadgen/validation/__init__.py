@@ -6,7 +6,8 @@ distances, verdicts and backlash; it may import numpy, trimesh, manifold3d and p
 kinematics, design, hardware, export or a CAD kernel (an import-linter contract). The design
 level (:mod:`~.assembly`, :mod:`~.motion`, :mod:`~.verdicts`, :mod:`~.budget`, :mod:`~.outputs`,
 :mod:`~.design_check`) wires a design to it: part meshes from the export stage's cache,
-transforms from the hardware layout, thresholds from ``[checks]``, the tracer's error budget; it
+transforms from the hardware layout, thresholds from ``[checks]``, the tracer's error budget,
+the plate (:mod:`~.plate`); it
 may import export, hardware, analysis, design, kinematics, standards and the ground floor.
 Nothing below the commands, report and sweep stages imports validation.
 """
