@@ -74,7 +74,7 @@ def cardan_bodies(design, th: np.ndarray) -> list[Body]:
     lk, hw, g = design.linkage, design.hardware, design.gears
     cp = design.mechanism()
     pair = gear_pair(lk, g)
-    C = pair.centre_distance * np.exp(1j * th)      # planet centre (the carrier pin)
+    C = lk.planet_radius * np.exp(1j * th)          # planet centre (the carrier pin, at r)
     T = np.asarray(cp.tracer_path(th))
     T = T if np.iscomplexobj(T) else T[..., 0] + 1j * T[..., 1]
     tip = pair.planet.tip_radius
@@ -82,7 +82,11 @@ def cardan_bodies(design, th: np.ndarray) -> list[Body]:
     Rb, Rh = hw.boss_diameter / 2, hw.hub_diameter / 2
     out = [Body("carrier", np.stack([np.zeros_like(C), C], axis=1), (Rh, Rb)),
            Body("planet", C[:, None], tip)]
-    out.append(Body("tracer_plate", np.stack([C, T], axis=1), Rb))
+    # the tracer plate's hub around the planet pin carries the two plate screws (as the layout)
+    from ..design import bore
+    rs = bore(hw) / 2 + hw.min_wall + hw.plate_screw_diameter / 2
+    R_hub = max(rs + hw.plate_screw_diameter / 2 + hw.min_wall, Rb)
+    out.append(Body("tracer_plate", np.stack([C, T], axis=1), (R_hub, Rb)))
     out.append(Body("ring", np.zeros((1, 1), complex), R_fl, moving=False))
     return out
 

@@ -419,3 +419,27 @@ def test_synth_json_on_a_bad_spec(capsys, tmp_path):
     j = json.loads(out)
     assert j == {"ok": False, "exit_code": 2, "error": err.strip()[len("cadgen synth: "):],
                  "key": "synthesis.positions.point_b.tangent_deg"}
+
+
+@pytest.mark.parametrize("name", ["chebyshev", "cardan"])
+def test_envelope_against_the_built_meshes(name, tmp_path):
+    """Each part's swept box from the joint paths and boss radii holds the box of its built mesh
+    moved by the layout's transforms (independent geometry), and is tight to the bound."""
+    from cadgen.validation.assembly import assemble, assembly_transforms
+    d = load_design(ROOT / "designs" / f"{name}.toml")
+    e = envelope(d)
+    asm = assemble(d, tmp_path)
+    full = name == "cardan" or d.mechanism().crank_ranges() == [(0.0, 2 * math.pi)]
+    th = np.linspace(d.motion.start, d.motion.start + 2 * math.pi if full else d.motion.end, 2881)
+    T = assembly_transforms(asm, th)
+    pad = e["between_samples_mm"] + 0.02                  # + the mesh's chordal tolerance
+    for part in (("crank", "walker", "coupler") if name == "chebyshev" else
+                 ("carrier", "planet", "tracer_plate")):
+        v = np.c_[np.asarray(asm.meshes[part].vertices), np.ones(len(asm.meshes[part].vertices))]
+        xy = np.einsum("pij,vj->pvi", T[part], v)[..., :2]
+        mesh_box = [xy[..., 0].min(), xy[..., 1].min(), xy[..., 0].max(), xy[..., 1].max()]
+        box = e["parts"][part]["box_mm"]
+        for k, (b, m) in enumerate(zip(box, mesh_box)):
+            outer = b <= m + pad if k < 2 else b >= m - pad
+            assert outer, (part, k, b, m)
+            assert b == pytest.approx(m, abs=pad + 0.05), (part, k, b, m)
