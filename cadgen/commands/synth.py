@@ -57,6 +57,11 @@ def _run(args) -> int:
         return _report(args, out, out.data["name"])
     if not args.spec:
         raise DesignError("spec", "is required (a synthesis spec TOML file)")
+    import math
+    if args.starts is not None and not 1 <= args.starts <= 64:
+        raise DesignError("--starts", f"must be in 1..64, got {args.starts}")
+    if args.time_budget is not None and not (math.isfinite(args.time_budget) and args.time_budget > 0):
+        raise DesignError("--time-budget", f"must be > 0 s, got {args.time_budget}")
     spec = load_spec(args.spec, args.overrides, method=args.method, seed=args.seed,
                      starts=args.starts, time_budget=args.time_budget)
     out = synthesize(spec, progress=not (args.no_progress or args.quiet), output=args.out)

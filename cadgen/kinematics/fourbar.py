@@ -339,7 +339,8 @@ class FourBar:
             a, span = deg(lo) % 360.0, deg(hi - lo)
             parts += ([(a, a + span)] if a + span <= 360.0 + 1e-9 or span >= 360.0 - 1e-9
                       else [(a, 360.0), (0.0, a + span - 360.0)])
-        yes = ", ".join(f"{a:.3f}..{b:.3f}" for a, b in sorted(parts)) or "nowhere"
+        yes = ("for " + ", ".join(f"{a:.3f}..{b:.3f}" for a, b in sorted(parts)) + " deg"
+               if parts else "at no crank angle")
         b, c = self.coupler, self.walker
         s_max = s_min = None
         for lo, hi in gaps:
@@ -355,8 +356,8 @@ class FourBar:
             lng, sht = ("coupler", "walker") if b > c else ("walker", "coupler")
             why.append(f"the diagonal A-B0 falls to {s_min:.4g} mm, less than {lng} - {sht} "
                        f"{abs(b - c):.4g} mm ({sht} short by {abs(b - c) - s_min:.4g} mm)")
-        return (f"the linkage cannot be assembled for crank {no} deg (it assembles for "
-                f"{yes} deg); " + "; ".join(why))
+        return (f"the linkage cannot be assembled for crank {no} deg (it assembles {yes}); "
+                + "; ".join(why))
 
     def limit_positions(self) -> dict | None:
         """Walker limit positions on this branch and the time ratio (crank CCW at constant speed).
