@@ -128,6 +128,9 @@ def spec_from_dict(data: dict, source: str | None = None) -> Spec:
         if t in data:
             if not isinstance(data[t], dict):
                 raise DesignError(t, f"must be a table, got {data[t]!r}")
+            # each key and value now (the cross-table rules need the linkage: after the search)
+            from ..design import TABLE_KEYS, read_table
+            read_table(data, t, TABLE_KEYS[t])
             tables[t] = data[t]
     if "schema" in data and integer("schema", data["schema"]) != 1:
         raise DesignError("schema", f"must be 1, got {data['schema']}")

@@ -443,3 +443,24 @@ def test_envelope_against_the_built_meshes(name, tmp_path):
             outer = b <= m + pad if k < 2 else b >= m - pad
             assert outer, (part, k, b, m)
             assert b == pytest.approx(m, abs=pad + 0.05), (part, k, b, m)
+
+
+@pytest.mark.parametrize("extra, where", [
+    (["--starts", "0"], "--starts: must be in 1..64, got 0"),
+    (["--time-budget", "-1"], "--time-budget: must be > 0 s"),
+    (["--set", "synthesis.line.basis='path+play'"], "synthesis.line.basis: needs a tolerance"),
+    (["--set", "synthesis.line.basis='play'", "--set", "synthesis.line.tolerance=0.1"],
+     "synthesis.line.basis: must be one of 'path', 'path+play'"),
+    (["--set", "synthesis.plate={width = 100, height = 80, keepout = [[120, 0, 130, 10]]}"],
+     "synthesis.plate.keepout[0]: [120.0, 0.0, 130.0, 10.0] lies off the 100 x 80 mm plate"),
+    (["--set", "synthesis.plate={width = 100}"], "synthesis.plate.height: is required"),
+    (["--set", "synthesis.plate={width = 100, height = 80, orientation = 'z'}"],
+     "synthesis.plate.orientation: must be one of 'any', 'x', 'y'"),
+    (["--set", "hardware.pin_diametr=4"], "hardware.pin_diametr: unknown key; did you mean 'pin_diameter'"),
+])
+def test_bad_requirement_inputs_exit_2(extra, where, capsys, tmp_path):
+    out = tmp_path / "x.toml"
+    rc, _, err = run(capsys, "synth", str(SPECS / "hoeken140.toml"), "-o", str(out),
+                     "--no-progress", *extra)
+    assert rc == 2 and where in err, err
+    assert not out.exists()
