@@ -69,8 +69,11 @@ def load_spec(path: str | Path, overrides: dict[str, Any] | None = None, *,
 
 def synthesize(spec, *, overrides: dict[str, Any] | None = None, method: str | None = None,
                seed: int | None = None, progress: bool = False, output: str | Path | None = None):
-    """Synthesise a linkage from a spec (a path or a loaded spec). Returns the outcome (design
-    data, header, re-measured figures); with ``output`` the design file is written atomically."""
+    """Synthesise a linkage from a spec (a path or a loaded spec): multi-start over its seed
+    list, the best verified design that meets its requirements (straightness basis, plate).
+    Returns the outcome (design data, header, re-measured figures); with ``output`` the design
+    file is written atomically. :class:`cadgen.errors.RequirementFailed` (``.details``) names
+    the binding requirement or constraint when none meets them."""
     from .synthesis import synthesize as _synthesize
     if isinstance(spec, (str, Path)):
         spec = load_spec(spec, overrides, method=method, seed=seed)
