@@ -159,7 +159,11 @@ def run_sweep(design_path: str | Path, vary: Iterable[str | Vary], *, sample: st
         check_address(scheduler)      # bad input: refused before anything is written
 
     bar = None
-    if progress:
+    lines = progress and not sys.stderr.isatty()   # a log: one line per tenth, not a bar
+    if lines:
+        print(f"sweep {name}: {len(seen) - reused} variants to run ({reused} reused)",
+              file=sys.stderr, flush=True)
+    elif progress:
         import shutil
 
         from tqdm import tqdm
@@ -182,9 +186,13 @@ def run_sweep(design_path: str | Path, vary: Iterable[str | Vary], *, sample: st
             write_records(parts_dir, res)
             for r in res:
                 records[r["key"]] = r
+        before = ran
         ran += len(task["variants"])
         if bar is not None:
             bar.update(len(task["variants"]))
+        todo = max(len(seen) - reused, 1)
+        if lines and (10 * ran) // todo > (10 * before) // todo:
+            print(f"sweep {name}: {ran}/{todo} variants run", file=sys.stderr, flush=True)
 
     refused = False
     try:

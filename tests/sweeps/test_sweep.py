@@ -179,7 +179,7 @@ def test_failing_variants_are_recorded_and_the_sweep_goes_on(tmp_path, capsys):
                "-o", str(tmp_path)])
     cap = capsys.readouterr()
     assert rc == 0
-    assert "variant/s" in cap.err and "18/18" in cap.err          # tqdm: rate, count
+    assert "sweep hoeken: 18/18 variants run" in cap.err      # progress: one line per tenth (no tty)
     sweep = tmp_path / "hoeken" / "sweep"
     rows = csv_rows(sweep / "sweep.csv")
     assert len(rows) == 18
