@@ -52,3 +52,11 @@ def os_error_text(exc: OSError) -> str:
     what = exc.strerror or str(exc) or type(exc).__name__
     path = getattr(exc, "filename2", None) or exc.filename
     return _one_line(f"{str(path)!r}: {what}" if path is not None else what)
+class RequirementFailed(CheckFailed):
+    """A synthesis that could not meet its requirements (exit 1). ``details`` says which
+    requirement binds and by how much, and what the best compromise found was (plain data, for
+    ``--json``)."""
+
+    def __init__(self, message: str, details: dict | None = None):
+        self.details = dict(details or {})
+        super().__init__(message)

@@ -27,7 +27,10 @@ from .rau import rau
 from .spec import Spec
 
 
-def _progress_factory(enabled: bool):
+def _progress_factory(enabled: bool, label: str = ""):
+    """A tqdm bar on a terminal (generations of the search; the best so far as zone / stroke
+    in %, or "none feasible yet" while the penalty (> 10) rules); nothing otherwise (the
+    multi-start prints one line per start instead)."""
     if not enabled:
         return None, lambda: None
     import sys
@@ -37,10 +40,14 @@ def _progress_factory(enabled: bool):
 
     def cb(k, total, best):
         if bar["b"] is None:
-            bar["b"] = tqdm(total=total, file=sys.stderr, desc="synth", leave=False,
-                            disable=None, unit="gen")
+            import shutil   # a pty of unknown width (0 columns) would hide the bar: 80 then
+            bar["b"] = tqdm(total=total, file=sys.stderr, desc=f"synth {label}".strip(),
+                            leave=False, disable=None, unit="gen",
+                            ncols=shutil.get_terminal_size((80, 24)).columns or 80,
+                            nrows=shutil.get_terminal_size((80, 24)).lines or 24)
         bar["b"].n = k
-        bar["b"].set_postfix_str(f"best {best:.4g}", refresh=False)
+        bar["b"].set_postfix_str(f"best {100 * best:.4g} % of stroke" if best < 10
+                                 else "none feasible yet", refresh=False)
         bar["b"].refresh()
 
     def close():
@@ -116,18 +123,26 @@ def _finish_line(spec: Spec, prob, a, b, c_, d, tracer, t0, scale):
 
 
 def synthesize(spec: Spec, *, progress: bool = False) -> Outcome:
-    """Run the spec's method; verify; return the design data and its re-measured figures."""
+    """Run the spec's method from every start of its seed list, keep the best verified design
+    that meets the spec's requirements (straightness basis, plate): :func:`.requirements.meet`."""
+    from .requirements import meet
+    return meet(spec, lambda s, label: _synthesize_one(s, progress=progress, label=label),
+                progress=progress)
+
+
+def _synthesize_one(spec: Spec, *, progress: bool = False, label: str = "") -> Outcome:
+    """Run the spec's method once (its seed); verify; the design data and its figures."""
     if spec.method == "rau":
         return _run_rau(spec)
     if spec.method == "ball":
-        cb, close = _progress_factory(progress)
+        cb, close = _progress_factory(progress, label)
         try:
             return _run_ball(spec, cb)
         finally:
             close()
     if spec.method == "positions":
         return _run_positions(spec)
-    cb, close = _progress_factory(progress)
+    cb, close = _progress_factory(progress, label)
     try:
         if spec.line is not None:
             return _run_line(spec, cb)
@@ -229,6 +244,11 @@ def _run_rau(spec: Spec) -> Outcome:
                           deviation_plus_play_mm=r.budget)
     if p["ring_teeth"] is not None:
         fig["rau"].update(ring_teeth=p["ring_teeth"], module=p["module"])
+    if p["tolerance"] is None:
+        fig.setdefault("warnings", []).append(
+            f"synthesis.rau.span_deg {p['span_deg']:g} deg without a tolerance: nothing bounds the "
+            f"straightness ({fig['zone_width_mm']:.4g} mm, {fig['straightness_per_stroke_percent']:.3g} "
+            "% of the stroke); state synthesis.rau.tolerance (with clearance: the paper's criterion)")
     return Outcome(data=data, figures=fig, header=header_lines(spec, fig))
 
 
@@ -356,6 +376,14 @@ def _run_positions(spec: Spec) -> Outcome:
             if abs(got - want) > 1e-6 / scale:
                 bad.append(f"point {key}'s path curvature {got:.6g} /mm is not {want:.6g} /mm")
         checks[key] = ch
+        # the sense the crank turns in: towards position 3 (finite), else counter-clockwise
+        ccw = ps["third"] != "finite" or d3 > 0
+        if ch["moves_along_tangent"] != ccw:
+            fig.setdefault("warnings", []).append(
+                f"point {key} runs against its stated tangent direction "
+                f"({math.degrees(p['tangent']):g} deg) at the design pose, the crank turning "
+                + ("towards position 3" if ps["third"] == "finite" else "counter-clockwise")
+                + " (give tangent_deg + 180, or turn the crank the other way)")
     if ps["third"] == "finite":
         A3, B3, ok = fb.positions(np.array([r.crank3]))
         A3w, B3w = complex(r.to_world(A3)[0]), complex(r.to_world(B3)[0])
