@@ -169,11 +169,11 @@ def test_a_full_disk_while_caching_leaves_no_temporary(out, monkeypatch, capsys)
     def full(src, dst):
         raise OSError(errno.ENOSPC, "No space left on device", str(dst))
     monkeypatch.setattr(formats.os, "replace", full)
-    assert main(["build", str(HOEKEN), "-o", str(out), "--format", "step"]) == 2
+    assert main(["build", str(HOEKEN), "-o", str(out), "--format", "step", "-q"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "part.step" in err and "No space left" in err, err
     monkeypatch.setattr(fileio.os, "replace", full)
     os.unlink(entry / "props.json")
-    assert main(["build", str(HOEKEN), "-o", str(out), "--format", "stl"]) == 2
+    assert main(["build", str(HOEKEN), "-o", str(out), "--format", "stl", "-q"]) == 2
     assert "props.json" in capsys.readouterr().err
     assert not [p for p in out.rglob("*") if p.name.endswith(".tmp")]

@@ -263,8 +263,8 @@ def test_a_read_only_file_system_is_one_line(tmp_path, capsys):
         (out / "hoeken").mkdir()
         (out / "hoeken" / "keep.txt").write_text("old")
         assert subprocess.run(["mount", "-o", "remount,ro", str(disk)]).returncode == 0
-        for argv in (["build", str(HOEKEN), "-o", str(out), "--format", "stl"],
-                     ["build", str(HOEKEN), "-o", str(disk / "new"), "--format", "stl"]):
+        for argv in (["build", str(HOEKEN), "-o", str(out), "--format", "stl", "-q"],
+                     ["build", str(HOEKEN), "-o", str(disk / "new"), "--format", "stl", "-q"]):
             assert main(argv) == 2
             err = capsys.readouterr().err
             assert err.count("\n") == 1 and str(disk) in err and "Read-only file system" in err, err
@@ -342,7 +342,7 @@ def test_a_full_disk_is_one_line_and_leaves_no_temporaries(small_disk, capsys):
     while assembling the output (the cache elsewhere): exit 2, one line naming a path under
     the disk, no *.tmp nor .build- folder left, an earlier out/<name>/ untouched."""
     out = small_disk / "out"
-    assert main(["build", str(HOEKEN), "-o", str(out), "--format", "stl,step"]) == 2
+    assert main(["build", str(HOEKEN), "-o", str(out), "--format", "stl,step", "-q"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and str(small_disk) in err and "No space left" in err, err
     junk = [p for p in small_disk.rglob("*") if p.name.endswith(".tmp") or p.name.startswith(".build-")]
@@ -354,7 +354,7 @@ def test_a_full_disk_is_one_line_and_leaves_no_temporaries(small_disk, capsys):
     os.symlink(shared / ".cache", out / ".cache")
     (out / "hoeken").mkdir()
     (out / "hoeken" / "keep.txt").write_text("old build")
-    assert main(["build", str(HOEKEN), "-o", str(out)]) == 2
+    assert main(["build", str(HOEKEN), "-o", str(out), "-q"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "No space left" in err, err
     assert (out / "hoeken" / "keep.txt").read_text() == "old build"
