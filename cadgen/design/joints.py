@@ -24,9 +24,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..standards import fits
-from .tables import Hardware
+from .tables import Hardware, fitted
 
-__all__ = ["Interface", "interfaces", "joint_play", "ROLES", "BASES"]
+__all__ = ["Interface", "interfaces", "joint_play", "bore_sizes", "role_fit", "ROLES", "BASES"]
 
 ROLES = ("turning", "fixed")
 #: what a joint's play is taken at: least material (every clearance at its largest, the worst
@@ -84,21 +84,51 @@ CARDAN_MEMBERS = {"O": ("shaft", ("base", "carrier")), "A": ("pin", ("carrier", 
                   "T": ("pin", ("tracer_plate",))}
 
 
-def interfaces(design) -> list[Interface]:
-    """Every fitted interface of the design, joint by joint (in the joint order of the kind).
+#: (joint, member) -> role of the interface with machine elements (``hardware.joint`` other
+#: than "plain"); what is not listed turns. The input hub is keyed (or set-screwed) to its
+#: shaft, the base pivot pin and the planet pin are pressed into the part that holds them, the
+#: stylus is pressed into the tracer's part.
+FIXED = {"fourbar": {("A0", "crank"): "hub", ("B0", "base"): "pin", ("T", "coupler"): "pin"},
+         "cardan": {("O", "carrier"): "hub", ("A", "carrier"): "pin", ("T", "tracer_plate"): "pin"}}
 
-    Today every bore gets ``hardware.fit``; the stylus is held in its bore (``"fixed"``) and
-    every other member turns on its pin or shaft. The machine-element work assigns fits per
-    role here (a pin pressed into the base, a hub keyed to its shaft).
+
+def role_fit(hw: Hardware, kind: str, joint: str, member: str) -> tuple[str, str]:
+    """(role, fit) of the bore of ``member`` on ``joint``.
+
+    ``hardware.joint = "plain"`` (printed prototypes): every bore gets ``hardware.fit``, the
+    stylus is "fixed" and every other member turns. Otherwise: the running fit
+    ``hardware.fit`` where a member turns, ``hardware.hub_fit`` for the input hub on its shaft
+    (the drive carries the torque) and ``hardware.fixed_fit`` (a press fit) where a pin is held.
     """
+    if hw.joint == "plain":
+        return ("fixed" if joint == "T" else "turning"), hw.fit
+    what = FIXED[kind].get((joint, member))
+    if what is None:
+        return "turning", hw.fit
+    return "fixed", (hw.hub_fit if what == "hub" else hw.fixed_fit)
+
+
+def interfaces(design) -> list[Interface]:
+    """Every fitted interface of the design, joint by joint (in the joint order of the kind),
+    with the role and fit of :func:`role_fit`; the layout sizes every bore and pin from these."""
     hw = design.hardware
     members = FOURBAR_MEMBERS if design.kind == "fourbar" else CARDAN_MEMBERS
     out = []
     for joint, (what, ms) in members.items():
         nominal = hw.shaft_diameter if what == "shaft" else hw.pin_diameter
         for m in ms:
-            role = "fixed" if joint == "T" else "turning"
-            out.append(_interface(hw, joint, m, role, hw.fit, nominal))
+            role, fit_text_ = role_fit(hw, design.kind, joint, m)
+            out.append(_interface(hw, joint, m, role, fit_text_, nominal))
+    return out
+
+
+def bore_sizes(design) -> dict[tuple[str, str], tuple[float, float]]:
+    """{(joint, member): (bore, pin zone) diameters (mm)}, each at the middle of its ISO 286
+    zone under the interface's own fit (:func:`cadgen.design.tables.fitted`)."""
+    hw = design.hardware
+    out = {}
+    for itf in interfaces(design):
+        out[(itf.joint, itf.member)] = fitted(hw, itf.nominal, itf.fit)
     return out
 
 

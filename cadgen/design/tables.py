@@ -68,6 +68,36 @@ def pin_extension(key: str, v: Any) -> dict:
     return {str(j): nonneg(f"{key}.{j}", x) for j, x in v.items()}
 
 
+#: the joint kinds (hardware.joint) and the input drives (hardware.drive)
+JOINT_KINDS = ("pin_ring", "plain")
+DRIVE_KINDS = ("key", "dflat")
+
+
+def one_of(choices: tuple[str, ...]) -> Callable[[str, Any], str]:
+    """A check: the value is one of ``choices`` (the message lists them)."""
+    def check(key: str, v: Any) -> str:
+        if v not in choices:
+            raise DesignError(key, f"unknown {key.split('.')[-1]} {v!r} (use one of "
+                                   f"{', '.join(repr(c) for c in choices)})")
+        return v
+    return check
+
+
+def metric_size(key: str, v: Any) -> str:
+    """A metric coarse thread size, e.g. "M4" (checked against the standard's tables)."""
+    from ..standards.elements import thread_of
+    s = string(key, v)
+    try:
+        thread_of(s, key)
+    except ParameterError as exc:
+        raise DesignError(key, exc.message) from None
+    return s
+
+
+def auto_or_positive(key: str, v: Any):
+    return v if v == "auto" else positive(key, v)
+
+
 def up_down(key: str, v: Any) -> str:
     if v not in ("up", "down"):
         raise DesignError(key, f'must be "up" or "down", got {v!r}')
@@ -110,7 +140,7 @@ class Hardware(_Table):
     hole_clearance: float = key(nonneg, 0.2)             # diametral clearance when fit = "clearance"
     center_distance_tol: float = key(nonneg, 0.02)       # +- on every link's bore centre distance
     min_wall: float = key(positive, 1.5)                 # least material around a bore
-    layer_gap: float = key(positive, 1.0)                # axial gap between stacked parts
+    layer_gap: float = key(positive, 2.0)                # axial gap between stacked parts
     fillet_radius: float = key(nonneg, 3.0)              # fillets between link web and bosses
     spacer_diameter: float = key(positive, 8.0)          # outer diameter of spacers and washers
     pin_protrusion: float = key(nonneg, 0.5)             # pin end beyond the outermost joined part
@@ -123,6 +153,18 @@ class Hardware(_Table):
     plate_screw_diameter: float = key(positive, 2.7)     # screws fixing the tracer plate (M2.5)
     layer_order: Any = key(layer_order, "auto")          # four-bar links bottom-up, or "auto"
     pin_extension: dict = key(pin_extension, {})         # {joint: mm} extra pin length at its top
+    # ---- machine elements (docs/hardware.md, "Machine elements")
+    joint: str = key(one_of(JOINT_KINDS), "pin_ring")    # pins held by DIN 471 rings, or plain pins
+    fixed_fit: str = key(fit_text, "H7/p6")              # a pin held in its member (base, stylus)
+    hub_fit: str = key(fit_text, "H7/k6")                # the input hub on its shaft
+    drive: str = key(one_of(DRIVE_KINDS), "key")         # DIN 6885 key, or D-flat + set screw
+    hub_length: float = key(positive, 12.0)              # input hub length along the shaft
+    key_length: Any = key(auto_or_positive, "auto")      # DIN 6885 key length, or the longest that fits
+    key_pressure: float = key(positive, 50.0)            # allowable key flank pressure (N/mm^2)
+    set_screw: str = key(metric_size, "M3")              # ISO 4029 set screw in the hub
+    ring_bolt: str = key(metric_size, "M4")              # Cardan ring flange: ISO 4762 + 7089 + 4032
+    plate_screw: str = key(metric_size, "M2.5")          # tracer plate into tapped planet holes
+    mount_screw: str = key(metric_size, "M5")            # base mounting screws (optional in the BOM)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -164,15 +206,17 @@ TABLE_KEYS: dict[str, dict[str, tuple[Callable, Any]]] = {n: t.keys() for n, t i
 
 
 # ----------------------------------------------------------------------------- derived sizes
-def fitted(hw: Hardware, nominal: float) -> tuple[float, float]:
-    """(bore, pin) diameters (mm) for a joint of nominal size under hardware.fit.
+def fitted(hw: Hardware, nominal: float, fit: str | None = None) -> tuple[float, float]:
+    """(bore, pin) diameters (mm) for a joint of nominal size under ``fit`` (default
+    hardware.fit).
 
     ISO fit: each at the middle of its tolerance zone. "clearance": the pin at nominal, the bore
     at nominal + hole_clearance.
     """
-    if hw.fit == "clearance":
+    fit = hw.fit if fit is None else fit
+    if fit == "clearance":
         return nominal + hw.hole_clearance, nominal
-    ft = fits.fit(hw.fit, nominal)
+    ft = fits.fit(fit, nominal)
     return ft.hole.mean, ft.shaft.mean
 
 
@@ -199,6 +243,59 @@ def _f(x: float) -> str:
     return f"{x:.4g}"
 
 
+def check_elements(kind: str, hw: Hardware) -> None:
+    """The machine elements exist in their standards' tables for this design's sizes: the DIN
+    6885 key (or the set screw) of the shaft, a key length that fits the hub, the DIN 471 rings
+    of pins and shaft. DesignError names the key and the nearest valid values."""
+    from ..standards import elements as el
+    for fk, names in (("fixed_fit", ("pin_diameter",)), ("hub_fit", ("shaft_diameter",))):
+        f = getattr(hw, fk)
+        if hw.joint == "plain" or f == "clearance":
+            continue
+        for name in names:
+            try:
+                fits.fit(f, getattr(hw, name))
+            except ValueError as exc:
+                raise DesignError(f"hardware.{fk}", f"{exc} (for hardware.{name})") from None
+    try:
+        el.thread_of(hw.set_screw, "hardware.set_screw")
+        if hw.drive == "key":
+            k = el.parallel_key(hw.shaft_diameter, "hardware.shaft_diameter")
+            lengths = el.key_lengths(k.b)
+            if hw.key_length == "auto":
+                if not any(x <= hw.hub_length - 1.0 + 1e-9 for x in lengths):
+                    raise DesignError("hardware.hub_length",
+                                      f"{_f(hw.hub_length)} mm is too short for the shortest DIN 6885 "
+                                      f"{k.b:g}x{k.h:g} key ({lengths[0]} mm) with 0.5 mm to each hub "
+                                      f"face: set hardware.hub_length >= {lengths[0] + 1:g}")
+            else:
+                if not any(abs(hw.key_length - x) < 1e-9 for x in lengths):
+                    raise DesignError("hardware.key_length",
+                                      f"{_f(hw.key_length)} mm is not a DIN 6885 length for a "
+                                      f"{k.b:g}x{k.h:g} key (nearest: {el.nearest(hw.key_length, lengths)})")
+                if hw.key_length > hw.hub_length - 1.0 + 1e-9:
+                    raise DesignError("hardware.key_length",
+                                      f"{_f(hw.key_length)} mm does not fit the {_f(hw.hub_length)} mm "
+                                      f"hub with 0.5 mm to each face (hardware.hub_length; valid lengths: "
+                                      f"{', '.join(str(x) for x in lengths if x <= hw.hub_length - 1.0) or 'none'})")
+        elif hw.set_screw not in el.SET_SCREW_TEST_TORQUE:
+            raise DesignError("hardware.set_screw", f"{hw.set_screw} has no tabulated ISO 898-5 test "
+                                                    f"torque (nearest: {el.nearest(hw.set_screw, el.SET_SCREW_TEST_TORQUE)})")
+        if hw.joint == "pin_ring":
+            el.ring_groove(hw.pin_diameter, "hardware.pin_diameter")
+        el.ring_groove(hw.shaft_diameter, "hardware.shaft_diameter")
+    except ParameterError as exc:
+        raise DesignError(exc.param, exc.message) from None
+    d_screw = float(hw.set_screw.lstrip("M"))
+    if hw.hub_length - hw.link_thickness < d_screw + 2 * hw.min_wall:
+        raise DesignError("hardware.hub_length",
+                          f"{_f(hw.hub_length)} mm leaves a hub collar of "
+                          f"{_f(hw.hub_length - hw.link_thickness)} mm beside the "
+                          f"{_f(hw.link_thickness)} mm link: too short for the {hw.set_screw} set "
+                          f"screw with hardware.min_wall (needs >= "
+                          f"{_f(hw.link_thickness + d_screw + 2 * hw.min_wall)})")
+
+
 def check_hardware(kind: str, lk, hw: Hardware) -> None:
     for name in ("pin_diameter", "shaft_diameter"):
         try:
@@ -206,6 +303,7 @@ def check_hardware(kind: str, lk, hw: Hardware) -> None:
                 fits.fit(hw.fit, getattr(hw, name))
         except ValueError as exc:
             raise DesignError(f"hardware.{name}", f"{exc} (for hardware.fit {hw.fit!r})") from None
+    check_elements(kind, hw)
     hole, pin = fitted(hw, hw.pin_diameter)
     shole, _ = fitted(hw, hw.shaft_diameter)
     wall = hw.min_wall

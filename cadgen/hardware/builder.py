@@ -16,8 +16,9 @@ import numpy as np
 
 from ..design.tables import fitted
 from ..errors import DesignError
+from ..standards import elements as el
 from .model import COLOURS, Body, PartLayout, PartPair, Placement
-from .specs import Hole, PinSpec, PlateSpec, SpacerSpec
+from .specs import Hole, PinSpec, PlateSpec, SpacerSpec, StandardSpec
 
 
 class Builder:
@@ -40,17 +41,38 @@ class Builder:
         self.joints.append((a, b, via))
 
     def pin_stack(self, joint, members, *, diameter, bore_d, bottom, top, role="pin",
-                  description="", bare=False, ends=("protrusion", "protrusion")):
+                  description="", bare=False, ends=("protrusion", "protrusion"), rings=None,
+                  motion=None, features=None):
         """A pin at ``joint`` through ``members`` [(part name, z0, z1)], spacers in the gaps.
 
         ``ends``: what the pin's (bottom, top) end is: "protrusion" (``pin_protrusion`` beyond
-        the outermost member, for a clip), "extension", "stylus" or "shaft"."""
+        the outermost member), "ring" (a DIN 471 ring ``rings`` in a groove at the face of the
+        outermost member: the pin ends the groove width + land beyond it), "extension",
+        "stylus" or "shaft". ``motion``: the pin's placement (default: at the joint);
+        ``features``: extra PinSpec fields (keyseat, flat, grooves, zones)."""
         hw = self.hw
         name = f"{role}_{joint}"
         self.ends[name] = tuple(ends)
-        self.add(name, role, PinSpec(diameter=round(diameter, 6), length=round(top - bottom, 6)),
-                 bottom, top - bottom, Placement.point(joint), False, description)
         ms = sorted(members, key=lambda m: m[1])
+        feats = dict(features or {})
+        grooves = list(feats.pop("grooves", ()))
+        for side, kind in zip(("bottom", "top"), ends):
+            if kind != "ring":
+                continue
+            g = rings
+            face, other = (ms[0][1], ms[0][0]) if side == "bottom" else (ms[-1][2], ms[-1][0])
+            g0 = face - g.m if side == "bottom" else face
+            grooves.append((round(g0 - bottom, 6), g.m, round(g.groove_mean, 6)))
+            rname = f"ring_{joint}_{side}"
+            zr = g0 + (g.m - g.s) / 2
+            self.add(rname, "ring_clip", StandardSpec(kind="din471", size=f"{g.d1:g}", groove_d=g.d2,
+                                                      designation=g.designation),
+                     zr, g.s, Placement.point(joint), True, f"retaining ring on {role} {joint}")
+            self.join(rname, name, f"{role} {joint}")
+            self.join(rname, other, f"{role} {joint}")
+        self.add(name, role, PinSpec(diameter=round(diameter, 6), length=round(top - bottom, 6),
+                                     grooves=tuple(sorted(grooves)), **feats),
+                 bottom, top - bottom, motion or Placement.point(joint), False, description)
         for m in ms:
             self.join(name, m[0], f"{role} {joint}")
         for k, (lo, hi) in enumerate(zip(ms, ms[1:])):
@@ -130,15 +152,21 @@ def revolved_clearance(B_: Builder, pts: dict, design, warnings: list) -> dict:
     n_pose = len(next(iter(pts.values())))
     rev = {}
     for name, p in B_.parts.items():
-        if not isinstance(p.spec, (PinSpec, SpacerSpec)):
+        ring = isinstance(p.spec, StandardSpec) and p.spec.kind == "din471"
+        if not isinstance(p.spec, (PinSpec, SpacerSpec)) and not ring:
             continue
         if p.motion.body is Body.POINT:
             axis, xy = p.motion.joint, pts[p.motion.joint]
         elif p.motion.at is not None:
             axis, xy = name, np.full(n_pose, complex(*p.motion.at))
+        elif p.role == "shaft" and name.split("_", 1)[-1] in pts:   # a shaft turning with its link
+            axis, xy = name.split("_", 1)[-1], pts[name.split("_", 1)[-1]]
         else:  # pragma: no cover
             continue
-        r = (p.spec.diameter if isinstance(p.spec, PinSpec) else p.spec.outer_diameter) / 2
+        if ring:   # a retaining ring: the clearance diameter d4 its lugs sweep
+            r = el.ring_groove(float(p.spec.size)).d4 / 2
+        else:
+            r = (p.spec.diameter if isinstance(p.spec, PinSpec) else p.spec.outer_diameter) / 2
         rev[name] = (axis, xy, r, p.z, p.z + p.height, isinstance(p.spec, SpacerSpec))
     limit: dict[str, tuple[float, str, float]] = {}
     for na, nb in itertools.combinations(rev, 2):
@@ -168,12 +196,13 @@ def revolved_clearance(B_: Builder, pts: dict, design, warnings: list) -> dict:
         if dz >= 0:
             below, above = (na, nb) if za1 <= zb0 else (nb, na)
             kinds = (B_.ends.get(below, ("", ""))[1], B_.ends.get(above, ("", ""))[0])
-            if kinds == ("protrusion", "protrusion"):
-                pp, g = hw.pin_protrusion, hw.layer_gap
+            if kinds in (("protrusion", "protrusion"), ("ring", "ring"), ("ring", "protrusion"),
+                         ("protrusion", "ring")):
+                pp, g = max(hw.pin_protrusion, getattr(B_, "end_length", 0.0)), hw.layer_gap
                 pp_max = math.floor((g - need) / 2 * 1000) / 1000
                 g_min = math.ceil((2 * pp + need) * 1000) / 1000
                 raise DesignError(
-                    "hardware.pin_protrusion",
+                    "hardware.layer_gap" if "ring" in kinds else "hardware.pin_protrusion",
                     f"{_f3(pp)} mm: the ends of {below} and {above} protrude into the same "
                     f"{_f3(g)} mm layer gap from both sides ({_f3(dz)} mm apart) and pass over "
                     f"each other (axes {_f3(dxy)} mm apart); where pin stacks on adjacent layers "

@@ -12,10 +12,15 @@ import math
 
 import numpy as np
 
+from ..design.joints import bore_sizes
 from ..design.tables import fitted, gear_pair
+from ..errors import DesignError
+from ..standards import elements as el
 from ..standards.gear_pair import planet_phase_for_mesh
 from ..standards.involute import split_backlash
 from .builder import Builder, base_plate, fit_info, revolved_clearance
+from .drive import add_drive, add_shaft_ring, collar_length
+from .fasteners import add_mount_screws, add_plate_screws, add_ring_bolts, bore_hole, pin_zones
 from .model import Layout, Placement
 from .specs import GearSpec, Hole, PlateSpec, SpacerSpec
 
@@ -44,8 +49,14 @@ def cardan_layout(design) -> Layout:
     tb, pp = hw.base_thickness, hw.pin_protrusion
     wall = hw.min_wall
     warnings = []
+    bs = bore_sizes(design)
+    machine = hw.joint != "plain"
+    rings = el.ring_groove(hw.pin_diameter, "hardware.pin_diameter") if hw.joint == "pin_ring" else None
 
-    z_car = g
+    def H(x, y, joint, member, role):
+        return bore_hole(hw, x, y, bs[(joint, member)][0], role, joint, member, design)
+
+    z_car = g + (collar_length(hw) if machine else 0.0)
     z_gear = z_car + t + g
     z_plate = z_gear + fw + g
     # ---- ring gear with its flange on spacers
@@ -67,28 +78,46 @@ def cardan_layout(design) -> Layout:
     e = abs(e_vec)
     screw = hw.plate_screw_diameter
     rs = bore_d / 2 + wall + screw / 2
+    if machine:
+        # the screw heads must clear the retaining ring on the planet pin
+        head = el.screw_head(hw.plate_screw, "hardware.plate_screw")
+        r_ring = rings.d4 / 2 if rings is not None else hw.spacer_diameter / 2
+        rs = max(rs, r_ring + head.dk / 2 + design.checks.min_clearance + 2 * design.checks.mesh_linear)
+        if rs + screw / 2 + wall > pair.planet.root_radius - max(lk.module, 1.0):
+            raise DesignError("hardware.plate_screw",
+                              f"{hw.plate_screw} screws at {rs:.3g} mm from the planet pin (clear of its "
+                              f"retaining ring) leave too little material under the planet root circle "
+                              f"({2 * pair.planet.root_radius:.4g} mm): a smaller screw or pin")
     arm = math.atan2(e_vec.imag, e_vec.real) if e > 0 else 0.0
     screws = tuple(Hole(round(rs * math.cos(arm + s), 9), round(rs * math.sin(arm + s), 9), screw, "plate screw")
                    for s in (math.pi / 2, -math.pi / 2))
+    tapped = tuple(Hole(h.x, h.y, el.tap_drill(hw.plate_screw, "hardware.plate_screw"), "plate screw",
+                        kind="tap", thread=hw.plate_screw) for h in screws) if machine else screws
     planet_params = dict(module=lk.module, teeth=lk.ring_teeth // 2, face_width=fw,
                          bore_diameter=round(bore_d, 6), pressure_angle_deg=gt.pressure_angle_deg,
                          backlash=th_p, profile_shift=gt.profile_shift,
                          addendum_coef=gt.addendum_coef, dedendum_coef=gt.dedendum_coef,
                          root_fillet_coef=gt.planet_root_fillet_coef)
-    planet = GearSpec(kind="planet", params=tuple(sorted(planet_params.items())), holes=screws)
+    planet = GearSpec(kind="planet", params=tuple(sorted(planet_params.items())), holes=tapped)
     # ---- carrier: hub at O, arm to the planet pin
+    hub_d = bs[("O", "carrier")][0]
+    keyways = ()
+    if machine and hw.drive == "key":
+        k = el.parallel_key(hw.shaft_diameter)
+        keyways = ((0.0, 0.0, round(hub_d, 6), k.b, k.t2),)
     carrier = PlateSpec(bosses=((0.0, 0.0, Rh), (r, 0.0, Rb)),
-                        holes=(Hole(0.0, 0.0, round(sbore_d, 6), "shaft O"), Hole(r, 0.0, round(bore_d, 6), "planet pin")),
-                        thickness=t, shape="link", web_width=hw.link_width, fillet=hw.fillet_radius)
+                        holes=(H(0.0, 0.0, "O", "carrier", "shaft O"), H(r, 0.0, "A", "carrier", "planet pin")),
+                        thickness=t, shape="link", web_width=hw.link_width, fillet=hw.fillet_radius,
+                        keyways=keyways)
     # ---- tracer plate in the planet frame
     R_hub_p = rs + screw / 2 + wall
     R_hub_p = max(R_hub_p, Rb)
-    plate_holes = [Hole(0.0, 0.0, round(bore_d, 6), "planet pin"), *screws]
+    plate_holes = [H(0.0, 0.0, "A", "planet", "planet pin"), *screws]
     bosses = [(0.0, 0.0, R_hub_p)]
     if e > 0:
         tx, ty = round(e_vec.real, 9), round(e_vec.imag, 9)
         bosses.append((tx, ty, Rb))
-        plate_holes.append(Hole(tx, ty, round(bore_d, 6), "tracer"))
+        plate_holes.append(H(tx, ty, "T", "tracer_plate", "tracer"))
     plate = PlateSpec(bosses=tuple(bosses), holes=tuple(plate_holes), thickness=t, shape="link",
                       web_width=hw.link_width, fillet=hw.fillet_radius)
     # ---- base
@@ -101,7 +130,7 @@ def cardan_layout(design) -> Layout:
               r_bc * math.sin(math.radians(bolt_phase) + 2 * math.pi * i / nb)) for i in range(nb)]
     R_fl = r_rim + fwid
     base = base_plate(hw, [(-R_fl, -R_fl), (R_fl, R_fl)],
-                       [Hole(0.0, 0.0, round(sbore_d, 6), "shaft O")]
+                       [H(0.0, 0.0, "O", "base", "shaft O")]
                        + [Hole(round(x, 9), round(y, 9), gt.bolt_hole_diameter, "ring bolt") for x, y in bolts],
                        0.0)
 
@@ -122,16 +151,44 @@ def cardan_layout(design) -> Layout:
            "tracer plate fixed to the planet")
     B_.join("planet", "tracer_plate", "plate screws")
     ext = hw.pin_extension
-    B_.pin_stack("O", [("base", -tb, 0.0), ("carrier", z_car, z_car + t)], diameter=shaft_d,
-                 bore_d=sbore_d, bottom=-tb - hw.shaft_extension,
-                 top=z_car + t + pp + ext.get("O", 0.0), role="shaft",
-                 description="input shaft at the ring centre",
-                 ends=("shaft", "extension" if ext.get("O") else "protrusion"))
-    B_.pin_stack("A", [("carrier", z_car, z_car + t), ("planet", z_gear, z_gear + fw),
-                       ("tracer_plate", z_plate, z_plate + t)], diameter=pin_d, bore_d=bore_d,
-                 bottom=z_car - pp, top=z_plate + t + pp + ext.get("A", 0.0),
-                 description="planet pin",
-                 ends=("protrusion", "extension" if ext.get("A") else "protrusion"))
+    o_members = [("base", -tb, 0.0), ("carrier", z_car, z_car + t)]
+    o_bottom = -tb - hw.shaft_extension
+    f_o, drive_info = {}, {}
+    if machine:
+        feat, drive_info = add_drive(B_, design, joint="O", link="carrier", z_link=z_car,
+                                     shaft_r=shaft_d / 2, hub_bore=hub_d)
+        o_members = [("base", -tb, 0.0), ("hub_O", z_car - collar_length(hw), z_car),
+                     ("carrier", z_car, z_car + t)]
+        f_o = {k_: (v_[0] - o_bottom, v_[1] - o_bottom, *v_[2:]) for k_, v_ in feat.items()}
+        rname, groove = add_shaft_ring(B_, design, joint="O", base_bottom=-tb)
+        f_o["grooves"] = ((round(groove[0] - o_bottom, 6), groove[1], round(groove[2], 6)),)
+        f_o["zones"] = pin_zones(design, "O", o_members, o_bottom)
+    sname = B_.pin_stack("O", o_members, diameter=shaft_d,
+                         bore_d=sbore_d, bottom=o_bottom,
+                         top=z_car + t + pp + ext.get("O", 0.0), role="shaft",
+                         description="input shaft at the ring centre",
+                         ends=("shaft", "extension" if ext.get("O") else "protrusion"),
+                         motion=Placement.on("carrier") if machine else None, features=f_o)
+    if machine:
+        B_.join(rname, sname, "shaft O")
+        for part in ("key_O", "set_screw_O"):
+            if part in B_.parts:
+                B_.join(part, sname, "drive")
+    a_members = [("carrier", z_car, z_car + t), ("planet", z_gear, z_gear + fw),
+                 ("tracer_plate", z_plate, z_plate + t)]
+    top_end = "extension" if ext.get("A") else ("ring" if rings is not None else "protrusion")
+    a_top = z_plate + t + (pp if (ext.get("A") or rings is None) else rings.end_length) + ext.get("A", 0.0)
+    B_.pin_stack("A", a_members, diameter=pin_d, bore_d=bore_d,
+                 bottom=z_car - pp, top=a_top,
+                 description="planet pin", ends=("protrusion", top_end), rings=rings,
+                 features={"zones": pin_zones(design, "A", a_members, z_car - pp)} if machine else None)
+    if machine:
+        B_.end_length = rings.end_length if rings is not None else pp
+        add_ring_bolts(B_, design, bolts, z_flange_top=z_gear + gt.flange_thickness,
+                       spacer_names=[f"ring_spacer_{i + 1}" for i in range(nb)])
+        add_plate_screws(B_, design, screws, z_plate_top=z_plate + t, plate="tracer_plate",
+                         planet="planet", depth_most=fw)
+        add_mount_screws(B_, design, "base")
     if e > 0:
         B_.pin_stack("T", [("tracer_plate", z_plate, z_plate + t)], diameter=pin_d, bore_d=bore_d,
                      bottom=z_plate - pp, top=z_plate + t + hw.tracer_pin_length,
@@ -146,7 +203,8 @@ def cardan_layout(design) -> Layout:
                   layers={"order": ["carrier", "gears", "tracer_plate"],
                           "z": {"carrier": z_car, "gears": z_gear, "tracer_plate": z_plate}, **post},
                   start=design.motion.start, sweep=(0.0, 2 * math.pi), warnings=tuple(warnings),
-                  extra={"fits": fit_info(hw), "planet_phase": planet_phase(design),
+                  extra={"fits": fit_info(hw), **({"drive": drive_info} if drive_info else {}),
+                         "planet_phase": planet_phase(design),
                          "tracer_local": [e_vec.real, e_vec.imag],
                          "gear_pair": {"centre_distance": res.centre_distance, "backlash": res.backlash,
                                        "contact_ratio": res.contact_ratio,

@@ -12,8 +12,12 @@ import math
 
 import numpy as np
 
+from ..design.joints import bore_sizes
 from ..design.tables import FOURBAR_LINKS, fitted
+from ..standards import elements as el
 from .builder import Builder, base_plate, fit_info, revolved_clearance
+from .drive import add_drive, add_shaft_ring, collar_length
+from .fasteners import add_mount_screws, bore_hole, pin_zones
 from .model import Layout, Placement
 from .specs import Hole, PlateSpec
 
@@ -70,6 +74,10 @@ def fourbar_layout(design) -> Layout:
     u, v = lk.tracer
     bore_d, pin_d = fitted(hw, hw.pin_diameter)
     sbore_d, shaft_d = fitted(hw, hw.shaft_diameter)
+    bs = bore_sizes(design)     # every bore from its own interface's fit
+    machine = hw.joint != "plain"
+    lift = collar_length(hw) if machine else 0.0   # the input hub's collar below the crank
+    rings = el.ring_groove(hw.pin_diameter, "hardware.pin_diameter") if hw.joint == "pin_ring" else None
     t, g = hw.link_thickness, hw.layer_gap
     Rb, Rh = hw.boss_diameter / 2, hw.hub_diameter / 2
     r_stack = max(hw.spacer_diameter, pin_d) / 2
@@ -114,6 +122,7 @@ def fourbar_layout(design) -> Layout:
         joins["T"] = ("coupler",)
     r_pin = {j: (shaft_d if j == "A0" else pin_d) / 2 for j in joins}
     pp, ext = hw.pin_protrusion, hw.pin_extension
+    pp_ring = rings.end_length if rings is not None else pp   # a ring end: groove + land
     tb = hw.base_thickness
     down = hw.tracer_pin == "down"
     L_T = hw.tracer_pin_length
@@ -128,12 +137,15 @@ def fourbar_layout(design) -> Layout:
         if j == "T":
             zc0, zc1 = lo
             return ((zc0 - L_T, zc1 + pp, 0.0, 0.0) if down else (zc0 - pp, zc1 + L_T, 0.0, 0.0))
-        bottom = -tb - hw.shaft_extension if j == "A0" else lo[0] - pp
-        return (bottom, hi[1] + pp + ext.get(j, 0.0), lo[1], hi[0])
+        p_lo = pp if j in ("A0", "B0") else pp_ring
+        p_hi = pp if j == "A0" else pp_ring
+        bottom = -tb - hw.shaft_extension if j == "A0" else lo[0] - p_lo
+        top = hi[1] + (p_hi if not ext.get(j) else pp) + ext.get(j, 0.0)
+        return (bottom, top, lo[1], hi[0] - (lift if j == "A0" else 0.0))
 
     def evaluate(levels):
         """(levels, worst clearance of a link to a pin stack crossing its layer, what, bare)."""
-        z_of = {n: g + levels[n] * (t + g) for n in levels}
+        z_of = {n: g + lift + levels[n] * (t + g) for n in levels}
         worst, worst_what, bare, crossing = math.inf, "", set(), set()
         for j in joins:
             bottom, top, s0, s1 = pin_span(j, z_of)
@@ -153,6 +165,14 @@ def fourbar_layout(design) -> Layout:
                 bare.add(j)
             if naked:
                 crossing.add(j)
+            if j == "A0" and lift > 0:
+                # the hub collar below the crank: every link crossing it must clear its radius
+                zc0, zc1 = z_of["crank"] - lift, z_of["crank"]
+                for link in levels:
+                    if link != "crank" and min(zc1, z_of[link] + t) - max(zc0, z_of[link]) > 1e-9:
+                        dc = float(np.min(shapes[link](pts[j]))) - Rh
+                        if dc < worst:
+                            worst, worst_what = dc, f"{link} vs the hub collar at A0"
             for dl, link in spacer + naked:
                 dist = dl - (r_stack if (dl, link) in spacer and j not in bare else r_pin[j])
                 if dist < worst:
@@ -178,7 +198,7 @@ def fourbar_layout(design) -> Layout:
                         f"{order_text(levels)} with {worst:.3f} mm ({what})")
     order = tuple(sorted(levels, key=lambda n: (levels[n], FOURBAR_LINKS.index(n))))
     lev = levels
-    z_of = {n: g + lev[n] * (t + g) for n in order}
+    z_of = {n: g + lift + lev[n] * (t + g) for n in order}
     # links sharing a layer must not meet: a conservative gap from sampled skeletons
     skel = {"crank": ([(A0, A)], max(Rh, Rb)), "walker": ([(B0, B)], Rb),
             "coupler": ([(A, B), (B, T), (T, A)] if has_T else [(A, B)], Rb)}
@@ -196,43 +216,76 @@ def fourbar_layout(design) -> Layout:
 
     B_ = Builder(design)
     margin = max(Rh, Rb, hw.spacer_diameter / 2) + hw.base_margin
+    def H(x, y, joint, member, role):
+        return bore_hole(hw, x, y, bs[(joint, member)][0], role, joint, member, design)
+
     base = base_plate(hw, [(0.0, 0.0), (d, 0.0)],
-                       [Hole(0.0, 0.0, round(sbore_d, 6), "shaft A0"),
-                        Hole(d, 0.0, round(bore_d, 6), "pin B0")], margin)
+                       [H(0.0, 0.0, "A0", "base", "shaft A0"), H(d, 0.0, "B0", "base", "pin B0")], margin)
     B_.add("base", "base", base, -tb, tb, Placement.fixed(), True, "base plate with both fixed pivots")
     fil = hw.fillet_radius
+    hub_d = bs[("A0", "crank")][0]
+    keyways = ()
+    if machine and hw.drive == "key":
+        k = el.parallel_key(hw.shaft_diameter)
+        keyways = ((0.0, 0.0, round(hub_d, 6), k.b, k.t2),)
     crank = PlateSpec(bosses=((0.0, 0.0, Rh), (a, 0.0, Rb)),
-                      holes=(Hole(0.0, 0.0, round(sbore_d, 6), "shaft A0"), Hole(a, 0.0, round(bore_d, 6), "pin A")),
-                      thickness=t, shape="link", web_width=hw.link_width, fillet=fil)
+                      holes=(H(0.0, 0.0, "A0", "crank", "shaft A0"), H(a, 0.0, "A", "crank", "pin A")),
+                      thickness=t, shape="link", web_width=hw.link_width, fillet=fil, keyways=keyways)
     walker = PlateSpec(bosses=((0.0, 0.0, Rb), (c, 0.0, Rb)),
-                       holes=(Hole(0.0, 0.0, round(bore_d, 6), "pin B0"), Hole(c, 0.0, round(bore_d, 6), "pin B")),
+                       holes=(H(0.0, 0.0, "B0", "walker", "pin B0"), H(c, 0.0, "B", "walker", "pin B")),
                        thickness=t, shape="link", web_width=hw.link_width, fillet=fil)
     cb = [(0.0, 0.0, Rb), (b, 0.0, Rb)]
-    ch = [Hole(0.0, 0.0, round(bore_d, 6), "pin A"), Hole(b, 0.0, round(bore_d, 6), "pin B")]
+    ch = [H(0.0, 0.0, "A", "coupler", "pin A"), H(b, 0.0, "B", "coupler", "pin B")]
     if (u, v) != (0.0, 0.0) and (u, v) != (b, 0.0):
         cb.append((u, v, Rb))
-        ch.append(Hole(u, v, round(bore_d, 6), "tracer"))
+        ch.append(H(u, v, "T", "coupler", "tracer"))
     coupler = PlateSpec(bosses=tuple(cb), holes=tuple(ch), thickness=t, shape="hull")
     for n, spec, desc in (("crank", crank, "input crank A0-A"),
                           ("walker", walker, "walker (rocker) B0-B"),
                           ("coupler", coupler, "coupler A-B with the tracer")):
         B_.add(n, n, spec, z_of[n], t, Placement.on(n), True, desc)
     members = {j: [(n, *z_range(n, z_of)) for n in ms] for j, ms in joins.items()}
+    drive_info = {}
+    feats = {}
+    if machine:
+        feat, drive_info = add_drive(B_, design, joint="A0", link="crank", z_link=z_of["crank"],
+                                     shaft_r=shaft_d / 2, hub_bore=hub_d)
+        members["A0"] = [("base", -tb, 0.0), ("hub_A0", z_of["crank"] - lift, z_of["crank"]),
+                         ("crank", z_of["crank"], z_of["crank"] + t)]
+        feats = feat
+    ring_end = "ring" if rings is not None else "protrusion"
     for j in ("A0", "B0", "A", "B"):
         bottom, top, _, _ = pin_span(j, z_of)
         shaft = j == "A0"
-        B_.pin_stack(j, members[j], diameter=shaft_d if shaft else pin_d,
-                     bore_d=sbore_d if shaft else bore_d, bottom=bottom, top=top,
-                     role="shaft" if shaft else "pin",
-                     description=("input shaft at A0" if shaft else
-                                  "fixed pivot pin B0" if j == "B0" else f"joint pin {j}"),
-                     bare=j in bare, ends=("shaft" if shaft else "protrusion",
-                                           "extension" if ext.get(j) else "protrusion"))
+        f = {}
+        if shaft and machine:
+            f = {k_: (v_[0] - bottom, v_[1] - bottom, *v_[2:]) for k_, v_ in feats.items()}
+            rname, groove = add_shaft_ring(B_, design, joint="A0", base_bottom=-tb)
+            f["grooves"] = ((round(groove[0] - bottom, 6), groove[1], round(groove[2], 6)),)
+        if machine:
+            f["zones"] = pin_zones(design, j, members[j], bottom)
+        top_end = "extension" if ext.get(j) else ("protrusion" if shaft else ring_end)
+        bot_end = "shaft" if shaft else ("protrusion" if j == "B0" else ring_end)
+        name = B_.pin_stack(j, members[j], diameter=shaft_d if shaft else pin_d,
+                            bore_d=sbore_d if shaft else bore_d, bottom=bottom, top=top,
+                            role="shaft" if shaft else "pin",
+                            description=("input shaft at A0" if shaft else
+                                         "fixed pivot pin B0" if j == "B0" else f"joint pin {j}"),
+                            bare=j in bare, ends=(bot_end, top_end), rings=rings,
+                            motion=Placement.on("crank") if shaft and machine else None, features=f)
+        if shaft and machine:
+            B_.join(rname, name, "shaft A0")
+            for part in ("key_A0", "set_screw_A0"):
+                if part in B_.parts:
+                    B_.join(part, name, "drive")
     if has_T:
         bottom, top, _, _ = pin_span("T", z_of)
         B_.pin_stack("T", members["T"], diameter=pin_d, bore_d=bore_d, bottom=bottom, top=top,
                      role="tracer_pin", description=f"tracer pin (stylus, pointing {hw.tracer_pin})",
                      ends=("stylus", "protrusion") if down else ("protrusion", "stylus"))
+    B_.end_length = pp_ring
+    if machine:
+        add_mount_screws(B_, design, "base")
     post = revolved_clearance(B_, pts, design, warnings)
     return Layout(name=design.name, kind="fourbar", parts=B_.parts, pairs=B_.pairs(),
                   layers={"order": list(order), "z": z_of, "min_stack_clearance": worst,
@@ -241,4 +294,4 @@ def fourbar_layout(design) -> Layout:
                           "evaluated": [{"order": order_text(o), "clearance": w, "worst": s_}
                                         for o, w, s_, _, _ in evals], **post},
                   start=design.motion.start, sweep=sweep, warnings=tuple(warnings),
-                  extra={"fits": fit_info(hw)})
+                  extra={"fits": fit_info(hw), **({"drive": drive_info} if drive_info else {})})

@@ -92,6 +92,8 @@ class PlateSpec:
     shape: str = "hull"
     web_width: float = 0.0
     fillet: float = 0.0
+    #: hub keyways (x, y, bore diameter, width, depth beyond the bore): DIN 6885 on +x
+    keyways: tuple[tuple[float, float, float, float, float], ...] = ()
 
     family = "plate"
 
@@ -104,11 +106,23 @@ class PlateSpec:
 
 @dataclass(frozen=True, kw_only=True)
 class PinSpec:
-    """A plain cylindrical pin of ``diameter`` and ``length`` (mm) with end chamfers."""
+    """A turned pin or shaft of ``diameter`` and ``length`` (mm) with end chamfers.
+
+    Machined features, in the pin's own frame (z along the axis from its bottom end):
+    ``grooves`` (z0, width, diameter): DIN 471 ring grooves; ``keyseat`` (z0, z1, width,
+    depth): a DIN 6885 keyseat on +x (form A: rounded ends), depth from the surface;
+    ``flat`` (z0, z1, depth): a D-flat on +x, depth from the surface. ``zones`` notes the ISO
+    286 zone of each length of a stepped pin (z0, z1, zone), for the shop; the solid is turned
+    at ``diameter`` (the running zone's mean; see docs/hardware.md, "Machine elements").
+    """
 
     diameter: float
     length: float
     chamfer: float = 0.2
+    grooves: tuple[tuple[float, float, float], ...] = ()
+    keyseat: tuple[float, ...] = ()
+    flat: tuple[float, ...] = ()
+    zones: tuple[tuple[float, float, str], ...] = ()
 
     family = "pin"
 
@@ -125,6 +139,69 @@ class SpacerSpec:
     length: float
 
     family = "spacer"
+
+    def to_dict(self) -> dict:
+        return {"family": self.family, **asdict(self)}
+
+
+@dataclass(frozen=True, kw_only=True)
+class HubSpec:
+    """A turned hub collar on the input shaft, fixed to the input link (mm): outer diameter,
+    bore, length; a DIN 6885 keyway on +x (width, depth beyond the bore; empty for none); a
+    radial tapped hole on +x at height ``screw_z`` for the set screw (``thread``, tap drill
+    ``tap_d``)."""
+
+    outer_diameter: float
+    bore: float
+    length: float
+    keyway: tuple[float, float] = ()
+    thread: str = ""
+    tap_d: float = 0.0
+    screw_z: float = 0.0
+
+    family = "hub"
+
+    def to_dict(self) -> dict:
+        return {"family": self.family, **asdict(self)}
+
+
+@dataclass(frozen=True, kw_only=True)
+class KeySpec:
+    """A DIN 6885-1 form A parallel key b x h x length (mm) in its shaft's frame: its length
+    along z (0..length), its width b across y (centred), its height h along +x from ``x0``
+    (the keyseat's floor, shaft radius - t1); rounded ends (form A)."""
+
+    b: float
+    h: float
+    length: float
+    x0: float
+    designation: str
+
+    family = "key"
+
+    def to_dict(self) -> dict:
+        return {"family": self.family, **asdict(self)}
+
+
+@dataclass(frozen=True, kw_only=True)
+class StandardSpec:
+    """A bought standard part built by bd_warehouse: ``kind`` "iso4762" (socket head cap screw),
+    "iso4032" (hex nut), "iso7089" (plain washer), "iso4026" (set screw), "din471" (retaining
+    ring, fitted: its bore opened to the groove diameter ``groove_d``); ``size`` ("M4", "6"),
+    ``length`` (screws), ``orient`` "up" (head or top at z = height, shank below), "down"
+    (flipped), or "radial" (axis along +x from ``x0``, centred at z = height / 2).
+    ``designation`` is the order text, e.g. "ISO 4762 M4x16-8.8"."""
+
+    kind: str
+    size: str
+    length: float = 0.0
+    orient: str = "up"
+    x0: float = 0.0
+    groove_d: float = 0.0
+    designation: str = ""
+    at: tuple[float, float] = (0.0, 0.0)      # offset in the frame of the link it rides on
+
+    family = "standard"
 
     def to_dict(self) -> dict:
         return {"family": self.family, **asdict(self)}

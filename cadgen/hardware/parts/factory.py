@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from build123d import Part
 
-from ..specs import GearSpec, PinSpec, PlateSpec, SpacerSpec
+from ..specs import GearSpec, HubSpec, KeySpec, PinSpec, PlateSpec, SpacerSpec, StandardSpec
 
 __all__ = ["make_part", "make_planet", "make_ring"]
 
@@ -36,4 +36,13 @@ def make_part(spec) -> Part:
         return make_spacer(spec)
     if isinstance(spec, GearSpec):
         return make_ring(spec) if spec.kind == "ring" else make_planet(spec)
+    if isinstance(spec, HubSpec):
+        from .elements import make_hub
+        return make_hub(spec)
+    if isinstance(spec, KeySpec):
+        from .elements import make_key
+        return make_key(spec)
+    if isinstance(spec, StandardSpec):
+        from .elements import make_standard
+        return make_standard(spec)
     raise TypeError(f"no builder for {type(spec).__name__}")

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 
-from build123d import Edge, Face, Part, Pos, Vector, Wire, extrude
+from build123d import Box, Edge, Face, Part, Pos, Vector, Wire, extrude
 
 from ..specs import Arc, Line, PlateSpec
 
@@ -42,6 +42,9 @@ def plate_face(spec: PlateSpec) -> Face:
 def make_plate(spec: PlateSpec) -> Part:
     """A flat plate part: outline minus holes, ``0 <= z <= spec.thickness``."""
     part = extrude(plate_face(spec), amount=spec.thickness)
+    for x, y, d, w, depth in spec.keyways:
+        xo = d / 2 + depth
+        part = part - Pos(x + xo / 2, y, spec.thickness / 2) * Box(xo, w, spec.thickness * 1.5)
     if not part.is_valid or part.volume <= 0:
         raise RuntimeError("plate: OCCT produced an invalid solid")
     return part

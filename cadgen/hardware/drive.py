@@ -1,0 +1,135 @@
+"""The input drive and the shaft's axial retention (no CAD): hub collar, key or D-flat, set
+screw, the DIN 471 ring under the base, and the drive's torque capacity.
+
+The input link (four-bar crank at A0, Cardan carrier at O) sits on a turned hub collar below
+it; collar and link together are the hub, ``hardware.hub_length`` long, keyed to the shaft
+(``hardware.drive = "key"``: a DIN 6885-1 form A key, the longest preferred length that fits
+the hub unless ``hardware.key_length`` says, with an ISO 4026 set screw over it in a tapped
+radial hole of the collar) or held by an ISO 4026 set screw on a D-flat (``"dflat"``). The
+shaft turns with the link (its part rides on the link), runs in the base bore (the running fit
+``hardware.fit``) and is held axially by the collar above the base (on its thrust washer) and
+a DIN 471 ring in a groove at the base's bottom face.
+
+Torque capacity (N m, ``layout.json`` ``drive.torque_capacity_Nm``): key: the flank pressure
+``hardware.key_pressure`` on the hub flank (:func:`cadgen.standards.elements.key_torque_capacity`);
+D-flat: the set screw's friction hold (:func:`~cadgen.standards.elements.set_screw_torque_capacity`,
+a lower bound). Imports the standards and the layout's specs and model; no CAD.
+"""
+from __future__ import annotations
+
+from ..errors import DesignError, ParameterError
+from ..standards import elements as el
+from .model import Placement
+from .specs import HubSpec, KeySpec, StandardSpec
+
+__all__ = ["collar_length", "add_drive", "add_shaft_ring"]
+
+#: D-flat depth as a share of the shaft diameter (a D-cut of 0.5 mm on a 6 mm shaft)
+FLAT_SHARE = 0.08
+#: least distance (mm) of a key's end from the hub's faces
+KEY_MARGIN = 0.5
+
+
+def collar_length(hw) -> float:
+    """Length (mm) of the hub collar below the input link."""
+    return hw.hub_length - hw.link_thickness
+
+
+def add_drive(B_, design, *, joint: str, link: str, z_link: float, shaft_r: float,
+              hub_bore: float) -> tuple[dict, dict]:
+    """Add the collar, key and set screw of the input hub of ``link`` at ``joint`` (its frame's
+    origin); returns (the shaft's features in world z: keyseat or flat, the drive's summary)."""
+    hw = design.hardware
+    Lc = collar_length(hw)
+    z0 = z_link - Lc                    # the hub's bottom face (collar)
+    R = hw.hub_diameter / 2
+    d = hw.shaft_diameter
+    ss = hw.set_screw
+    tap = el.tap_drill(ss, "hardware.set_screw")
+    major = el.thread_major(ss)
+    place = Placement.on(link)
+    info = {"kind": hw.drive, "joint": joint, "hub_length_mm": hw.hub_length,
+            "hub_fit": hw.hub_fit}
+    try:
+        if hw.drive == "key":
+            k = el.parallel_key(d, "hardware.shaft_diameter")
+            lengths = [x for x in el.key_lengths(k.b) if x <= hw.hub_length - 2 * KEY_MARGIN + 1e-9]
+            if hw.key_length == "auto" and not lengths:
+                raise DesignError("hardware.hub_length",
+                                  f"{hw.hub_length:g} mm holds no DIN 6885 {k.b:g}x{k.h:g} key with "
+                                  f"{KEY_MARGIN:g} mm at each end (shortest {el.key_lengths(k.b)[0]} mm)")
+            L = float(lengths[-1] if hw.key_length == "auto" else hw.key_length)
+            zk = z0 + (hw.hub_length - L) / 2          # the key centred in the hub
+            # every size at the middle of its zone: key h9 (width and height), keyseat depth
+            # t1 + 0.05 and keyway depth t2 + 0.05 (DIN 6885: +0.1); the key floats in the middle
+            # of its radial play (the set screw closes it), its width at h9 mean in keyways
+            # modelled at JS9 mean (= b); see docs/hardware.md
+            it9 = 0.025 if k.b <= 3 else 0.030
+            kb, kh = k.b - it9 / 2, k.h - it9 / 2
+            t1, t2 = k.t1 + 0.05, k.t2 + 0.05
+            x_floor = shaft_r - t1
+            x_roof = hub_bore / 2 + t2
+            x0 = x_floor + (x_roof - x_floor - kh) / 2
+            # the key's length at its h14 mean in a keyseat of the nominal length
+            it14 = next(v for lim, v in ((3, 0.25), (6, 0.30), (10, 0.36), (18, 0.43), (30, 0.52),
+                                         (50, 0.62), (80, 0.74), (1e9, 0.87)) if L <= lim)
+            Lm = L - it14 / 2
+            name = f"key_{joint}"
+            B_.add(name, "key", KeySpec(b=round(kb, 6), h=round(kh, 6), length=round(Lm, 6),
+                                        x0=round(x0, 6), designation=k.designation(L)),
+                   zk + (L - Lm) / 2, Lm, place, False, f"DIN 6885 parallel key of the hub at {joint}")
+            B_.join(name, link, "drive")
+            shaft_feature = {"keyseat": (zk, zk + L, k.b, t1)}
+            keyway = (k.b, t2)
+            x_screw = x_roof    # the set screw's point at the keyway's roof, over the key
+            cap = el.key_torque_capacity(k, L, hw.key_pressure)
+            info.update({"key": k.designation(L), "key_length_mm": L,
+                         "torque_capacity_Nm": cap,
+                         "basis": f"T = p (h - t1) (l - b) d / 2 with p = hardware.key_pressure "
+                                  f"{hw.key_pressure:g} N/mm^2 on the hub flank (DIN 6892 method C)"})
+        else:
+            depth = round(FLAT_SHARE * d, 1)
+            shaft_feature = {"flat": (z0, z_link + hw.link_thickness, depth)}
+            keyway = ()
+            x_screw = shaft_r - depth
+            cap, F = el.set_screw_torque_capacity(ss, d)
+            info.update({"flat_depth_mm": depth, "torque_capacity_Nm": cap,
+                         "basis": f"friction of the {ss} set screw on the flat: clamp force "
+                                  f"{F:.0f} N (half the ISO 898-5 45H test torque, nut factor 0.2), "
+                                  f"mu 0.15, at the shaft radius (a lower bound: the flat's form "
+                                  f"lock is not counted)"})
+        Ls = el.standard_length("iso4026", ss, 0.5 * (R - x_screw), R - x_screw, "hardware.set_screw")
+    except ParameterError as exc:
+        raise DesignError(exc.param, exc.message) from None
+    screw_z = Lc / 2
+    hub = HubSpec(outer_diameter=hw.hub_diameter, bore=round(hub_bore, 6), length=round(Lc, 6),
+                  keyway=keyway, thread=ss, tap_d=tap, screw_z=round(screw_z, 6))
+    B_.add(f"hub_{joint}", "hub", hub, z0, Lc, place, True, f"hub collar of the {link} at {joint}")
+    B_.join(f"hub_{joint}", link, "drive")
+    if hw.drive == "key":
+        B_.join(f"key_{joint}", f"hub_{joint}", "drive")
+    sname = f"set_screw_{joint}"
+    B_.add(sname, "set_screw", StandardSpec(kind="iso4026", size=ss, length=Ls, orient="radial",
+                                             x0=round(x_screw, 6),
+                                             designation=f"ISO 4026 {ss}x{Ls:g}-45H"),
+           z0 + screw_z - major / 2, major, place, False, f"set screw of the hub at {joint}")
+    B_.join(sname, f"hub_{joint}", "drive")
+    if hw.drive == "key":
+        B_.join(sname, f"key_{joint}", "drive")
+    info["set_screw"] = f"ISO 4026 {ss}x{Ls:g}-45H"
+    return shaft_feature, info
+
+
+def add_shaft_ring(B_, design, *, joint: str, base_bottom: float):
+    """The DIN 471 ring holding the shaft axially under the base; returns its groove
+    (z0 world, width, diameter)."""
+    hw = design.hardware
+    g = el.ring_groove(hw.shaft_diameter, "hardware.shaft_diameter")
+    g0 = base_bottom - g.m
+    name = f"ring_{joint}_base"
+    B_.add(name, "ring_clip", StandardSpec(kind="din471", size=f"{g.d1:g}", groove_d=g.d2,
+                                           designation=g.designation),
+           g0 + (g.m - g.s) / 2, g.s, Placement.point(joint), True,
+           f"retaining ring holding the shaft at {joint} under the base")
+    B_.join(name, "base", f"shaft {joint}")
+    return name, (g0, g.m, g.groove_mean)

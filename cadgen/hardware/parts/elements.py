@@ -1,0 +1,119 @@
+"""Machine elements: the input hub collar, the DIN 6885 key, and the bought standard parts
+(screws, nuts, washers, set screws, retaining rings) built by bd_warehouse.
+
+bd_warehouse 0.4 builds the standard parts from the standards' tables it ships; its
+``simple=True`` forms (no helical thread: the threaded length is a cylinder at the thread's
+minor diameter) keep the assembly and the motion check fast, and put a screw's thread inside
+a tapped hole modelled at its tap drill. A DIN 471 ring is built fitted: its bore opened to the
+groove diameter (bd_warehouse models the free ring, whose bore is smaller than the groove).
+Every part is moved so its material lies on 0 <= z <= height in its own frame (see
+:mod:`cadgen.hardware.layout`). Sees plain specs only.
+"""
+from __future__ import annotations
+
+from build123d import Box, Cylinder, Part, Pos, Rot
+
+from ..specs import HubSpec, KeySpec, StandardSpec
+
+__all__ = ["make_hub", "make_key", "make_standard", "standard_height"]
+
+
+def _valid(part, what: str) -> Part:
+    part = part if isinstance(part, Part) else Part(part.wrapped)
+    if not part.is_valid or part.volume <= 0 or len(part.solids()) != 1:
+        raise RuntimeError(f"{what}: OCCT produced an invalid solid")
+    return part
+
+
+def key_plan_solid(length: float, b: float, h: float, x0: float) -> Part:
+    """Form A key (rounded ends) with its length on z (0..length), width b on y, height h on
+    +x from x0."""
+    r = b / 2
+    core = Pos(x0 + h / 2, 0, length / 2) * Box(h, b, max(length - b, 1e-6))
+    ends = [Pos(x0 + h / 2, 0, z) * Rot(0, 90, 0) * Cylinder(r, h) for z in (r, length - r)]
+    return core + ends[0] + ends[1]
+
+
+def make_key(spec: KeySpec) -> Part:
+    return _valid(key_plan_solid(spec.length, spec.b, spec.h, spec.x0), "key")
+
+
+def make_hub(spec: HubSpec) -> Part:
+    """The hub collar: a tube with the hub keyway (+x) and the radial tapped hole (+x)."""
+    L = spec.length
+    part = Pos(0, 0, L / 2) * Cylinder(spec.outer_diameter / 2, L)
+    part = part - Pos(0, 0, L / 2) * Cylinder(spec.bore / 2, L * 1.5)
+    if spec.keyway:
+        w, depth = spec.keyway
+        r = spec.bore / 2
+        x_out = r + depth
+        part = part - Pos(x_out / 2, 0, L / 2) * Box(x_out, w, L * 1.5)
+    if spec.thread:
+        R = spec.outer_diameter / 2
+        part = part - Pos(R / 2, 0, spec.screw_z) * Rot(0, 90, 0) * Cylinder(spec.tap_d / 2, R * 1.2)
+    return _valid(part, "hub")
+
+
+def _bd(spec: StandardSpec):
+    from bd_warehouse.fastener import HexNut, PlainWasher, SetScrew, SocketHeadCapScrew
+
+    from ...standards.elements import thread_of
+    if spec.kind == "iso4762":
+        return SocketHeadCapScrew(thread_of(spec.size), spec.length, "iso4762", simple=True)
+    if spec.kind == "iso4032":
+        return HexNut(thread_of(spec.size), "iso4032", simple=True)
+    if spec.kind == "iso7089":
+        return PlainWasher(spec.size, "iso7089")
+    if spec.kind == "iso4026":
+        return SetScrew(thread_of(spec.size), spec.length, "iso4026", simple=True)
+    if spec.kind == "din471":
+        from bd_warehouse.retaining_ring import ExternalSnapRing
+
+        class FittedRing(ExternalSnapRing):
+            """The ring opened onto its groove: bore d3 = the groove diameter."""
+
+            @classmethod
+            def parameters(cls, size):
+                p = dict(super().parameters(size))
+                p["d3"] = spec.groove_d
+                return p
+        return FittedRing(spec.size)
+    raise TypeError(f"no standard part {spec.kind!r}")
+
+
+def make_standard(spec: StandardSpec) -> Part:
+    """A bd_warehouse standard part, moved to 0 <= z <= height (or laid radially on +x)."""
+    p = Part(_bd(spec).wrapped)
+    bb = p.bounding_box()
+    if spec.orient == "radial":
+        # axis z -> +x: the shank's tip at x0, the head (or the socket end) outward
+        from ...standards.elements import thread_major
+        p = Rot(0, -90, 0) * p
+        bb = p.bounding_box()
+        p = Pos(spec.x0 - bb.min.X, 0, thread_major(spec.size) / 2 - (bb.min.Z + bb.max.Z) / 2) * p
+    elif spec.orient == "down":
+        p = Rot(180, 0, 0) * p
+        bb = p.bounding_box()
+        p = Pos(0, 0, -bb.min.Z) * p
+    else:
+        p = Pos(0, 0, -bb.min.Z) * p
+    if tuple(spec.at) != (0.0, 0.0):
+        p = Pos(spec.at[0], spec.at[1], 0) * p
+    return _valid(p, spec.kind)
+
+
+def standard_height(spec: StandardSpec) -> float:
+    """The part's z extent (mm) as built, without building it: from the standard's table."""
+    from ...standards import elements as el
+    if spec.kind == "iso4762":
+        return spec.length + el.screw_head(spec.size).k
+    if spec.kind == "iso4032":
+        return el.nut(spec.size)[0]
+    if spec.kind == "iso7089":
+        return el.washer(spec.size)[2]
+    if spec.kind == "iso4026":
+        return el.thread_major(spec.size) if spec.orient == "radial" else spec.length
+    if spec.kind == "din471":
+        return el.ring_groove(float(spec.size)).s
+    raise TypeError(spec.kind)
+
