@@ -50,13 +50,12 @@ def cardan_layout(design) -> Layout:
     wall = hw.min_wall
     warnings = []
     bs = bore_sizes(design)
-    machine = hw.joint != "plain"
     rings = el.ring_groove(hw.pin_diameter, "hardware.pin_diameter") if hw.joint == "pin_ring" else None
 
     def H(x, y, joint, member, role):
         return bore_hole(hw, x, y, bs[(joint, member)][0], role, joint, member, design)
 
-    z_car = g + (collar_length(hw) if machine else 0.0)
+    z_car = g + collar_length(hw)   # the input hub's collar below the carrier
     z_gear = z_car + t + g
     z_plate = z_gear + fw + g
     # ---- ring gear with its flange on spacers
@@ -78,21 +77,20 @@ def cardan_layout(design) -> Layout:
     e = abs(e_vec)
     screw = hw.plate_screw_diameter
     rs = bore_d / 2 + wall + screw / 2
-    if machine:
-        # the screw heads must clear the retaining ring on the planet pin
-        head = el.screw_head(hw.plate_screw, "hardware.plate_screw")
-        r_ring = rings.d4 / 2 if rings is not None else hw.spacer_diameter / 2
-        rs = max(rs, r_ring + head.dk / 2 + design.checks.min_clearance + 2 * design.checks.mesh_linear)
-        if rs + screw / 2 + wall > pair.planet.root_radius - max(lk.module, 1.0):
-            raise DesignError("hardware.plate_screw",
-                              f"{hw.plate_screw} screws at {rs:.3g} mm from the planet pin (clear of its "
-                              f"retaining ring) leave too little material under the planet root circle "
-                              f"({2 * pair.planet.root_radius:.4g} mm): a smaller screw or pin")
+    # the screw heads must clear the retaining ring on the planet pin
+    head = el.screw_head(hw.plate_screw, "hardware.plate_screw")
+    r_ring = rings.d4 / 2 if rings is not None else hw.spacer_diameter / 2
+    rs = max(rs, r_ring + head.dk / 2 + design.checks.min_clearance + 2 * design.checks.mesh_linear)
+    if rs + screw / 2 + wall > pair.planet.root_radius - max(lk.module, 1.0):
+        raise DesignError("hardware.plate_screw",
+                          f"{hw.plate_screw} screws at {rs:.3g} mm from the planet pin (clear of its "
+                          f"retaining ring) leave too little material under the planet root circle "
+                          f"({2 * pair.planet.root_radius:.4g} mm): a smaller screw or pin")
     arm = math.atan2(e_vec.imag, e_vec.real) if e > 0 else 0.0
     screws = tuple(Hole(round(rs * math.cos(arm + s), 9), round(rs * math.sin(arm + s), 9), screw, "plate screw")
                    for s in (math.pi / 2, -math.pi / 2))
     tapped = tuple(Hole(h.x, h.y, el.tap_drill(hw.plate_screw, "hardware.plate_screw"), "plate screw",
-                        kind="tap", thread=hw.plate_screw) for h in screws) if machine else screws
+                        kind="tap", thread=hw.plate_screw) for h in screws)
     planet_params = dict(module=lk.module, teeth=lk.ring_teeth // 2, face_width=fw,
                          bore_diameter=round(bore_d, 6), pressure_angle_deg=gt.pressure_angle_deg,
                          backlash=th_p, profile_shift=gt.profile_shift,
@@ -102,7 +100,7 @@ def cardan_layout(design) -> Layout:
     # ---- carrier: hub at O, arm to the planet pin
     hub_d = bs[("O", "carrier")][0]
     keyways = ()
-    if machine and hw.drive == "key":
+    if hw.drive == "key":
         k = el.parallel_key(hw.shaft_diameter)
         keyways = ((0.0, 0.0, round(hub_d, 6), k.b, k.t2),)
     carrier = PlateSpec(bosses=((0.0, 0.0, Rh), (r, 0.0, Rb)),
@@ -151,29 +149,25 @@ def cardan_layout(design) -> Layout:
            "tracer plate fixed to the planet")
     B_.join("planet", "tracer_plate", "plate screws")
     ext = hw.pin_extension
-    o_members = [("base", -tb, 0.0), ("carrier", z_car, z_car + t)]
     o_bottom = -tb - hw.shaft_extension
-    f_o, drive_info = {}, {}
-    if machine:
-        feat, drive_info = add_drive(B_, design, joint="O", link="carrier", z_link=z_car,
-                                     shaft_r=shaft_d / 2, hub_bore=hub_d)
-        o_members = [("base", -tb, 0.0), ("hub_O", z_car - collar_length(hw), z_car),
-                     ("carrier", z_car, z_car + t)]
-        f_o = {k_: (v_[0] - o_bottom, v_[1] - o_bottom, *v_[2:]) for k_, v_ in feat.items()}
-        rname, groove = add_shaft_ring(B_, design, joint="O", base_bottom=-tb)
-        f_o["grooves"] = ((round(groove[0] - o_bottom, 6), groove[1], round(groove[2], 6)),)
-        f_o["zones"] = pin_zones(design, "O", o_members, o_bottom)
+    feat, drive_info = add_drive(B_, design, joint="O", link="carrier", z_link=z_car,
+                                 shaft_r=shaft_d / 2, hub_bore=hub_d)
+    o_members = [("base", -tb, 0.0), ("hub_O", z_car - collar_length(hw), z_car),
+                 ("carrier", z_car, z_car + t)]
+    f_o = {k_: (v_[0] - o_bottom, v_[1] - o_bottom, *v_[2:]) for k_, v_ in feat.items()}
+    rname, groove = add_shaft_ring(B_, design, joint="O", base_bottom=-tb)
+    f_o["grooves"] = ((round(groove[0] - o_bottom, 6), groove[1], round(groove[2], 6)),)
+    f_o["zones"] = pin_zones(design, "O", o_members, o_bottom)
     sname = B_.pin_stack("O", o_members, diameter=shaft_d,
                          bore_d=sbore_d, bottom=o_bottom,
                          top=z_car + t + pp + ext.get("O", 0.0), role="shaft",
                          description="input shaft at the ring centre",
                          ends=("shaft", "extension" if ext.get("O") else "protrusion"),
-                         motion=Placement.on("carrier") if machine else None, features=f_o)
-    if machine:
-        B_.join(rname, sname, "shaft O")
-        for part in ("key_O", "set_screw_O"):
-            if part in B_.parts:
-                B_.join(part, sname, "drive")
+                         motion=Placement.on("carrier"), features=f_o)
+    B_.join(rname, sname, "shaft O")
+    for part in ("key_O", "set_screw_O"):
+        if part in B_.parts:
+            B_.join(part, sname, "drive")
     a_members = [("carrier", z_car, z_car + t), ("planet", z_gear, z_gear + fw),
                  ("tracer_plate", z_plate, z_plate + t)]
     top_end = "extension" if ext.get("A") else ("ring" if rings is not None else "protrusion")
@@ -181,14 +175,13 @@ def cardan_layout(design) -> Layout:
     B_.pin_stack("A", a_members, diameter=pin_d, bore_d=bore_d,
                  bottom=z_car - pp, top=a_top,
                  description="planet pin", ends=("protrusion", top_end), rings=rings,
-                 features={"zones": pin_zones(design, "A", a_members, z_car - pp)} if machine else None)
-    if machine:
-        B_.end_length = rings.end_length if rings is not None else pp
-        add_ring_bolts(B_, design, bolts, z_flange_top=z_gear + gt.flange_thickness,
-                       spacer_names=[f"ring_spacer_{i + 1}" for i in range(nb)])
-        add_plate_screws(B_, design, screws, z_plate_top=z_plate + t, plate="tracer_plate",
-                         planet="planet", depth_most=fw)
-        add_mount_screws(B_, design, "base")
+                 features={"zones": pin_zones(design, "A", a_members, z_car - pp)})
+    B_.end_length = rings.end_length if rings is not None else pp
+    add_ring_bolts(B_, design, bolts, z_flange_top=z_gear + gt.flange_thickness,
+                   spacer_names=[f"ring_spacer_{i + 1}" for i in range(nb)])
+    add_plate_screws(B_, design, screws, z_plate_top=z_plate + t, plate="tracer_plate",
+                     planet="planet", depth_most=fw)
+    add_mount_screws(B_, design, "base")
     if e > 0:
         B_.pin_stack("T", [("tracer_plate", z_plate, z_plate + t)], diameter=pin_d, bore_d=bore_d,
                      bottom=z_plate - pp, top=z_plate + t + hw.tracer_pin_length,
@@ -203,7 +196,7 @@ def cardan_layout(design) -> Layout:
                   layers={"order": ["carrier", "gears", "tracer_plate"],
                           "z": {"carrier": z_car, "gears": z_gear, "tracer_plate": z_plate}, **post},
                   start=design.motion.start, sweep=(0.0, 2 * math.pi), warnings=tuple(warnings),
-                  extra={"fits": fit_info(hw), **({"drive": drive_info} if drive_info else {}),
+                  extra={"fits": fit_info(hw), "drive": drive_info,
                          "planet_phase": planet_phase(design),
                          "tracer_local": [e_vec.real, e_vec.imag],
                          "gear_pair": {"centre_distance": res.centre_distance, "backlash": res.backlash,

@@ -46,7 +46,7 @@ def add_drive(B_, design, *, joint: str, link: str, z_link: float, shaft_r: floa
     d = hw.shaft_diameter
     ss = hw.set_screw
     tap = el.tap_drill(ss, "hardware.set_screw")
-    major = el.thread_major(ss)
+    minor = el.thread_minor(ss)    # bd_warehouse's simple set screw: its thread at D1
     place = Placement.on(link)
     info = {"kind": hw.drive, "joint": joint, "hub_length_mm": hw.hub_length,
             "hub_fit": hw.hub_fit}
@@ -112,7 +112,7 @@ def add_drive(B_, design, *, joint: str, link: str, z_link: float, shaft_r: floa
     B_.add(sname, "set_screw", StandardSpec(kind="iso4026", size=ss, length=Ls, orient="radial",
                                              x0=round(x_screw, 6),
                                              designation=f"ISO 4026 {ss}x{Ls:g}-45H"),
-           z0 + screw_z - major / 2, major, place, False, f"set screw of the hub at {joint}")
+           z0 + screw_z - minor / 2, minor, place, False, f"set screw of the hub at {joint}")
     B_.join(sname, f"hub_{joint}", "drive")
     if hw.drive == "key":
         B_.join(sname, f"key_{joint}", "drive")

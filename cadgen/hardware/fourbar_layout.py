@@ -75,8 +75,7 @@ def fourbar_layout(design) -> Layout:
     bore_d, pin_d = fitted(hw, hw.pin_diameter)
     sbore_d, shaft_d = fitted(hw, hw.shaft_diameter)
     bs = bore_sizes(design)     # every bore from its own interface's fit
-    machine = hw.joint != "plain"
-    lift = collar_length(hw) if machine else 0.0   # the input hub's collar below the crank
+    lift = collar_length(hw)   # the input hub's collar below the crank
     rings = el.ring_groove(hw.pin_diameter, "hardware.pin_diameter") if hw.joint == "pin_ring" else None
     t, g = hw.link_thickness, hw.layer_gap
     Rb, Rh = hw.boss_diameter / 2, hw.hub_diameter / 2
@@ -225,7 +224,7 @@ def fourbar_layout(design) -> Layout:
     fil = hw.fillet_radius
     hub_d = bs[("A0", "crank")][0]
     keyways = ()
-    if machine and hw.drive == "key":
+    if hw.drive == "key":
         k = el.parallel_key(hw.shaft_diameter)
         keyways = ((0.0, 0.0, round(hub_d, 6), k.b, k.t2),)
     crank = PlateSpec(bosses=((0.0, 0.0, Rh), (a, 0.0, Rb)),
@@ -245,25 +244,20 @@ def fourbar_layout(design) -> Layout:
                           ("coupler", coupler, "coupler A-B with the tracer")):
         B_.add(n, n, spec, z_of[n], t, Placement.on(n), True, desc)
     members = {j: [(n, *z_range(n, z_of)) for n in ms] for j, ms in joins.items()}
-    drive_info = {}
-    feats = {}
-    if machine:
-        feat, drive_info = add_drive(B_, design, joint="A0", link="crank", z_link=z_of["crank"],
-                                     shaft_r=shaft_d / 2, hub_bore=hub_d)
-        members["A0"] = [("base", -tb, 0.0), ("hub_A0", z_of["crank"] - lift, z_of["crank"]),
-                         ("crank", z_of["crank"], z_of["crank"] + t)]
-        feats = feat
+    feats, drive_info = add_drive(B_, design, joint="A0", link="crank", z_link=z_of["crank"],
+                                  shaft_r=shaft_d / 2, hub_bore=hub_d)
+    members["A0"] = [("base", -tb, 0.0), ("hub_A0", z_of["crank"] - lift, z_of["crank"]),
+                     ("crank", z_of["crank"], z_of["crank"] + t)]
     ring_end = "ring" if rings is not None else "protrusion"
     for j in ("A0", "B0", "A", "B"):
         bottom, top, _, _ = pin_span(j, z_of)
         shaft = j == "A0"
         f = {}
-        if shaft and machine:
+        if shaft:
             f = {k_: (v_[0] - bottom, v_[1] - bottom, *v_[2:]) for k_, v_ in feats.items()}
             rname, groove = add_shaft_ring(B_, design, joint="A0", base_bottom=-tb)
             f["grooves"] = ((round(groove[0] - bottom, 6), groove[1], round(groove[2], 6)),)
-        if machine:
-            f["zones"] = pin_zones(design, j, members[j], bottom)
+        f["zones"] = pin_zones(design, j, members[j], bottom)
         top_end = "extension" if ext.get(j) else ("protrusion" if shaft else ring_end)
         bot_end = "shaft" if shaft else ("protrusion" if j == "B0" else ring_end)
         name = B_.pin_stack(j, members[j], diameter=shaft_d if shaft else pin_d,
@@ -272,8 +266,8 @@ def fourbar_layout(design) -> Layout:
                             description=("input shaft at A0" if shaft else
                                          "fixed pivot pin B0" if j == "B0" else f"joint pin {j}"),
                             bare=j in bare, ends=(bot_end, top_end), rings=rings,
-                            motion=Placement.on("crank") if shaft and machine else None, features=f)
-        if shaft and machine:
+                            motion=Placement.on("crank") if shaft else None, features=f)
+        if shaft:
             B_.join(rname, name, "shaft A0")
             for part in ("key_A0", "set_screw_A0"):
                 if part in B_.parts:
@@ -284,8 +278,7 @@ def fourbar_layout(design) -> Layout:
                      role="tracer_pin", description=f"tracer pin (stylus, pointing {hw.tracer_pin})",
                      ends=("stylus", "protrusion") if down else ("protrusion", "stylus"))
     B_.end_length = pp_ring
-    if machine:
-        add_mount_screws(B_, design, "base")
+    add_mount_screws(B_, design, "base")
     post = revolved_clearance(B_, pts, design, warnings)
     return Layout(name=design.name, kind="fourbar", parts=B_.parts, pairs=B_.pairs(),
                   layers={"order": list(order), "z": z_of, "min_stack_clearance": worst,
@@ -294,4 +287,4 @@ def fourbar_layout(design) -> Layout:
                           "evaluated": [{"order": order_text(o), "clearance": w, "worst": s_}
                                         for o, w, s_, _, _ in evals], **post},
                   start=design.motion.start, sweep=sweep, warnings=tuple(warnings),
-                  extra={"fits": fit_info(hw), **({"drive": drive_info} if drive_info else {})})
+                  extra={"fits": fit_info(hw), "drive": drive_info})

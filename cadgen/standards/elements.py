@@ -33,7 +33,7 @@ __all__ = ["data_dir", "table", "thread_of", "screw_head", "nut", "washer", "set
            "ring_groove", "parallel_key", "key_lengths", "tap_drill", "clearance_hole",
            "screw_lengths", "standard_length", "shoulder_screw", "nearest", "Key", "RingGroove",
            "key_torque_capacity", "set_screw_torque_capacity", "SET_SCREW_TEST_TORQUE",
-           "KEY_PRESSURE", "thread_major"]
+           "KEY_PRESSURE", "thread_major", "thread_minor"]
 
 
 @functools.cache
@@ -291,5 +291,13 @@ def set_screw_torque_capacity(size: str, d: float, mu: float = 0.15, share: floa
 
 
 def thread_major(size: str) -> float:
+    """Nominal (major) diameter d (mm) of a metric size."""
     return float(str(size).lstrip("M"))
+
+
+def thread_minor(size: str) -> float:
+    """Basic minor diameter D1 = d - 1.082532 P (ISO 724) of a metric coarse thread (mm): the
+    diameter bd_warehouse's simple (thread-less) screws are modelled at."""
+    pitch = float(thread_of(size).split("-")[1])
+    return thread_major(size) - 1.082532 * pitch
 

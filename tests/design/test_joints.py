@@ -7,16 +7,33 @@ from cadgen.design.tables import fitted
 
 
 def test_hoeken_play_at_the_three_bases():
-    d = load_design("designs/hoeken.toml")  # H7/g6, pin 4 mm, shaft 6 mm
-    # ISO 286-2, over 3 up to and including 6 mm (pin and shaft): H7 = 0..+12 um, g6 = -12..-4 um
+    d = load_design("designs/hoeken.toml")  # H7/g6 running, H7/p6 pressed, H7/k6 hub; 4 / 6 mm
+    # ISO 286-2, over 3 up to and including 6 mm (pin and shaft): H7 = 0..+12 um, g6 = -12..-4 um,
+    # p6 = +12..+20 um; over 3 up to and including 6 mm k6 = +1..+9 um (shaft 6 mm)
     worst = joint_play(d, "least_material")
-    assert worst["A"] == pytest.approx(2 * 0.024 / 2)
-    assert worst["T"] == pytest.approx(0.024 / 2)
-    assert worst["A0"] == pytest.approx(2 * 0.024 / 2)
+    assert worst["A"] == pytest.approx(2 * 0.024 / 2)     # a floating pin: two running fits
+    assert worst["T"] == pytest.approx(0.0)               # the stylus pressed: 12 - 12 = 0 um
+    assert worst["B0"] == pytest.approx(0.024 / 2)        # pressed in the base, the walker runs
+    assert worst["A0"] == pytest.approx(0.024 / 2 + 0.011 / 2)   # base bore g6 + hub k6 (12 - 1)
     least = joint_play(d, "maximum_material")
     assert least["B"] == pytest.approx(0.004)
     bore, pin = fitted(d.hardware, 4.0)
-    assert joint_play(d, "mean")["B0"] == pytest.approx(bore - pin)
+    assert joint_play(d, "mean")["A"] == pytest.approx(bore - pin)
+
+
+def test_roles_per_joint_kind():
+    """With machine elements the base pivot pin, the planet pin (in the carrier) and the stylus
+    are pressed, the input hub sits on its shaft with the hub fit; "plain" keeps one fit."""
+    d = load_design("designs/hoeken.toml")
+    by = {(i.joint, i.member): i for i in interfaces(d)}
+    assert (by[("B0", "base")].role, by[("B0", "base")].fit) == ("fixed", "H7/p6")
+    assert by[("B0", "base")].interferes and by[("B0", "base")].max_clearance == pytest.approx(0.0)
+    assert (by[("A0", "crank")].role, by[("A0", "crank")].fit) == ("fixed", "H7/k6")
+    assert {by[k].role for k in [("A0", "base"), ("B0", "walker"), ("A", "crank"), ("A", "coupler"),
+                                 ("B", "walker"), ("B", "coupler")]} == {"turning"}
+    assert not any(i.interferes for i in interfaces(d) if i.role == "turning")
+    p = load_design("designs/hoeken.toml", {"hardware.joint": "plain"})
+    assert {i.fit for i in interfaces(p)} == {"H7/g6"}
 
 
 def test_cardan_joints_and_roles():
@@ -24,8 +41,10 @@ def test_cardan_joints_and_roles():
     itf = interfaces(d)
     assert [(i.joint, i.member) for i in itf] == [("O", "base"), ("O", "carrier"), ("A", "carrier"),
                                                   ("A", "planet"), ("T", "tracer_plate")]
-    assert {i.role for i in itf if i.joint != "T"} == {"turning"}
-    assert not any(i.interferes for i in itf)
+    roles = {(i.joint, i.member): i.role for i in itf}
+    assert [k for k, r in roles.items() if r == "fixed"] == [("O", "carrier"), ("A", "carrier"),
+                                                             ("T", "tracer_plate")]
+    assert not any(i.interferes for i in itf if i.role == "turning")
 
 
 def test_a_transition_fit_interferes_at_maximum_material():

@@ -277,7 +277,10 @@ def test_layer_order_is_honoured():
                     {"hardware.layer_order": ["walker", "coupler", "crank"]})
     L = layout(d)
     t, g = d.hardware.link_thickness, d.hardware.layer_gap
-    assert [L.parts[n].z for n in ("walker", "coupler", "crank")] == pytest.approx([g, g + t + g, g + 2 * (t + g)])
+    lift = d.hardware.hub_length - t    # the input hub's collar under the crank lifts every link
+    assert [L.parts[n].z for n in ("walker", "coupler", "crank")] == pytest.approx(
+        [g + lift, g + t + g + lift, g + 2 * (t + g) + lift])
+    assert L.parts["hub_A0"].z + L.parts["hub_A0"].height == pytest.approx(L.parts["crank"].z)
     assert L.layers["order"] == ["walker", "coupler", "crank"] != auto.layers["order"]
     assert len(L.layers["evaluated"]) == 1 and len(auto.layers["evaluated"]) == 6
     # the shaft A0 reaches the crank on top: it crosses walker and coupler layers
@@ -293,15 +296,17 @@ def test_layer_order_is_honoured():
 
 
 def test_pin_ends_facing_in_one_gap_name_pin_protrusion():
-    """rau: the tracer pin's lower end and the A0 shaft's upper end protrude into one 1 mm gap
-    and pass over each other: 2 x 0.5 + 0.2 > 1 is refused, naming the key and what to set."""
-    d = load_design(ROOT / "designs" / "rau.toml", {"hardware.pin_protrusion": 0.5})
+    """rau with plain pins in 1 mm gaps: the tracer pin's lower end and the A0 shaft's upper end
+    protrude into one gap and pass over each other: 2 x 0.5 + 0.2 > 1 is refused, naming the key
+    and what to set."""
+    d = load_design(ROOT / "designs" / "rau.toml", {"hardware.pin_protrusion": 0.5, "hardware.joint": "plain",
+                                                    "hardware.layer_gap": 1.0})
     with pytest.raises(DesignError, match=r"hardware\.pin_protrusion.*shaft_A0 and tracer_pin_T"
                                           r".*set hardware\.pin_protrusion <= 0\.39 or hardware\.layer_gap >= 1\.22"):
         layout(d)
     # independent: the two ends really face each other across the gap and the paths cross
     L = layout(load_design(ROOT / "designs" / "rau.toml"))
-    hw = d.hardware
+    hw = load_design(ROOT / "designs" / "rau.toml").hardware
     sh, tp = L.parts["shaft_A0"], L.parts["tracer_pin_T"]
     assert tp.z - (sh.z + sh.height) == pytest.approx(hw.layer_gap - 2 * 0.3)
     T = d.mechanism().motion(np.linspace(d.motion.start, d.motion.end, 721)).tracer.position

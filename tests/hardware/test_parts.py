@@ -47,6 +47,9 @@ def test_flat_part_volume_matches_outline(stem):
             x, y = poly[:, 0], poly[:, 1]
             area = 0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)
             area -= sum(math.pi * h.d ** 2 / 4 for h in spec.holes)
+            for _, _, d, w, depth in spec.keyways:   # the keyway beyond its bore, by integration
+                r, a = d / 2, w / 2
+                area -= w * (r + depth) - (a * math.sqrt(r * r - a * a) + r * r * math.asin(a / r))
             assert part.volume == pytest.approx(area * spec.thickness, rel=2e-4), name
         elif isinstance(spec, SpacerSpec):
             v = math.pi / 4 * (spec.outer_diameter ** 2 - spec.inner_diameter ** 2) * spec.length
@@ -109,8 +112,8 @@ def test_cardan_gears_as_designed():
     bb = planet.bounding_box()
     assert max(bb.max.X, bb.max.Y) <= g.tip_radius + 1e-6
     assert max(bb.max.X, bb.max.Y) > g.tip_radius - kp["module"]
-    # the plate screw holes go through the planet
-    assert len(_bore_centres(planet, design.hardware.plate_screw_diameter)) == 2
+    # the plate screws' tapped holes (tap drill, ISO 2306: M2.5 -> 2.05 mm) go through the planet
+    assert len(_bore_centres(planet, 2.05)) == 2
 
 
 def test_planet_meshes_at_start_pose():

@@ -87,10 +87,9 @@ def make_standard(spec: StandardSpec) -> Part:
     bb = p.bounding_box()
     if spec.orient == "radial":
         # axis z -> +x: the shank's tip at x0, the head (or the socket end) outward
-        from ...standards.elements import thread_major
         p = Rot(0, -90, 0) * p
         bb = p.bounding_box()
-        p = Pos(spec.x0 - bb.min.X, 0, thread_major(spec.size) / 2 - (bb.min.Z + bb.max.Z) / 2) * p
+        p = Pos(spec.x0 - bb.min.X, 0, -bb.min.Z) * p
     elif spec.orient == "down":
         p = Rot(180, 0, 0) * p
         bb = p.bounding_box()
@@ -112,7 +111,7 @@ def standard_height(spec: StandardSpec) -> float:
     if spec.kind == "iso7089":
         return el.washer(spec.size)[2]
     if spec.kind == "iso4026":
-        return el.thread_major(spec.size) if spec.orient == "radial" else spec.length
+        return el.thread_minor(spec.size) if spec.orient == "radial" else spec.length
     if spec.kind == "din471":
         return el.ring_groove(float(spec.size)).s
     raise TypeError(spec.kind)
