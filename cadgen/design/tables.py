@@ -197,6 +197,7 @@ class Checks(_Table):
     tracer_tolerance: float = key(nonneg, 0.0)           # straightness + joint play budget (mm)
     mesh_linear: float = key(positive, 0.01)             # STL/3MF chordal tolerance (mm)
     mesh_angular_deg: float = key(positive, 5.0)         # STL/3MF angular tolerance (deg)
+    min_drive_torque: float = key(nonneg, 0.25)          # least torque the input drive holds (N m)
 
 
 #: table name -> its dataclass, in file order

@@ -8,6 +8,7 @@ BREP, its measured properties and every exported file). May import the ground fl
 from __future__ import annotations
 
 import hashlib
+import importlib.metadata
 import importlib.util
 import json
 import os
@@ -26,6 +27,10 @@ CACHE_VERSION = "1"
 #: moved or renamed module is still hashed (or fails loudly), never silently skipped.
 PART_CODE = ("cadgen.hardware.parts", "cadgen.hardware.specs", "cadgen.standards", "cadgen.errors",
              "cadgen.export")
+
+
+#: the distributions whose code builds parts (their versions enter the code hash)
+PART_LIBRARIES = ("bd_warehouse", "build123d", "cadquery-ocp")
 
 
 def module_sources(names) -> list[tuple[str, bytes]]:
@@ -61,6 +66,9 @@ def code_hash() -> str:
         for name, src in module_sources(PART_CODE):
             h.update(name.encode() + b"\0")
             h.update(src)
+        # the libraries whose code builds the parts: a new version may build other solids
+        for dist in PART_LIBRARIES:
+            h.update(f"{dist}=={importlib.metadata.version(dist)}\0".encode())
         _CODE_HASH = h.hexdigest()[:16]
     return _CODE_HASH
 

@@ -19,7 +19,7 @@ from ..standards import elements as el
 from ..standards.gear_pair import planet_phase_for_mesh
 from ..standards.involute import split_backlash
 from .builder import Builder, base_plate, fit_info, revolved_clearance
-from .drive import add_drive, add_shaft_ring, collar_length
+from .drive import add_drive, add_shaft_ring, collar_length, hub_keyway
 from .fasteners import add_mount_screws, add_plate_screws, add_ring_bolts, bore_hole, pin_zones
 from .model import Layout, Placement
 from .specs import GearSpec, Hole, PlateSpec, SpacerSpec
@@ -101,8 +101,7 @@ def cardan_layout(design) -> Layout:
     hub_d = bs[("O", "carrier")][0]
     keyways = ()
     if hw.drive == "key":
-        k = el.parallel_key(hw.shaft_diameter)
-        keyways = ((0.0, 0.0, round(hub_d, 6), k.b, k.t2),)
+        keyways = ((0.0, 0.0, round(hub_d, 6), *hub_keyway(hw)),)
     carrier = PlateSpec(bosses=((0.0, 0.0, Rh), (r, 0.0, Rb)),
                         holes=(H(0.0, 0.0, "O", "carrier", "shaft O"), H(r, 0.0, "A", "carrier", "planet pin")),
                         thickness=t, shape="link", web_width=hw.link_width, fillet=hw.fillet_radius,

@@ -22,7 +22,7 @@ from ..standards import elements as el
 from .model import Placement
 from .specs import HubSpec, KeySpec, StandardSpec
 
-__all__ = ["collar_length", "add_drive", "add_shaft_ring"]
+__all__ = ["collar_length", "add_drive", "add_shaft_ring", "hub_keyway"]
 
 #: D-flat depth as a share of the shaft diameter (a D-cut of 0.5 mm on a 6 mm shaft)
 FLAT_SHARE = 0.08
@@ -33,6 +33,13 @@ KEY_MARGIN = 0.5
 def collar_length(hw) -> float:
     """Length (mm) of the hub collar below the input link."""
     return hw.hub_length - hw.link_thickness
+
+
+def hub_keyway(hw) -> tuple[float, float]:
+    """(width, depth beyond the bore) of the hub keyway, modelled at the middle of its zones:
+    JS9 width (mean = b), depth t2 + 0.05 (DIN 6885-1: t2 +0.1)."""
+    k = el.parallel_key(hw.shaft_diameter, "hardware.shaft_diameter")
+    return (k.b, k.t2 + 0.05)
 
 
 def add_drive(B_, design, *, joint: str, link: str, z_link: float, shaft_r: float,
@@ -66,7 +73,7 @@ def add_drive(B_, design, *, joint: str, link: str, z_link: float, shaft_r: floa
             # modelled at JS9 mean (= b); see docs/hardware.md
             it9 = 0.025 if k.b <= 3 else 0.030
             kb, kh = k.b - it9 / 2, k.h - it9 / 2
-            t1, t2 = k.t1 + 0.05, k.t2 + 0.05
+            t1, t2 = k.t1 + 0.05, hub_keyway(hw)[1]
             x_floor = shaft_r - t1
             x_roof = hub_bore / 2 + t2
             x0 = x_floor + (x_roof - x_floor - kh) / 2
@@ -80,7 +87,7 @@ def add_drive(B_, design, *, joint: str, link: str, z_link: float, shaft_r: floa
                    zk + (L - Lm) / 2, Lm, place, False, f"DIN 6885 parallel key of the hub at {joint}")
             B_.join(name, link, "drive")
             shaft_feature = {"keyseat": (zk, zk + L, k.b, t1)}
-            keyway = (k.b, t2)
+            keyway = hub_keyway(hw)
             x_screw = x_roof    # the set screw's point at the keyway's roof, over the key
             cap = el.key_torque_capacity(k, L, hw.key_pressure)
             info.update({"key": k.designation(L), "key_length_mm": L,

@@ -16,7 +16,7 @@ from ..design.joints import bore_sizes
 from ..design.tables import FOURBAR_LINKS, fitted
 from ..standards import elements as el
 from .builder import Builder, base_plate, fit_info, revolved_clearance
-from .drive import add_drive, add_shaft_ring, collar_length
+from .drive import add_drive, add_shaft_ring, collar_length, hub_keyway
 from .fasteners import add_mount_screws, bore_hole, pin_zones
 from .model import Layout, Placement
 from .specs import Hole, PlateSpec
@@ -225,8 +225,7 @@ def fourbar_layout(design) -> Layout:
     hub_d = bs[("A0", "crank")][0]
     keyways = ()
     if hw.drive == "key":
-        k = el.parallel_key(hw.shaft_diameter)
-        keyways = ((0.0, 0.0, round(hub_d, 6), k.b, k.t2),)
+        keyways = ((0.0, 0.0, round(hub_d, 6), *hub_keyway(hw)),)
     crank = PlateSpec(bosses=((0.0, 0.0, Rh), (a, 0.0, Rb)),
                       holes=(H(0.0, 0.0, "A0", "crank", "shaft A0"), H(a, 0.0, "A", "crank", "pin A")),
                       thickness=t, shape="link", web_width=hw.link_width, fillet=fil, keyways=keyways)

@@ -23,6 +23,7 @@ import numpy as np
 
 from .assembly import Assembly, assemble, poses_of
 from .budget import tracer_budget
+from .elements import drive_verdicts
 from .motion import backlash_sweep, run_motion
 from .verdicts import (CheckReport, backlash_verdicts, budget_verdicts, least_free_clearance, mesh_info,
                        pair_verdicts, pin_fit_verdicts, scalars, tracer_path_verdicts,
@@ -58,6 +59,7 @@ def check_design(design, out: str | Path = "out", *, poses: int | None = None, a
         V += transmission_verdicts(mu, chk.transmission_angle, pdeg)
         series["transmission_angle_deg"] = mu
     V += watertight_verdicts(asm)
+    V += drive_verdicts(design, asm.lay)
     tb = tracer_budget(design)
     info["tracer_budget"] = scalars(tb)
     V += budget_verdicts(tb, chk.tracer_tolerance)
