@@ -69,7 +69,7 @@ def nearest(value, valid) -> str:
         near = sorted(sorted(valid, key=key)[:3], key=lambda x: float(str(x).lstrip("M").split("-")[0]))
     except ValueError:
         near = list(valid)[:3]
-    return ", ".join(str(x) for x in near)
+    return ", ".join(f"{x:g}" if isinstance(x, float) else str(x) for x in near)
 
 
 def thread_of(size: str, param: str = "size") -> str:
@@ -159,7 +159,8 @@ def standard_length(screw_type: str, size: str, need: float, most: float, param:
     series = [x for x in screw_lengths(screw_type) if (lo is None or lo <= x <= hi)]
     fits_ = [x for x in series if need - 1e-9 <= x <= most + 1e-9]
     if not fits_:
-        raise ParameterError(param, f"no {screw_type.upper()} {size} length between "
+        label = {"iso4762": "ISO 4762", "iso4026": "ISO 4026"}.get(screw_type, screw_type)
+        raise ParameterError(param, f"no {label} {size} length between "
                                     f"{need:.3g} and {most:.3g} mm (standard lengths near it: "
                                     f"{nearest(need, series)} mm)")
     return fits_[0]

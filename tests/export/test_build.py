@@ -126,7 +126,25 @@ def test_bom():
     assert rows["carrier"]["stock_thickness_mm"] == hw.link_thickness
     with open(out / d.name / "bom.csv") as fh:
         assert {r["item"] for r in csv.DictReader(fh)} == set(rows)
-    assert sum(r["quantity"] for r in bom["items"]) == 17
+    # BOM quantities equal the assembly's instances: every part of the layout once, bought parts
+    # summed by designation (counted here from the layout's parts, not from the BOM code)
+    lay = __import__("cadgen.hardware.layout", fromlist=["layout"]).layout(d)
+    assert sum(r["quantity"] for r in bom["items"]) == len(lay.parts)
+    assert sorted(n for r in bom["items"] for n in r["parts"]) == sorted(lay.parts)
+    desig = {}
+    for p in lay.parts.values():
+        if hasattr(p.spec, "designation"):
+            desig[p.spec.designation] = desig.get(p.spec.designation, 0) + 1
+    bought = {r["designation"]: r["quantity"] for r in bom["items"] if r["make_buy"] == "bought"}
+    assert bought == desig
+    assert bought["ISO 4762 M4x35-8.8"] == d.gears.bolt_count == bought["ISO 4032 M4-8"]
+    assert bought["ISO 4762 M2.5x8-8.8"] == 2 and bought["DIN 471 4x0.4"] == 1
+    assert rows["ISO 4762 M5x16-8.8"]["optional"] is True
+    made = [r for r in bom["items"] if r["make_buy"] == "made"]
+    assert all(r["stock"] and r["note"] for r in made)
+    assert rows["shaft_O"]["stock"].startswith("round bar Ø8 mm, cut to ")
+    assert "mill keyseat 2 N9" in rows["shaft_O"]["note"] and "k6" in rows["shaft_O"]["note"]
+    assert "drill Ø2.05 and tap M2.5" in rows["planet"]["note"]
 
 
 def test_rebuild_is_cached(tmp_path):
