@@ -1,8 +1,10 @@
 """cadgen.standards: the engineering standards the stages size parts by, as pure calculators.
 
 Knows ISO 286 fits (:mod:`.fits`), involute spur-gear formulas and one gear's tooth geometry
-(:mod:`.involute`) and the Cardan internal gear pair (:mod:`.gear_pair`). Knows no linkage, no
-design file and no CAD; imports only numpy and the ground floor (:mod:`cadgen.errors`). A
+(:mod:`.involute`), the Cardan internal gear pair (:mod:`.gear_pair`) and the machine-element
+tables (:mod:`.elements`: screws, nuts, washers, set screws, DIN 471 rings, DIN 6885 keys, from
+bd_warehouse's data files, read without importing it). Knows no linkage, no
+design file and no CAD; imports only numpy, the standard library and the ground floor (:mod:`cadgen.errors`). A
 parameter out of its domain raises :class:`cadgen.errors.ParameterError` naming the parameter.
 """
 from .fits import Fit, fit, parse_fit
