@@ -67,7 +67,7 @@ class Builder:
             zr = g0 + (g.m - g.s) / 2
             self.add(rname, "ring_clip", StandardSpec(kind="din471", size=f"{g.d1:g}", groove_d=g.d2,
                                                       designation=g.designation),
-                     zr, g.s, Placement.point(joint), True, f"retaining ring on {role} {joint}")
+                     zr, g.s, Placement.point(joint), False, f"retaining ring on {role} {joint}")
             self.join(rname, name, f"{role} {joint}")
             self.join(rname, other, f"{role} {joint}")
         self.add(name, role, PinSpec(diameter=round(diameter, 6), length=round(top - bottom, 6),
@@ -196,13 +196,12 @@ def revolved_clearance(B_: Builder, pts: dict, design, warnings: list) -> dict:
         if dz >= 0:
             below, above = (na, nb) if za1 <= zb0 else (nb, na)
             kinds = (B_.ends.get(below, ("", ""))[1], B_.ends.get(above, ("", ""))[0])
-            if kinds in (("protrusion", "protrusion"), ("ring", "ring"), ("ring", "protrusion"),
-                         ("protrusion", "ring")):
-                pp, g = max(hw.pin_protrusion, getattr(B_, "end_length", 0.0)), hw.layer_gap
+            if kinds == ("protrusion", "protrusion"):
+                pp, g = hw.pin_protrusion, hw.layer_gap
                 pp_max = math.floor((g - need) / 2 * 1000) / 1000
                 g_min = math.ceil((2 * pp + need) * 1000) / 1000
                 raise DesignError(
-                    "hardware.layer_gap" if "ring" in kinds else "hardware.pin_protrusion",
+                    "hardware.pin_protrusion",
                     f"{_f3(pp)} mm: the ends of {below} and {above} protrude into the same "
                     f"{_f3(g)} mm layer gap from both sides ({_f3(dz)} mm apart) and pass over "
                     f"each other (axes {_f3(dxy)} mm apart); where pin stacks on adjacent layers "
@@ -210,6 +209,17 @@ def revolved_clearance(B_: Builder, pts: dict, design, warnings: list) -> dict:
                     f"2 x checks.mesh_linear must be <= hardware.layer_gap: set "
                     + (f"hardware.pin_protrusion <= {pp_max:g} or " if pp_max >= 0 else "")
                     + f"hardware.layer_gap >= {g_min:g}")
+            if "ring" in kinds and all(k in ("ring", "protrusion") for k in kinds):
+                # a ring end: groove width + land (DIN 471), fixed by the standard
+                ends_ = [getattr(B_, "end_length", hw.pin_protrusion) if k == "ring" else hw.pin_protrusion
+                         for k in kinds]
+                g_min = math.ceil((sum(ends_) + need) * 1000) / 1000
+                raise DesignError(
+                    "hardware.layer_gap",
+                    f"{_f3(hw.layer_gap)} mm: the ends of {below} and {above} ({_f3(ends_[0])} and "
+                    f"{_f3(ends_[1])} mm beyond their parts: a DIN 471 ring end is its groove width "
+                    f"+ land) face each other in one layer gap and pass over each other (axes "
+                    f"{_f3(dxy)} mm apart): set hardware.layer_gap >= {g_min:g}")
         warnings.append(f"{na} and {nb} come within {dist:.3f} mm of each other "
                         f"(< checks.min_clearance {clear:g} mm)")
     reduced = {}

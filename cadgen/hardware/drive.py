@@ -111,7 +111,7 @@ def add_drive(B_, design, *, joint: str, link: str, z_link: float, shaft_r: floa
     screw_z = Lc / 2
     hub = HubSpec(outer_diameter=hw.hub_diameter, bore=round(hub_bore, 6), length=round(Lc, 6),
                   keyway=keyway, thread=ss, tap_d=tap, screw_z=round(screw_z, 6))
-    B_.add(f"hub_{joint}", "hub", hub, z0, Lc, place, True, f"hub collar of the {link} at {joint}")
+    B_.add(f"hub_{joint}", "hub", hub, z0, Lc, place, False, f"hub collar of the {link} at {joint}")
     B_.join(f"hub_{joint}", link, "drive")
     if hw.drive == "key":
         B_.join(f"key_{joint}", f"hub_{joint}", "drive")
@@ -136,7 +136,7 @@ def add_shaft_ring(B_, design, *, joint: str, base_bottom: float):
     name = f"ring_{joint}_base"
     B_.add(name, "ring_clip", StandardSpec(kind="din471", size=f"{g.d1:g}", groove_d=g.d2,
                                            designation=g.designation),
-           g0 + (g.m - g.s) / 2, g.s, Placement.point(joint), True,
+           g0 + (g.m - g.s) / 2, g.s, Placement.point(joint), False,
            f"retaining ring holding the shaft at {joint} under the base")
     B_.join(name, "base", f"shaft {joint}")
     return name, (g0, g.m, g.groove_mean)

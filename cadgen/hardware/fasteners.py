@@ -97,7 +97,7 @@ def add_ring_bolts(B_, design, bolts, *, z_flange_top: float, spacer_names) -> N
         B_.add(sn, "bolt", sp, z_flange_top - sp.length, sp.length + head.k, Placement.fixed(x, y), False,
                f"ring flange bolt {sp.designation}")
         B_.add(wn, "washer", StandardSpec(kind="iso7089", size=size, designation=f"ISO 7089 {size}-200HV"),
-               -tb - wh, wh, Placement.fixed(x, y), True, "washer under the base")
+               -tb - wh, wh, Placement.fixed(x, y), False, "washer under the base")
         B_.add(nn, "nut", StandardSpec(kind="iso4032", size=size, designation=f"ISO 4032 {size}-8"),
                -tb - wh - m, m, Placement.fixed(x, y), False, "nut of the ring flange bolt")
         for other in ("ring", "base", spacer_names[i], wn, nn):

@@ -173,7 +173,7 @@ def test_bad_input_exits_2(out, tmp_path):
     ("hoeken", "hardware.pin_extension.A0=-2", "hardware.pin_extension.A0"),
     ("hoeken", "hardware.tracer_pin=sideways", "hardware.tracer_pin"),
     ("cardan", "gears.planet_phase_teeth=half", "gears.planet_phase_teeth"),
-    ("rau", "hardware.pin_protrusion=0.5", "hardware.pin_protrusion"),      # found by the layout
+    ("rau", "hardware.layer_gap=0.8", "hardware.pin_protrusion"),      # found by the layout
 ])
 def test_bad_new_keys_exit_2_naming_the_key(design, setting, key, out, capsys):
     rc = main(["check", str(ROOT / "designs" / f"{design}.toml"), "-o", str(out), "--set", setting])
