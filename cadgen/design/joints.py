@@ -117,9 +117,23 @@ def interfaces(design) -> list[Interface]:
     for joint, (what, ms) in members.items():
         nominal = hw.shaft_diameter if what == "shaft" else hw.pin_diameter
         for m in ms:
+            if what == "shaft" and m == "base" and hw.shaft_support == "bearing":
+                out.append(bearing_interface(hw, joint))
+                continue
             role, fit_text_ = role_fit(hw, design.kind, joint, m)
             out.append(_interface(hw, joint, m, role, fit_text_, nominal))
     return out
+
+
+def bearing_interface(hw: Hardware, joint: str) -> Interface:
+    """The shaft in the base's ball bearing (``hardware.shaft_support = "bearing"``): its play is
+    the bearing's radial internal clearance, group N (ISO 5753-1); fit text "ball bearing 626"."""
+    from ..standards.elements import ball_bearing
+    b = ball_bearing(hw.shaft_diameter, hw.base_thickness)
+    lo, hi = b.radial_clearance
+    return Interface(joint=joint, member="base", role="turning", fit=f"ball bearing {b.designation}",
+                     nominal=hw.shaft_diameter, min_clearance=lo, max_clearance=hi,
+                     mean_clearance=(lo + hi) / 2)
 
 
 def bore_sizes(design) -> dict[tuple[str, str], tuple[float, float]]:
@@ -128,8 +142,18 @@ def bore_sizes(design) -> dict[tuple[str, str], tuple[float, float]]:
     hw = design.hardware
     out = {}
     for itf in interfaces(design):
+        if itf.fit.startswith("ball bearing"):   # the base's bore is the bearing's seat
+            from ..standards.elements import ball_bearing
+            b = ball_bearing(hw.shaft_diameter, hw.base_thickness)
+            out[(itf.joint, itf.member)] = (fitted(hw, b.D, BEARING_SEAT + "/h6")[0], b.D)
+            continue
         out[(itf.joint, itf.member)] = fitted(hw, itf.nominal, itf.fit)
     return out
+
+
+#: the base's seat of the bearing's outer ring (ISO 286 hole zone; a sliding seat for a stationary
+#: outer ring under a rotating load on the inner ring)
+BEARING_SEAT = "H7"
 
 
 def joint_play(design, basis: str = "least_material") -> dict[str, float]:

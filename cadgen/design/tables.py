@@ -71,6 +71,7 @@ def pin_extension(key: str, v: Any) -> dict:
 #: the joint kinds (hardware.joint) and the input drives (hardware.drive)
 JOINT_KINDS = ("pin_ring", "plain")
 DRIVE_KINDS = ("key", "dflat")
+SHAFT_SUPPORTS = ("bearing", "plain")
 
 
 def one_of(choices: tuple[str, ...]) -> Callable[[str, Any], str]:
@@ -158,6 +159,7 @@ class Hardware(_Table):
     fixed_fit: str = key(fit_text, "H7/p6")              # a pin held in its member (base, stylus)
     hub_fit: str = key(fit_text, "H7/k6")                # the input hub on its shaft
     drive: str = key(one_of(DRIVE_KINDS), "key")         # DIN 6885 key, or D-flat + set screw
+    shaft_support: str = key(one_of(SHAFT_SUPPORTS), "bearing")   # ball bearing in the base, or its bore
     hub_length: float = key(positive, 12.0)              # input hub length along the shaft
     key_length: Any = key(auto_or_positive, "auto")      # DIN 6885 key length, or the longest that fits
     key_pressure: float = key(positive, 50.0)            # allowable key flank pressure (N/mm^2)
@@ -285,6 +287,8 @@ def check_elements(kind: str, hw: Hardware) -> None:
         if hw.joint == "pin_ring":
             el.ring_groove(hw.pin_diameter, "hardware.pin_diameter")
         el.ring_groove(hw.shaft_diameter, "hardware.shaft_diameter")
+        if hw.shaft_support == "bearing":
+            el.ball_bearing(hw.shaft_diameter, hw.base_thickness, "hardware.shaft_diameter")
     except ParameterError as exc:
         raise DesignError(exc.param, exc.message) from None
     d_screw = float(hw.set_screw.lstrip("M"))

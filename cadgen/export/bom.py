@@ -1,9 +1,9 @@
 """The bill of materials: made and bought parts (``bom.json``, ``bom.csv``).
 
-Bought parts (screws, nuts, washers, set screws, retaining rings, keys) are listed by their
+Bought parts (screws, nuts, washers, set screws, retaining rings, keys, ball bearings) are listed by their
 standard designation ("ISO 4762 M4x35-8.8", "DIN 471 4x0.4", "DIN 6885 A 2x2x10"), one row per
-designation with the quantities summed over the whole assembly; the base's mounting screws are
-marked optional. Made parts carry the stock a shop can order ("round bar Ø5, cut to 27.8 mm",
+designation with the quantities summed over the whole assembly (a ball bearing is one item though
+the assembly has its two rings as parts); the base's mounting screws are marked optional. Made parts carry the stock a shop can order ("round bar Ø5, cut to 27.8 mm",
 "plate 4 mm aluminium 6082") and the machining note that turns the stock into the part and its
 fits (the ISO 286 zones, grooves, keyseats, tapped holes). Mass from the built solid's volume.
 
@@ -132,6 +132,9 @@ def bom_rows(design, items) -> dict:
                "description": it.description, "family": it.spec.family, "spec_hash": it.hash}
         if buy:
             prev = bought.get(row["designation"])
+            inner = isinstance(it.spec, StandardSpec) and it.spec.kind == "bearing_inner"
+            if inner:   # a bearing's inner ring is part of the bearing the outer ring orders
+                row["quantity"] = 0
             if prev is not None:
                 prev["quantity"] += row["quantity"]
                 prev["parts"] += row["parts"]

@@ -19,7 +19,7 @@ from ..standards import elements as el
 from ..standards.gear_pair import planet_phase_for_mesh
 from ..standards.involute import split_backlash
 from .builder import Builder, base_plate, fit_info, revolved_clearance
-from .drive import add_drive, add_shaft_ring, collar_length, hub_keyway
+from .drive import add_bearing, add_drive, add_shaft_ring, collar_length, hub_keyway
 from .fasteners import add_mount_screws, add_plate_screws, add_ring_bolts, bore_hole, pin_zones
 from .model import Layout, Placement
 from .specs import GearSpec, Hole, PlateSpec, SpacerSpec
@@ -127,7 +127,7 @@ def cardan_layout(design) -> Layout:
               r_bc * math.sin(math.radians(bolt_phase) + 2 * math.pi * i / nb)) for i in range(nb)]
     R_fl = r_rim + fwid
     base = base_plate(hw, [(-R_fl, -R_fl), (R_fl, R_fl)],
-                       [H(0.0, 0.0, "O", "base", "shaft O")]
+                       [H(0.0, 0.0, "O", "base", "bearing O" if hw.shaft_support == "bearing" else "shaft O")]
                        + [Hole(round(x, 9), round(y, 9), gt.bolt_hole_diameter, "ring bolt") for x, y in bolts],
                        0.0)
 
@@ -151,10 +151,13 @@ def cardan_layout(design) -> Layout:
     o_bottom = -tb - hw.shaft_extension
     feat, drive_info = add_drive(B_, design, joint="O", link="carrier", z_link=z_car,
                                  shaft_r=shaft_d / 2, hub_bore=hub_d)
-    o_members = [("base", -tb, 0.0), ("hub_O", z_car - collar_length(hw), z_car),
+    seat = ("base", -tb, 0.0)
+    if hw.shaft_support == "bearing":
+        seat = add_bearing(B_, design, joint="O")
+    o_members = [seat, ("hub_O", z_car - collar_length(hw), z_car),
                  ("carrier", z_car, z_car + t)]
     f_o = {k_: (v_[0] - o_bottom, v_[1] - o_bottom, *v_[2:]) for k_, v_ in feat.items()}
-    rname, groove = add_shaft_ring(B_, design, joint="O", base_bottom=-tb)
+    rname, groove = add_shaft_ring(B_, design, joint="O", base_bottom=-tb, bears_on=seat[0])
     f_o["grooves"] = ((round(groove[0] - o_bottom, 6), groove[1], round(groove[2], 6)),)
     f_o["zones"] = pin_zones(design, "O", o_members, o_bottom)
     sname = B_.pin_stack("O", o_members, diameter=shaft_d,

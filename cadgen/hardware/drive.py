@@ -22,7 +22,7 @@ from ..standards import elements as el
 from .model import Placement
 from .specs import HubSpec, KeySpec, StandardSpec
 
-__all__ = ["collar_length", "add_drive", "add_shaft_ring", "hub_keyway"]
+__all__ = ["collar_length", "add_drive", "add_shaft_ring", "hub_keyway", "add_bearing"]
 
 #: D-flat depth as a share of the shaft diameter (a D-cut of 0.5 mm on a 6 mm shaft)
 FLAT_SHARE = 0.08
@@ -127,9 +127,9 @@ def add_drive(B_, design, *, joint: str, link: str, z_link: float, shaft_r: floa
     return shaft_feature, info
 
 
-def add_shaft_ring(B_, design, *, joint: str, base_bottom: float):
-    """The DIN 471 ring holding the shaft axially under the base; returns its groove
-    (z0 world, width, diameter)."""
+def add_shaft_ring(B_, design, *, joint: str, base_bottom: float, bears_on: str = "base"):
+    """The DIN 471 ring holding the shaft axially under the base (on the bearing's inner ring
+    when there is one, ``bears_on``); returns (its name, its groove (z0 world, width, diameter))."""
     hw = design.hardware
     g = el.ring_groove(hw.shaft_diameter, "hardware.shaft_diameter")
     g0 = base_bottom - g.m
@@ -138,5 +138,30 @@ def add_shaft_ring(B_, design, *, joint: str, base_bottom: float):
                                            designation=g.designation),
            g0 + (g.m - g.s) / 2, g.s, Placement.point(joint), False,
            f"retaining ring holding the shaft at {joint} under the base")
-    B_.join(name, "base", f"shaft {joint}")
+    B_.join(name, bears_on, f"shaft {joint}")
     return name, (g0, g.m, g.groove_mean)
+
+
+def add_bearing(B_, design, *, joint: str):
+    """The deep groove ball bearing of the shaft, seated in the base flush with its bottom face
+    (``hardware.shaft_support = "bearing"``): its outer ring fixed in the base's H7 seat, its inner
+    ring on the shaft (rolling elements and cage are not modelled: they stay inside the rings'
+    annulus). The inner ring turns with the shaft; it is a solid of revolution, so the layout
+    places it at the joint without turning it (the check then measures it against the fixed
+    parts once, not at every pose). Returns (the inner ring's part name, z0, z1)."""
+    hw = design.hardware
+    try:
+        b = el.ball_bearing(hw.shaft_diameter, hw.base_thickness, "hardware.shaft_diameter")
+    except ParameterError as exc:
+        raise DesignError(exc.param, exc.message) from None
+    tb = hw.base_thickness
+    desig = f"ISO 15 {b.designation} ({b.d:g}x{b.D:g}x{b.B:g})"
+    outer, inner = f"bearing_{joint}_outer", f"bearing_{joint}_inner"
+    B_.add(outer, "bearing", StandardSpec(kind="bearing_outer", size=b.size, designation=desig),
+           -tb, b.B, Placement.fixed(), False, f"ball bearing {b.designation} of the shaft at {joint}: outer ring")
+    B_.add(inner, "bearing", StandardSpec(kind="bearing_inner", size=b.size, designation=desig),
+           -tb, b.B, Placement.point(joint), False,
+           f"ball bearing {b.designation} of the shaft at {joint}: inner ring")
+    B_.join(outer, "base", f"bearing {joint}")
+    B_.join(inner, outer, f"bearing {joint}")
+    return inner, -tb, -tb + b.B

@@ -16,6 +16,9 @@ from ..standards import elements as el
 from .model import Placement
 from .specs import Hole, StandardSpec
 
+#: the shaft's zone under a ball bearing's inner ring (rotating inner-ring load, light: k5)
+BEARING_SHAFT_ZONE = "k5"
+
 __all__ = ["bore_hole", "pin_zones", "add_mount_screws", "add_ring_bolts", "add_plate_screws",
            "screw_spec"]
 
@@ -34,11 +37,11 @@ def pin_zones(design, joint: str, members, bottom: float) -> tuple:
     hw = design.hardware
     out = []
     for name, z0, z1 in members:
-        m = name if not name.startswith("hub_") else ("crank" if design.kind == "fourbar" else "carrier")
-        try:
-            _, fit = role_fit(hw, design.kind, joint, m)
-        except KeyError:   # pragma: no cover
+        if name.startswith("bearing_"):    # the inner ring of a ball bearing: a k5 seat (ISO 286)
+            out.append((round(z0 - bottom, 6), round(z1 - bottom, 6), BEARING_SHAFT_ZONE))
             continue
+        m = name if not name.startswith("hub_") else ("crank" if design.kind == "fourbar" else "carrier")
+        _, fit = role_fit(hw, design.kind, joint, m)
         out.append((round(z0 - bottom, 6), round(z1 - bottom, 6),
                     "" if fit == "clearance" else fit.split("/")[1]))
     return tuple(out)

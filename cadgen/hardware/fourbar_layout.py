@@ -16,7 +16,7 @@ from ..design.joints import bore_sizes
 from ..design.tables import FOURBAR_LINKS, fitted
 from ..standards import elements as el
 from .builder import Builder, base_plate, fit_info, revolved_clearance
-from .drive import add_drive, add_shaft_ring, collar_length, hub_keyway
+from .drive import add_bearing, add_drive, add_shaft_ring, collar_length, hub_keyway
 from .fasteners import add_mount_screws, bore_hole, pin_zones
 from .model import Layout, Placement
 from .specs import Hole, PlateSpec
@@ -219,7 +219,7 @@ def fourbar_layout(design) -> Layout:
         return bore_hole(hw, x, y, bs[(joint, member)][0], role, joint, member, design)
 
     base = base_plate(hw, [(0.0, 0.0), (d, 0.0)],
-                       [H(0.0, 0.0, "A0", "base", "shaft A0"), H(d, 0.0, "B0", "base", "pin B0")], margin)
+                       [H(0.0, 0.0, "A0", "base", "bearing A0" if hw.shaft_support == "bearing" else "shaft A0"), H(d, 0.0, "B0", "base", "pin B0")], margin)
     B_.add("base", "base", base, -tb, tb, Placement.fixed(), True, "base plate with both fixed pivots")
     fil = hw.fillet_radius
     hub_d = bs[("A0", "crank")][0]
@@ -245,7 +245,10 @@ def fourbar_layout(design) -> Layout:
     members = {j: [(n, *z_range(n, z_of)) for n in ms] for j, ms in joins.items()}
     feats, drive_info = add_drive(B_, design, joint="A0", link="crank", z_link=z_of["crank"],
                                   shaft_r=shaft_d / 2, hub_bore=hub_d)
-    members["A0"] = [("base", -tb, 0.0), ("hub_A0", z_of["crank"] - lift, z_of["crank"]),
+    seat = ("base", -tb, 0.0)
+    if hw.shaft_support == "bearing":
+        seat = add_bearing(B_, design, joint="A0")
+    members["A0"] = [seat, ("hub_A0", z_of["crank"] - lift, z_of["crank"]),
                      ("crank", z_of["crank"], z_of["crank"] + t)]
     ring_end = "ring" if rings is not None else "protrusion"
     for j in ("A0", "B0", "A", "B"):
@@ -254,7 +257,7 @@ def fourbar_layout(design) -> Layout:
         f = {}
         if shaft:
             f = {k_: (v_[0] - bottom, v_[1] - bottom, *v_[2:]) for k_, v_ in feats.items()}
-            rname, groove = add_shaft_ring(B_, design, joint="A0", base_bottom=-tb)
+            rname, groove = add_shaft_ring(B_, design, joint="A0", base_bottom=-tb, bears_on=seat[0])
             f["grooves"] = ((round(groove[0] - bottom, 6), groove[1], round(groove[2], 6)),)
         f["zones"] = pin_zones(design, j, members[j], bottom)
         top_end = "extension" if ext.get(j) else ("protrusion" if shaft else ring_end)

@@ -33,7 +33,8 @@ __all__ = ["data_dir", "table", "thread_of", "screw_head", "nut", "washer", "set
            "ring_groove", "parallel_key", "key_lengths", "tap_drill", "clearance_hole",
            "screw_lengths", "standard_length", "shoulder_screw", "nearest", "Key", "RingGroove",
            "key_torque_capacity", "set_screw_torque_capacity", "SET_SCREW_TEST_TORQUE",
-           "KEY_PRESSURE", "thread_major", "thread_minor"]
+           "KEY_PRESSURE", "thread_major", "thread_minor", "Bearing", "ball_bearing",
+           "RADIAL_CLEARANCE_CN"]
 
 
 @functools.cache
@@ -219,6 +220,56 @@ def ring_groove(d1: float, param: str = "size") -> RingGroove:
     r = t[key]
     return RingGroove(d1=float(d1), s=float(r["s"]), d2=float(r["d2"]), d2_lo=float(r["d2_tol-"]),
                       m=float(r["m"]), n=float(r["n"]), d4=float(r["d4"]), d3=float(r["d3"]))
+
+
+# ----------------------------------------------------------------------------- ball bearings
+#: ISO 5753-1 table 1, radial internal clearance group N of deep groove ball bearings (mm):
+#: bore over / up to and including -> (min, max)
+RADIAL_CLEARANCE_CN = ((2.5, 6, 0.002, 0.013), (6, 10, 0.002, 0.013), (10, 18, 0.003, 0.018),
+                       (18, 24, 0.005, 0.020), (24, 30, 0.005, 0.020))
+
+
+@dataclass(frozen=True)
+class Bearing:
+    """A single-row deep groove ball bearing (bd_warehouse's table, ISO 15 boundary dimensions):
+    bore d, outside D, width B (mm), dynamic load rating C (kN), inner ring shoulder d1,
+    designation ("626"), bd_warehouse's size key ("M6-19-6")."""
+
+    d: float
+    D: float
+    B: float
+    C: float
+    d1: float
+    designation: str
+    size: str
+
+    @property
+    def radial_clearance(self) -> tuple[float, float]:
+        """(min, max) radial internal clearance, group N (ISO 5753-1)."""
+        for lo, hi, cmin, cmax in RADIAL_CLEARANCE_CN:
+            if lo < self.d <= hi:
+                return cmin, cmax
+        raise ParameterError("size", f"no ISO 5753 group N clearance tabulated for bore {self.d:g} mm")
+
+
+def ball_bearing(d: float, width_most: float, param: str = "size") -> Bearing:
+    """The deep groove ball bearing of bore ``d`` no wider than ``width_most`` with the largest
+    dynamic load rating (bd_warehouse's table)."""
+    t = table("single_row_deep_groove_ball_bearing_parameters.csv")
+    rows = [r for r in t.values() if _num(r["SKT:d"]) == d]
+    if not rows:
+        bores = sorted({float(r["SKT:d"]) for r in t.values()})
+        raise ParameterError(param, f"no deep groove ball bearing of bore {d:g} mm in bd_warehouse's "
+                                    f"table (nearest: {nearest(d, bores)} mm)")
+    fit_ = [r for r in rows if float(r["SKT:B"]) <= width_most + 1e-9]
+    if not fit_:
+        raise ParameterError("hardware.base_thickness",
+                             f"{width_most:g} mm is thinner than every {d:g} mm bore ball bearing "
+                             f"(narrowest {min(float(r['SKT:B']) for r in rows):g} mm)")
+    r = max(fit_, key=lambda r: (float(r["SKT:C"]), float(r["SKT:B"])))
+    return Bearing(d=d, D=float(r["SKT:D"]), B=float(r["SKT:B"]), C=float(r["SKT:C"]),
+                   d1=float(r["SKT:d1"]), designation=r["SKT:Designation"].lstrip("* ").strip(),
+                   size=r["Size"])
 
 
 # ----------------------------------------------------------------------------- parallel keys

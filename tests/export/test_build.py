@@ -129,16 +129,19 @@ def test_bom():
     # BOM quantities equal the assembly's instances: every part of the layout once, bought parts
     # summed by designation (counted here from the layout's parts, not from the BOM code)
     lay = __import__("cadgen.hardware.layout", fromlist=["layout"]).layout(d)
-    assert sum(r["quantity"] for r in bom["items"]) == len(lay.parts)
+    inner = [n for n, p in lay.parts.items() if getattr(p.spec, "kind", "") == "bearing_inner"]
+    assert len(inner) == 1     # the ball bearing: two rings in the assembly, one bearing to order
+    assert sum(r["quantity"] for r in bom["items"]) == len(lay.parts) - len(inner)
     assert sorted(n for r in bom["items"] for n in r["parts"]) == sorted(lay.parts)
     desig = {}
-    for p in lay.parts.values():
-        if hasattr(p.spec, "designation"):
+    for n, p in lay.parts.items():
+        if hasattr(p.spec, "designation") and n not in inner:
             desig[p.spec.designation] = desig.get(p.spec.designation, 0) + 1
     bought = {r["designation"]: r["quantity"] for r in bom["items"] if r["make_buy"] == "bought"}
     assert bought == desig
     assert bought["ISO 4762 M4x35-8.8"] == d.gears.bolt_count == bought["ISO 4032 M4-8"]
     assert bought["ISO 4762 M2.5x8-8.8"] == 2 and bought["DIN 471 4x0.4"] == 1
+    assert bought["ISO 15 626 (6x19x6)"] == 1
     assert rows["ISO 4762 M5x16-8.8"]["optional"] is True
     made = [r for r in bom["items"] if r["make_buy"] == "made"]
     assert all(r["stock"] and r["note"] for r in made)

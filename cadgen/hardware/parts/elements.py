@@ -11,7 +11,7 @@ Every part is moved so its material lies on 0 <= z <= height in its own frame (s
 """
 from __future__ import annotations
 
-from build123d import Box, Cylinder, Part, Pos, Rot
+from build123d import Box, Compound, Cylinder, Part, Pos, Rot
 
 from ..specs import HubSpec, KeySpec, StandardSpec
 
@@ -66,6 +66,15 @@ def _bd(spec: StandardSpec):
         return PlainWasher(spec.size, "iso7089")
     if spec.kind == "iso4026":
         return SetScrew(thread_of(spec.size), spec.length, "iso4026", simple=True)
+    if spec.kind in ("bearing_outer", "bearing_inner"):
+        from bd_warehouse.bearing import SingleRowDeepGrooveBallBearing
+        b = SingleRowDeepGrooveBallBearing(spec.size)
+        bb0 = b.bounding_box()
+        rings = [s for s in b.solids()
+                 if abs(s.bounding_box().size.Z - bb0.size.Z) < 1e-6]    # the full-width rings
+        rings.sort(key=lambda s: s.bounding_box().max.X)
+        ring = rings[-1] if spec.kind == "bearing_outer" else rings[0]
+        return Compound([ring])
     if spec.kind == "din471":
         from bd_warehouse.retaining_ring import ExternalSnapRing
 
@@ -112,7 +121,18 @@ def standard_height(spec: StandardSpec) -> float:
         return el.washer(spec.size)[2]
     if spec.kind == "iso4026":
         return el.thread_minor(spec.size) if spec.orient == "radial" else spec.length
+    if spec.kind in ("bearing_outer", "bearing_inner"):
+        from bd_warehouse.bearing import SingleRowDeepGrooveBallBearing
+        b = SingleRowDeepGrooveBallBearing(spec.size)
+        bb0 = b.bounding_box()
+        rings = [s for s in b.solids()
+                 if abs(s.bounding_box().size.Z - bb0.size.Z) < 1e-6]    # the full-width rings
+        rings.sort(key=lambda s: s.bounding_box().max.X)
+        ring = rings[-1] if spec.kind == "bearing_outer" else rings[0]
+        return Compound([ring])
     if spec.kind == "din471":
         return el.ring_groove(float(spec.size)).s
+    if spec.kind in ("bearing_outer", "bearing_inner"):
+        return float(spec.size.split("-")[2])
     raise TypeError(spec.kind)
 
