@@ -14,7 +14,12 @@ def test_hoeken_play_at_the_three_bases():
     assert worst["A"] == pytest.approx(2 * 0.024 / 2)     # a floating pin: two running fits
     assert worst["T"] == pytest.approx(0.0)               # the stylus pressed: 12 - 12 = 0 um
     assert worst["B0"] == pytest.approx(0.024 / 2)        # pressed in the base, the walker runs
-    assert worst["A0"] == pytest.approx(0.024 / 2 + 0.011 / 2)   # base bore g6 + hub k6 (12 - 1)
+    # the shaft in the base's 626 ball bearing: ISO 5753-1 group N radial clearance 2..13 um;
+    # the hub H7/k6: 12 - 1 = 11 um
+    assert worst["A0"] == pytest.approx(0.013 / 2 + 0.011 / 2)
+    assert joint_play(d, "maximum_material")["A0"] == pytest.approx(0.002 / 2)
+    assert joint_play(load_design("designs/hoeken.toml", {"hardware.shaft_support": "plain"}),
+                      "least_material")["A0"] == pytest.approx(0.024 / 2 + 0.011 / 2)
     least = joint_play(d, "maximum_material")
     assert least["B"] == pytest.approx(0.004)
     bore, pin = fitted(d.hardware, 4.0)
@@ -33,6 +38,8 @@ def test_roles_per_joint_kind():
                                  ("B", "walker"), ("B", "coupler")]} == {"turning"}
     assert not any(i.interferes for i in interfaces(d) if i.role == "turning")
     p = load_design("designs/hoeken.toml", {"hardware.joint": "plain"})
+    assert {i.fit for i in interfaces(p)} == {"H7/g6", "ball bearing 626"}
+    p = load_design("designs/hoeken.toml", {"hardware.joint": "plain", "hardware.shaft_support": "plain"})
     assert {i.fit for i in interfaces(p)} == {"H7/g6"}
 
 

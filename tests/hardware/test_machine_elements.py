@@ -81,7 +81,8 @@ def test_ring_grooves_are_din471(stem):
 
 def test_bores_are_sized_by_their_interfaces():
     d = load_design(ROOT / "designs" / "hoeken.toml", {"hardware.hub_fit": "H8/k7",
-                                                       "hardware.fixed_fit": "H6/p5"})
+                                                       "hardware.fixed_fit": "H6/p5",
+                                                       "hardware.shaft_support": "plain"})
     L = layout(d)
     hw = d.hardware
     crank_hub = next(h for h in L.parts["crank"].spec.holes if h.role == "shaft A0")
@@ -170,3 +171,25 @@ def test_standard_parts_heights_match_their_solids():
     v = np.array([[p.X, p.Y] for p in ring.vertices()])
     assert np.min(np.hypot(v[:, 0], v[:, 1])) == pytest.approx(3.8 / 2, abs=1e-6)
     _ = PlateSpec
+
+
+def test_shaft_runs_in_a_ball_bearing_seated_in_the_base():
+    d = load_design(ROOT / "designs" / "hoeken.toml")
+    L = layout(d)
+    hw = d.hardware
+    seat = next(h for h in L.parts["base"].spec.holes if h.role == "bearing A0")
+    # 626: 6 x 19 x 6 (ISO 15); the seat 19 H7 (ISO 286 over 18 up to 30 mm: 0..+21 um)
+    assert (seat.kind, seat.fit, seat.d) == ("ream", "H7", pytest.approx(19.0105))
+    outer, inner = L.parts["bearing_A0_outer"], L.parts["bearing_A0_inner"]
+    assert outer.z == inner.z == -hw.base_thickness and outer.height == 6.0
+    assert outer.spec.designation == "ISO 15 626 (6x19x6)"
+    # held axially: the ring under the inner ring, the thrust washer on it, the collar above
+    ring, washer, hub = L.parts["ring_A0_base"], L.parts["spacer_A0_1"], L.parts["hub_A0"]
+    assert ring.z + ring.height < outer.z < ring.z + ring.height + 0.1
+    assert washer.z == pytest.approx(inner.z + inner.height) and washer.z + washer.height == pytest.approx(hub.z)
+    assert washer.spec.outer_diameter / 2 <= el.ball_bearing(6, 6).d1 / 2    # bears on the inner ring only
+    zones = {z: (a, b) for a, b, z in L.parts["shaft_A0"].spec.zones}
+    assert "k5" in zones
+    plain = layout(load_design(ROOT / "designs" / "hoeken.toml", {"hardware.shaft_support": "plain"}))
+    assert "bearing_A0_outer" not in plain.parts
+    assert next(h for h in plain.parts["base"].spec.holes if h.role == "shaft A0").d == pytest.approx(6.006)
