@@ -1,9 +1,9 @@
 """The stacking builder shared by the four-bar and Cardan layouts (no CAD imports).
 
-Knows: how parts, pin stacks (a pin through its members, spacers or washers in the gaps) and
-their joints are collected (:class:`Builder`), the base plate, the fit summary, and how the pin
+Knows: how parts, pin stacks (a pin through its members, spacers or washers in the gaps, DIN
+471 rings in grooves at its ends) and their joints are collected (:class:`Builder`), the base plate, the fit summary, and how the pin
 stacks of different joints are kept apart (:func:`revolved_clearance`). Imports the design's
-fit sizes (:func:`cadgen.design.fitted`), :mod:`cadgen.hardware.specs`,
+fit sizes (:func:`cadgen.design.fitted`), the standards' element tables, :mod:`cadgen.hardware.specs`,
 :mod:`cadgen.hardware.model` and the ground floor.
 """
 from __future__ import annotations
@@ -30,6 +30,8 @@ class Builder:
         self.parts: dict[str, PartLayout] = {}
         self.joints: list[tuple[str, str, str]] = []   # (a, b, via)
         self.ends: dict[str, tuple[str, str]] = {}      # pin -> kind of its (bottom, top) end
+        #: pin length beyond a face at a "ring" end (DIN 471 groove width + land; set by the layout)
+        self.end_length: float = self.hw.pin_protrusion
 
     def add(self, name, role, spec, z, height, motion: Placement, flat, description="", colour=None):
         self.parts[name] = PartLayout(name=name, role=role, spec=spec, z=float(z),
@@ -211,7 +213,7 @@ def revolved_clearance(B_: Builder, pts: dict, design, warnings: list) -> dict:
                     + f"hardware.layer_gap >= {g_min:g}")
             if "ring" in kinds and all(k in ("ring", "protrusion") for k in kinds):
                 # a ring end: groove width + land (DIN 471), fixed by the standard
-                ends_ = [getattr(B_, "end_length", hw.pin_protrusion) if k == "ring" else hw.pin_protrusion
+                ends_ = [B_.end_length if k == "ring" else hw.pin_protrusion
                          for k in kinds]
                 g_min = math.ceil((sum(ends_) + need) * 1000) / 1000
                 raise DesignError(

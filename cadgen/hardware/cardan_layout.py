@@ -1,9 +1,11 @@
 """The Cardan layout: base, carrier, the ring gear on spacers with the planet, tracer plate.
 
-Knows: the fixed Cardan stack (the tracer pin on the top layer, pointing up), the gear specs
-of the ring and the planet (backlash split, planet phase), the plate screws, the base with the
-ring's bolts. Imports the design tables (the gear pair), the standards (phase, backlash split),
-:mod:`cadgen.hardware.specs`, :mod:`cadgen.hardware.model`, :mod:`cadgen.hardware.builder`;
+Knows: the fixed Cardan stack (the input hub's collar, then the tracer pin on the top layer,
+pointing up), the gear specs of the ring and the planet (backlash split, planet phase), the
+plate screws in tapped planet holes clear of the planet pin's ring, the base with the ring's
+bolts. Imports the design tables and joints, the standards (phase, backlash split, element
+tables), :mod:`cadgen.hardware.specs`, :mod:`cadgen.hardware.model`,
+:mod:`cadgen.hardware.builder`, :mod:`cadgen.hardware.drive`, :mod:`cadgen.hardware.fasteners`;
 no CAD.
 """
 from __future__ import annotations

@@ -1,9 +1,12 @@
 """The four-bar layout: base, crank / walker / coupler stacked in a clear order, pin stacks.
 
 Knows: the stacking search over the six link orders (or ``hardware.layer_order`` as given),
-each link's outline as a distance function swept over the motion, and the pin stacks at A0,
-B0, A, B and the tracer. Imports the design tables, :mod:`cadgen.hardware.specs`,
-:mod:`cadgen.hardware.model`, :mod:`cadgen.hardware.builder` and the ground floor; no CAD.
+each link's outline as a distance function swept over the motion, the input hub's collar under
+the crank (every link lifted by it), and the pin stacks at A0, B0, A, B and the tracer with
+their rings. Imports the design tables and joints (every bore from its interface), the
+standards' element tables, :mod:`cadgen.hardware.specs`, :mod:`cadgen.hardware.model`,
+:mod:`cadgen.hardware.builder`, :mod:`cadgen.hardware.drive`, :mod:`cadgen.hardware.fasteners`
+and the ground floor; no CAD.
 """
 from __future__ import annotations
 
@@ -19,7 +22,7 @@ from .builder import Builder, base_plate, fit_info, revolved_clearance
 from .drive import add_bearing, add_drive, add_shaft_ring, collar_length, hub_keyway
 from .fasteners import add_mount_screws, bore_hole, pin_zones
 from .model import Layout, Placement
-from .specs import Hole, PlateSpec
+from .specs import PlateSpec
 
 
 # ----------------------------------------------------------------------------- distances

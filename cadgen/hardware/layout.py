@@ -20,7 +20,9 @@ its design (u, v)); walker origin B0, +x towards B; carrier origin O, +x towards
 centre; planet and tracer plate: the planet's own frame (a tooth on +x, see
 :mod:`cadgen.standards.involute`); pins, spacers: origin on the pin axis.
 
-Stacking (z layers, bottom up; gap ``hardware.layer_gap`` between all stacked parts):
+Stacking (z layers, bottom up; gap ``hardware.layer_gap`` between all stacked parts; every
+link above the input hub's collar, ``hardware.hub_length`` - ``link_thickness``, see
+:mod:`cadgen.hardware.drive`; a pin end held by a DIN 471 ring is its groove width + land):
 four-bar: base, then crank / walker / coupler in the first order (of all six) in which every
 link stays clear of each pin stack that passes through its layer over the whole motion (the
 full turn if the crank turns fully, else the design interval); the coupler on top is tried

@@ -9,7 +9,7 @@ from cadgen.design import load_design
 from cadgen.design.tables import fitted
 from cadgen.errors import DesignError
 from cadgen.hardware.layout import layout
-from cadgen.hardware.specs import HubSpec, KeySpec, PinSpec, PlateSpec, StandardSpec
+from cadgen.hardware.specs import HubSpec, KeySpec, PinSpec, StandardSpec
 from cadgen.standards import elements as el
 from cadgen.validation.elements import drive_features
 
@@ -170,7 +170,6 @@ def test_standard_parts_heights_match_their_solids():
     import numpy as np
     v = np.array([[p.X, p.Y] for p in ring.vertices()])
     assert np.min(np.hypot(v[:, 0], v[:, 1])) == pytest.approx(3.8 / 2, abs=1e-6)
-    _ = PlateSpec
 
 
 def test_shaft_runs_in_a_ball_bearing_seated_in_the_base():
