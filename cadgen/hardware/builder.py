@@ -1,9 +1,9 @@
 """The stacking builder shared by the four-bar and Cardan layouts (no CAD imports).
 
-Knows: how parts, pin stacks (a pin through its members, spacers or washers in the gaps) and
-their joints are collected (:class:`Builder`), the base plate, the fit summary, and how the pin
+Knows: how parts, pin stacks (a pin through its members, spacers or washers in the gaps, DIN
+471 rings in grooves at its ends) and their joints are collected (:class:`Builder`), the base plate, the fit summary, and how the pin
 stacks of different joints are kept apart (:func:`revolved_clearance`). Imports the design's
-fit sizes (:func:`cadgen.design.fitted`), :mod:`cadgen.hardware.specs`,
+fit sizes (:func:`cadgen.design.fitted`), the standards' element tables, :mod:`cadgen.hardware.specs`,
 :mod:`cadgen.hardware.model` and the ground floor.
 """
 from __future__ import annotations
@@ -16,8 +16,9 @@ import numpy as np
 
 from ..design.tables import fitted
 from ..errors import DesignError
+from ..standards import elements as el
 from .model import COLOURS, Body, PartLayout, PartPair, Placement
-from .specs import Hole, PinSpec, PlateSpec, SpacerSpec
+from .specs import Hole, PinSpec, PlateSpec, SpacerSpec, StandardSpec
 
 
 class Builder:
@@ -29,6 +30,8 @@ class Builder:
         self.parts: dict[str, PartLayout] = {}
         self.joints: list[tuple[str, str, str]] = []   # (a, b, via)
         self.ends: dict[str, tuple[str, str]] = {}      # pin -> kind of its (bottom, top) end
+        #: pin length beyond a face at a "ring" end (DIN 471 groove width + land; set by the layout)
+        self.end_length: float = self.hw.pin_protrusion
 
     def add(self, name, role, spec, z, height, motion: Placement, flat, description="", colour=None):
         self.parts[name] = PartLayout(name=name, role=role, spec=spec, z=float(z),
@@ -40,17 +43,38 @@ class Builder:
         self.joints.append((a, b, via))
 
     def pin_stack(self, joint, members, *, diameter, bore_d, bottom, top, role="pin",
-                  description="", bare=False, ends=("protrusion", "protrusion")):
+                  description="", bare=False, ends=("protrusion", "protrusion"), rings=None,
+                  motion=None, features=None):
         """A pin at ``joint`` through ``members`` [(part name, z0, z1)], spacers in the gaps.
 
         ``ends``: what the pin's (bottom, top) end is: "protrusion" (``pin_protrusion`` beyond
-        the outermost member, for a clip), "extension", "stylus" or "shaft"."""
+        the outermost member), "ring" (a DIN 471 ring ``rings`` in a groove at the face of the
+        outermost member: the pin ends the groove width + land beyond it), "extension",
+        "stylus" or "shaft". ``motion``: the pin's placement (default: at the joint);
+        ``features``: extra PinSpec fields (keyseat, flat, grooves, zones)."""
         hw = self.hw
         name = f"{role}_{joint}"
         self.ends[name] = tuple(ends)
-        self.add(name, role, PinSpec(diameter=round(diameter, 6), length=round(top - bottom, 6)),
-                 bottom, top - bottom, Placement.point(joint), False, description)
         ms = sorted(members, key=lambda m: m[1])
+        feats = dict(features or {})
+        grooves = list(feats.pop("grooves", ()))
+        for side, kind in zip(("bottom", "top"), ends):
+            if kind != "ring":
+                continue
+            g = rings
+            face, other = (ms[0][1], ms[0][0]) if side == "bottom" else (ms[-1][2], ms[-1][0])
+            g0 = face - g.m if side == "bottom" else face
+            grooves.append((round(g0 - bottom, 6), g.m, round(g.groove_mean, 6)))
+            rname = f"ring_{joint}_{side}"
+            zr = g0 + (g.m - g.s) / 2
+            self.add(rname, "ring_clip", StandardSpec(kind="din471", size=f"{g.d1:g}", groove_d=g.d2,
+                                                      designation=g.designation),
+                     zr, g.s, Placement.point(joint), False, f"retaining ring on {role} {joint}")
+            self.join(rname, name, f"{role} {joint}")
+            self.join(rname, other, f"{role} {joint}")
+        self.add(name, role, PinSpec(diameter=round(diameter, 6), length=round(top - bottom, 6),
+                                     grooves=tuple(sorted(grooves)), **feats),
+                 bottom, top - bottom, motion or Placement.point(joint), False, description)
         for m in ms:
             self.join(name, m[0], f"{role} {joint}")
         for k, (lo, hi) in enumerate(zip(ms, ms[1:])):
@@ -152,15 +176,21 @@ def revolved_clearance(B_: Builder, pts: dict, design, warnings: list) -> dict:
     n_pose = len(next(iter(pts.values())))
     rev = {}
     for name, p in B_.parts.items():
-        if not isinstance(p.spec, (PinSpec, SpacerSpec)):
+        ring = isinstance(p.spec, StandardSpec) and p.spec.kind == "din471"
+        if not isinstance(p.spec, (PinSpec, SpacerSpec)) and not ring:
             continue
         if p.motion.body is Body.POINT:
             axis, xy = p.motion.joint, pts[p.motion.joint]
         elif p.motion.at is not None:
             axis, xy = name, np.full(n_pose, complex(*p.motion.at))
+        elif p.role == "shaft" and name.split("_", 1)[-1] in pts:   # a shaft turning with its link
+            axis, xy = name.split("_", 1)[-1], pts[name.split("_", 1)[-1]]
         else:  # pragma: no cover
             continue
-        r = (p.spec.diameter if isinstance(p.spec, PinSpec) else p.spec.outer_diameter) / 2
+        if ring:   # a retaining ring: the clearance diameter d4 its lugs sweep
+            r = el.ring_groove(float(p.spec.size)).d4 / 2
+        else:
+            r = (p.spec.diameter if isinstance(p.spec, PinSpec) else p.spec.outer_diameter) / 2
         rev[name] = (axis, xy, r, p.z, p.z + p.height, isinstance(p.spec, SpacerSpec))
     limit: dict[str, tuple[float, str, float]] = {}
     for na, nb in itertools.combinations(rev, 2):
@@ -203,6 +233,17 @@ def revolved_clearance(B_: Builder, pts: dict, design, warnings: list) -> dict:
                     f"2 x checks.mesh_linear must be <= hardware.layer_gap: set "
                     + (f"hardware.pin_protrusion <= {pp_max:g} or " if pp_max >= 0 else "")
                     + f"hardware.layer_gap >= {g_min:g}")
+            if "ring" in kinds and all(k in ("ring", "protrusion") for k in kinds):
+                # a ring end: groove width + land (DIN 471), fixed by the standard
+                ends_ = [B_.end_length if k == "ring" else hw.pin_protrusion
+                         for k in kinds]
+                g_min = math.ceil((sum(ends_) + need) * 1000) / 1000
+                raise DesignError(
+                    "hardware.layer_gap",
+                    f"{_f3(hw.layer_gap)} mm: the ends of {below} and {above} ({_f3(ends_[0])} and "
+                    f"{_f3(ends_[1])} mm beyond their parts: a DIN 471 ring end is its groove width "
+                    f"+ land) face each other in one layer gap and pass over each other (axes "
+                    f"{_f3(dxy)} mm apart): set hardware.layer_gap >= {g_min:g}")
         warnings.append(f"{na} and {nb} come within {dist:.3f} mm of each other "
                         f"(< checks.min_clearance {clear:g} mm)")
     reduced = {}

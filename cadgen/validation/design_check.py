@@ -23,6 +23,7 @@ import numpy as np
 
 from .assembly import Assembly, assemble, assembly_transforms, poses_of
 from .budget import tracer_budget
+from .elements import drive_verdicts
 from .motion import backlash_sweep, run_motion
 from .strength import strength_verdicts
 from .verdicts import (CheckReport, backlash_verdicts, budget_verdicts, least_free_clearance, mesh_info,
@@ -69,6 +70,7 @@ def check_design(design, out: str | Path = "out", *, poses: int | None = None, a
     from .plate import PLATE_POSES, plate_verdicts
     th_p = theta if len(theta) >= PLATE_POSES else poses_of(design, PLATE_POSES)
     V += plate_verdicts(design, asm.meshes, assembly_transforms(asm, th_p), np.degrees(th_p))
+    V += drive_verdicts(design, asm.lay)
     tb = tracer_budget(design)
     info["tracer_budget"] = scalars(tb)
     V += budget_verdicts(tb, chk.tracer_tolerance)
