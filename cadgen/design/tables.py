@@ -228,6 +228,7 @@ class Checks(_Table):
     mesh_linear: float = key(positive, 0.01)             # STL/3MF chordal tolerance (mm)
     mesh_angular_deg: float = key(positive, 5.0)         # STL/3MF angular tolerance (deg)
     min_safety: float = key(nonneg, 0.0)                 # least static and fatigue safety (0: off)
+    min_drive_torque: float = key(nonneg, 0.25)          # least torque the input drive holds (N m)
 
 
 def window(key: str, v: Any):
@@ -270,7 +271,6 @@ class Load(_Table):
     friction: float = key(fraction, 0.0)                 # joint friction coefficient (Coulomb)
     duty_cycles: float = key(positive, 1e7)              # load cycles over the life (fatigue)
     flywheel_coefficient: float = key(positive, 0.02)    # speed fluctuation (w_max - w_min) / w_mean
-    min_drive_torque: float = key(nonneg, 0.25)          # least torque the input drive holds (N m)
 
 
 #: table name -> its dataclass, in file order
