@@ -84,11 +84,12 @@ def _written(outcome, output):
 
 
 def build(design, out: str | Path = "out", formats: Iterable[str] = FORMATS, *,
-          cache: bool = True):
+          cache: bool = True, kerf: float = 0.0):
     """Build every part and write ``formats`` into ``out/<name>/`` atomically (parts cached in
-    ``out/.cache``). Returns :class:`cadgen.export.BuildResult`."""
+    ``out/.cache``). ``kerf`` (mm, the width of the cut): the cutting files are compensated
+    by half of it (outlines outward, holes inward). Returns :class:`cadgen.export.BuildResult`."""
     from .export import build as _build
-    return _build(design, out, parse_formats(formats), cache=cache)
+    return _build(design, out, parse_formats(formats), cache=cache, kerf=kerf)
 
 
 def parse_formats(formats: Iterable[str]) -> list[str]:

@@ -16,13 +16,17 @@ def add_arguments(p) -> None:
                    help="comma-separated formats from step,stl,3mf,dxf,svg (default all)")
     p.add_argument("--no-cache", action="store_true",
                    help="rebuild every part (ignore and do not fill DIR/.cache/)")
+    p.add_argument("--kerf", type=float, default=0.0, metavar="MM",
+                   help="width of the cut (mm): the DXF cutting files are compensated by half "
+                        "of it, outlines outward and holes inward (default 0: drawn at size)")
     p.add_argument("--json", action="store_true", help="print the build summary as JSON")
 
 
 def run(args) -> int:
     from ..api import build, load_design
     design = load_design(args.design, args.overrides)
-    res = build(design, args.out, args.format.split(","), cache=not args.no_cache)
+    res = build(design, args.out, args.format.split(","), cache=not args.no_cache,
+                kerf=args.kerf)
     if args.json:
         d = res.to_dict()
         d["items"] = [{"item": i.name, "quantity": i.quantity, "volume_mm3": i.props["volume"]}

@@ -68,6 +68,21 @@ def pin_extension(key: str, v: Any) -> dict:
     return {str(j): nonneg(f"{key}.{j}", x) for j, x in v.items()}
 
 
+def iso2768_class(key: str, v: Any) -> str:
+    """An ISO 2768-1 general tolerance class for lengths: "f", "m", "c" or "v"."""
+    if v not in ("f", "m", "c", "v"):
+        raise DesignError(key, f'must be an ISO 2768-1 class "f", "m", "c" or "v", got {v!r}')
+    return v
+
+
+def sheet(key: str, v: Any) -> tuple[float, float]:
+    """[width, height] of a stock sheet (mm), both > 0."""
+    w, h = pair(key, v)
+    if w <= 0 or h <= 0:
+        raise DesignError(key, f"must be [width, height] > 0 mm, got {v!r}")
+    return (w, h)
+
+
 def up_down(key: str, v: Any) -> str:
     if v not in ("up", "down"):
         raise DesignError(key, f'must be "up" or "down", got {v!r}')
@@ -123,6 +138,10 @@ class Hardware(_Table):
     plate_screw_diameter: float = key(positive, 2.7)     # screws fixing the tracer plate (M2.5)
     layer_order: Any = key(layer_order, "auto")          # four-bar links bottom-up, or "auto"
     pin_extension: dict = key(pin_extension, {})         # {joint: mm} extra pin length at its top
+    general_tolerance: str = key(iso2768_class, "m")     # ISO 2768-1 class of untoleranced sizes
+    ream_allowance: float = key(positive, 0.2)           # diametral stock left in a hole to ream
+    sheet_size: tuple[float, float] = key(sheet, (500.0, 300.0))  # stock sheet for nesting
+    nest_spacing: float = key(nonneg, 3.0)               # least gap between nested parts and edge
 
 
 @dataclass(frozen=True, kw_only=True)

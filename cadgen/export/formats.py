@@ -1,14 +1,13 @@
 """The solid and mesh file formats: STEP (parts and the coloured assembly) and 3MF.
 
 Knows: the STEP writer's fixed timestamp, OCCT placements from 4x4 matrices and a minimal
-3MF (core spec, millimetres). May import the ground floor and, lazily, build123d and OCP.
+3MF (core spec, millimetres), all written byte-reproducibly
+(:mod:`cadgen.export.reproducible`). May import the ground floor and, lazily, build123d and OCP.
 (STL files are trimesh's; see :mod:`cadgen.export.meshes`.)
 """
 from __future__ import annotations
 
 import io
-import os
-import zipfile
 from pathlib import Path
 from xml.sax.saxutils import escape
 
@@ -16,11 +15,13 @@ import numpy as np
 
 from ..fileio import atomic_write
 from .cache import tmp_name
+from .reproducible import canonical_step, step_timestamp, zip_bytes
 
 __all__ = ["FORMATS", "STEP_TIMESTAMP", "matrix_to_location", "write_3mf", "write_assembly_step",
            "write_step"]
 
 FORMATS = ("step", "stl", "3mf", "dxf", "svg")
+#: the STEP header date when SOURCE_DATE_EPOCH is not set (see cadgen.export.reproducible)
 STEP_TIMESTAMP = "2000-01-01T00:00:00"
 _VERTEX = '<vertex x="%.6f" y="%.6f" z="%.6f"/>\n'
 _TRIANGLE = '<triangle v1="%d" v2="%d" v3="%d"/>\n'
@@ -35,17 +36,25 @@ def matrix_to_location(M):
     return Location(t)
 
 
-def write_step(path: Path, shape, label: str) -> None:
-    """STEP of one shape labelled ``label``, written atomically with the fixed timestamp."""
+def write_step(path: Path, shape, label: str, product_names: dict | None = None) -> None:
+    """STEP of one shape labelled ``label``, written atomically, dated
+    :func:`~cadgen.export.reproducible.build_date` and in canonical entity order
+    (:func:`~cadgen.export.reproducible.canonical_step`; ``product_names`` renames products)."""
     from build123d import export_step
     shape.label = label
     tmp = tmp_name(path)
-    export_step(shape, str(tmp), timestamp=STEP_TIMESTAMP)
-    os.replace(tmp, path)
+    try:
+        export_step(shape, str(tmp), timestamp=step_timestamp())
+        text = tmp.read_text(encoding="latin-1")
+    finally:
+        tmp.unlink(missing_ok=True)
+    atomic_write(path, canonical_step(text, product_names).encode("latin-1"))
 
 
-def write_assembly_step(path: Path, name: str, parts) -> None:
-    """STEP of an assembly ``name``: parts = [(instance name, Part, 4x4 pose, rgba colour)]."""
+def write_assembly_step(path: Path, name: str, parts, items: dict | None = None) -> None:
+    """STEP of an assembly ``name``: parts = [(instance name, Part, 4x4 pose, rgba colour)];
+    ``items`` {instance name: BOM item name}: each product is named after its BOM item (the
+    instances keep their own names)."""
     from build123d import Color, Compound
     children = []
     for inst, part, M, colour in parts:
@@ -54,7 +63,7 @@ def write_assembly_step(path: Path, name: str, parts) -> None:
         c.color = Color(*colour)
         children.append(c)
     path.parent.mkdir(parents=True, exist_ok=True)
-    write_step(path, Compound(children=children), name)
+    write_step(path, Compound(children=children), name, items)
 
 
 def write_3mf(path: Path, objects: list[dict]) -> None:
@@ -89,18 +98,17 @@ def write_3mf(path: Path, objects: list[dict]) -> None:
                 M[0, 3], M[1, 3], M[2, 3]]
         out.write(f'<item objectid="{k + 2}" transform="{" ".join(f"{v:.9g}" for v in vals)}"/>\n')
     out.write('</build>\n</model>\n')
-    buf = io.BytesIO()
-    # deflate level 1: the same XML, ~5x faster to compress than the default 6, a little larger
-    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED, compresslevel=1) as z:
-        z.writestr("[Content_Types].xml",
-                   '<?xml version="1.0" encoding="UTF-8"?>\n<Types xmlns="http://schemas.openxmlformats.org/'
-                   'package/2006/content-types"><Default Extension="rels" ContentType="application/'
-                   'vnd.openxmlformats-package.relationships+xml"/><Default Extension="model" '
-                   'ContentType="application/vnd.ms-package.3dmanufacturing-3dmodel+xml"/></Types>')
-        z.writestr("_rels/.rels",
-                   '<?xml version="1.0" encoding="UTF-8"?>\n<Relationships xmlns="http://schemas.'
-                   'openxmlformats.org/package/2006/relationships"><Relationship Target="/3D/'
-                   '3dmodel.model" Id="rel0" Type="http://schemas.microsoft.com/3dmanufacturing/'
-                   '2013/01/3dmodel"/></Relationships>')
-        z.writestr("3D/3dmodel.model", out.getvalue())
-    atomic_write(path, buf.getvalue())
+    # deflate level 1: the same XML, ~5x faster to compress than the default 6, a little larger;
+    # every zip entry dated build_date(), so the bytes repeat
+    atomic_write(path, zip_bytes([
+        ("[Content_Types].xml",
+         '<?xml version="1.0" encoding="UTF-8"?>\n<Types xmlns="http://schemas.openxmlformats.org/'
+         'package/2006/content-types"><Default Extension="rels" ContentType="application/'
+         'vnd.openxmlformats-package.relationships+xml"/><Default Extension="model" '
+         'ContentType="application/vnd.ms-package.3dmanufacturing-3dmodel+xml"/></Types>'),
+        ("_rels/.rels",
+         '<?xml version="1.0" encoding="UTF-8"?>\n<Relationships xmlns="http://schemas.'
+         'openxmlformats.org/package/2006/relationships"><Relationship Target="/3D/'
+         '3dmodel.model" Id="rel0" Type="http://schemas.microsoft.com/3dmanufacturing/'
+         '2013/01/3dmodel"/></Relationships>'),
+        ("3D/3dmodel.model", out.getvalue())], level=1))

@@ -14,6 +14,7 @@ from pathlib import Path
 from ..fileio import atomic_write
 from ..hardware.specs import Arc, Line, PlateSpec, SpacerSpec
 from .cache import tmp_name
+from .reproducible import dxf_text, new_dxf
 
 __all__ = ["drawing_of", "write_dxf", "write_gear_drawing", "write_svg"]
 
@@ -31,8 +32,7 @@ def drawing_of(spec):
 
 
 def write_dxf(path: Path, loops) -> None:
-    import ezdxf
-    doc = ezdxf.new("R2010", units=4)  # 4 = millimetres
+    doc = new_dxf(dxfversion="R2010", units=4)  # 4 = millimetres
     msp = doc.modelspace()
     for loop in loops:
         for s in loop:
@@ -46,9 +46,7 @@ def write_dxf(path: Path, loops) -> None:
                     a0, a1 = a1, a0
                 msp.add_arc((s.cx, s.cy), s.r, math.degrees(a0), math.degrees(a1),
                             dxfattribs={"layer": "CUT"})
-    buf = io.StringIO()
-    doc.write(buf)
-    atomic_write(path, buf.getvalue())
+    atomic_write(path, dxf_text(doc))
 
 
 def write_svg(path: Path, loops) -> None:

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 import shutil
 import tempfile
@@ -30,13 +31,15 @@ from pathlib import Path
 import numpy as np
 
 from ..hardware.layout import layout, start_transforms
-from ..hardware.specs import GearSpec
+from ..hardware.specs import GearSpec, PlateSpec, SpacerSpec
 from .bom import bom_rows, write_bom
 from .cache import PartCache, code_hash, spec_hash
 from .formats import FORMATS, write_3mf, write_assembly_step, write_step
 from .manifest import build_manifest, write_manifest
 from .meshes import cached_mesh, mesh_key, mesh_tolerance, part_mesh, store_mesh, to_trimesh
-from .outlines import drawing_of, write_dxf, write_gear_drawing, write_svg
+from .reproducible import date_tag
+from .cutting import cut_profile, offset_profile, write_cut_dxf
+from .outlines import drawing_of, write_gear_drawing, write_svg
 
 __all__ = ["KEEP_ON_REBUILD", "BuildResult", "Item", "build", "items", "items_of", "part_meshes"]
 
@@ -141,43 +144,55 @@ class BuildResult:
                 "timings": self.timings, "cached": self.cached, "warnings": list(self.warnings)}
 
 
-def _wanted_files(its, formats, mk: str) -> dict:
-    """{item hash: {cache file name: output path relative to out/<name>/ (None: cache only)}}."""
+def _cut_key(design, kerf: float) -> str:
+    """What a cutting file depends on beyond its spec: the design keys it reads and the kerf."""
+    hw, chk = design.hardware, design.checks
+    blob = f"{hw.ream_allowance!r}|{hw.fit!r}|{chk.mesh_linear!r}|{kerf!r}|{date_tag()}"
+    return hashlib.sha256(blob.encode()).hexdigest()[:12]
+
+
+def _wanted_files(its, formats, mk: str, ck: str = "") -> dict:
+    """{item hash: {cache file name: output path relative to out/<name>/ (None: cache only)}}.
+
+    Dated files (STEP) carry :func:`~cadgen.export.reproducible.date_tag` in their cache name."""
     want = {}
+    dt = date_tag()
     for it in its:
         w = {"props.json": None}
         if "step" in formats:
-            w["part.step"] = f"step/{it.name}.step"
+            w[f"part{dt}.step"] = f"step/{it.name}.step"
         if "stl" in formats:
             w[f"part-{mk}.stl"] = f"stl/{it.name}.stl"
         drawable = it.flat and (drawing_of(it.spec) is not None or isinstance(it.spec, GearSpec))
-        if drawable and "dxf" in formats:
-            w["part.dxf"] = f"dxf/{it.name}.dxf"
+        cuttable = isinstance(it.spec, (PlateSpec, SpacerSpec, GearSpec))
+        if cuttable and "dxf" in formats:
+            w[f"cut-{ck}.dxf"] = f"dxf/{it.name}.dxf"
         if drawable and "svg" in formats:
             w["part.svg"] = f"svg/{it.name}.svg"
         want[it.hash] = w
     return want
 
 
-def _make_part_file(pc: PartCache, it: Item, fname: str, path: Path, mk: str, tol) -> None:
+def _make_part_file(pc: PartCache, it: Item, fname: str, path: Path, mk: str, tol,
+                    design=None, kerf: float = 0.0) -> None:
     """Write one missing cache file of an item (``fname`` as in :func:`_wanted_files`; ``mk``,
     ``tol``: the mesh key and tolerance)."""
-    if fname == "props.json":
+    if fname.startswith("cut-"):
+        shape = pc.shape(it) if isinstance(it.spec, GearSpec) else None
+        write_cut_dxf(path, offset_profile(cut_profile(it.spec, it.name, design, shape), kerf))
+    elif fname == "props.json":
         pc.props(it)
-    elif fname == "part.step":
+    elif fname.startswith("part") and fname.endswith(".step"):
         write_step(path, pc.shape(it), it.name)
     elif fname.endswith(".stl"):
         m = to_trimesh(*part_mesh(pc.shape(it), it.spec, *tol))
         if not m.is_volume:
             raise RuntimeError(f"part {it.name}: STL is not a closed volume")
         store_mesh(pc, it, mk, m)
-    elif fname in ("part.dxf", "part.svg"):
+    elif fname == "part.svg":
         loops = drawing_of(it.spec)
         if loops is None:
-            write_gear_drawing(pc.shape(it), path if fname == "part.dxf" else None,
-                               path if fname == "part.svg" else None)
-        elif fname == "part.dxf":
-            write_dxf(path, loops)
+            write_gear_drawing(pc.shape(it), None, path)
         else:
             write_svg(path, loops)
 
@@ -189,6 +204,7 @@ def _assembly_hash(lay, its, T0, mk: str) -> str:
         h = next(i.hash for i in its if name in i.instances)
         asm.update(f"{name}|{h}|{p.colour}|{np.round(T0[name], 9).tolist()}|".encode())
     asm.update(mk.encode())
+    asm.update(date_tag().encode())
     return asm.hexdigest()[:24]
 
 
@@ -210,8 +226,11 @@ def _swap_in(tmpdir: Path, final: Path, out: Path, name: str) -> None:
 
 
 def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = True,
-          fail_after: str | None = None) -> BuildResult:
+          fail_after: str | None = None, kerf: float = 0.0) -> BuildResult:
     """Build every part of ``design`` and write the requested formats into ``out/<name>/``.
+
+    ``kerf`` (mm, the width of the cut): the cutting files' contours are compensated by half
+    of it (outlines outward, holes inward); 0 draws the parts at size.
 
     ``fail_after`` (tests only): raise after writing that many files into the temp folder.
     """
@@ -221,6 +240,9 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
     if bad:
         from ..errors import DesignError
         raise DesignError("--format", f"unknown format {bad[0]!r} (use {', '.join(FORMATS)})")
+    if not (isinstance(kerf, (int, float)) and math.isfinite(kerf) and 0 <= kerf < 5):
+        from ..errors import DesignError
+        raise DesignError("--kerf", f"must be a width in mm, 0 <= kerf < 5, got {kerf!r}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     lay = layout(design)
@@ -233,7 +255,7 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
     built_any = False
 
     # ---- per-part files into the cache
-    want = _wanted_files(its, formats, mk)
+    want = _wanted_files(its, formats, mk, _cut_key(design, kerf))
     t = time.perf_counter()
     for it in its:
         for fname in want[it.hash]:
@@ -242,7 +264,7 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
             built_any = True
             path = pc.file(it.hash, fname)
             path.parent.mkdir(parents=True, exist_ok=True)
-            _make_part_file(pc, it, fname, path, mk, tol)
+            _make_part_file(pc, it, fname, path, mk, tol, design, kerf)
         it.props = pc.props(it)
     timings["parts"] = time.perf_counter() - t
 
@@ -254,7 +276,8 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
         built_any = True
         write_assembly_step(adir / "assembly.step", design.name,
                             [(name, pc.shape(item_of[name]), T0[name], p.colour)
-                             for name, p in lay.parts.items()])
+                             for name, p in lay.parts.items()],
+                            {name: it.name for name, it in item_of.items()})
     if "3mf" in formats and not (cache and (adir / "assembly.3mf").is_file()):
         built_any = True
         objs = []

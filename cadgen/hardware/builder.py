@@ -16,6 +16,7 @@ import numpy as np
 
 from ..design.tables import fitted
 from ..errors import DesignError
+from ..standards.fits import parse_fit
 from .model import COLOURS, Body, PartLayout, PartPair, Placement
 from .specs import Hole, PinSpec, PlateSpec, SpacerSpec
 
@@ -204,6 +205,15 @@ def revolved_clearance(B_: Builder, pts: dict, design, warnings: list) -> dict:
 
 def _f3(x: float) -> str:
     return f"{x:.3g}"
+
+
+def fitted_hole(hw, x: float, y: float, d: float, role: str) -> Hole:
+    """A fitted bore at (x, y) of finished diameter ``d`` (the middle of its zone): kind "ream"
+    with the hole zone of ``hardware.fit`` (e.g. "H7"); with ``fit = "clearance"`` a plain
+    through hole (nothing to ream)."""
+    if hw.fit == "clearance":
+        return Hole(x, y, round(d, 6), role)
+    return Hole(x, y, round(d, 6), role, kind="ream", fit=parse_fit(hw.fit)[0])
 
 
 def fit_info(hw) -> dict:

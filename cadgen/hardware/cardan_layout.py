@@ -15,7 +15,7 @@ import numpy as np
 from ..design.tables import fitted, gear_pair
 from ..standards.gear_pair import planet_phase_for_mesh
 from ..standards.involute import split_backlash
-from .builder import Builder, base_plate, fit_info, revolved_clearance
+from .builder import Builder, base_plate, fit_info, fitted_hole, revolved_clearance
 from .model import Layout, Placement
 from .specs import GearSpec, Hole, PlateSpec, SpacerSpec
 
@@ -78,17 +78,17 @@ def cardan_layout(design) -> Layout:
     planet = GearSpec(kind="planet", params=tuple(sorted(planet_params.items())), holes=screws)
     # ---- carrier: hub at O, arm to the planet pin
     carrier = PlateSpec(bosses=((0.0, 0.0, Rh), (r, 0.0, Rb)),
-                        holes=(Hole(0.0, 0.0, round(sbore_d, 6), "shaft O"), Hole(r, 0.0, round(bore_d, 6), "planet pin")),
+                        holes=(fitted_hole(hw, 0.0, 0.0, sbore_d, "shaft O"), fitted_hole(hw, r, 0.0, bore_d, "planet pin")),
                         thickness=t, shape="link", web_width=hw.link_width, fillet=hw.fillet_radius)
     # ---- tracer plate in the planet frame
     R_hub_p = rs + screw / 2 + wall
     R_hub_p = max(R_hub_p, Rb)
-    plate_holes = [Hole(0.0, 0.0, round(bore_d, 6), "planet pin"), *screws]
+    plate_holes = [fitted_hole(hw, 0.0, 0.0, bore_d, "planet pin"), *screws]
     bosses = [(0.0, 0.0, R_hub_p)]
     if e > 0:
         tx, ty = round(e_vec.real, 9), round(e_vec.imag, 9)
         bosses.append((tx, ty, Rb))
-        plate_holes.append(Hole(tx, ty, round(bore_d, 6), "tracer"))
+        plate_holes.append(fitted_hole(hw, tx, ty, bore_d, "tracer"))
     plate = PlateSpec(bosses=tuple(bosses), holes=tuple(plate_holes), thickness=t, shape="link",
                       web_width=hw.link_width, fillet=hw.fillet_radius)
     # ---- base
@@ -101,7 +101,7 @@ def cardan_layout(design) -> Layout:
               r_bc * math.sin(math.radians(bolt_phase) + 2 * math.pi * i / nb)) for i in range(nb)]
     R_fl = r_rim + fwid
     base = base_plate(hw, [(-R_fl, -R_fl), (R_fl, R_fl)],
-                       [Hole(0.0, 0.0, round(sbore_d, 6), "shaft O")]
+                       [fitted_hole(hw, 0.0, 0.0, sbore_d, "shaft O")]
                        + [Hole(round(x, 9), round(y, 9), gt.bolt_hole_diameter, "ring bolt") for x, y in bolts],
                        0.0)
 

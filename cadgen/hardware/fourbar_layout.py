@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from ..design.tables import FOURBAR_LINKS, fitted
-from .builder import Builder, base_plate, fit_info, revolved_clearance
+from .builder import Builder, base_plate, fit_info, fitted_hole, revolved_clearance
 from .model import Layout, Placement
 from .specs import Hole, PlateSpec
 
@@ -197,21 +197,21 @@ def fourbar_layout(design) -> Layout:
     B_ = Builder(design)
     margin = max(Rh, Rb, hw.spacer_diameter / 2) + hw.base_margin
     base = base_plate(hw, [(0.0, 0.0), (d, 0.0)],
-                       [Hole(0.0, 0.0, round(sbore_d, 6), "shaft A0"),
-                        Hole(d, 0.0, round(bore_d, 6), "pin B0")], margin)
+                       [fitted_hole(hw, 0.0, 0.0, sbore_d, "shaft A0"),
+                        fitted_hole(hw, d, 0.0, bore_d, "pin B0")], margin)
     B_.add("base", "base", base, -tb, tb, Placement.fixed(), True, "base plate with both fixed pivots")
     fil = hw.fillet_radius
     crank = PlateSpec(bosses=((0.0, 0.0, Rh), (a, 0.0, Rb)),
-                      holes=(Hole(0.0, 0.0, round(sbore_d, 6), "shaft A0"), Hole(a, 0.0, round(bore_d, 6), "pin A")),
+                      holes=(fitted_hole(hw, 0.0, 0.0, sbore_d, "shaft A0"), fitted_hole(hw, a, 0.0, bore_d, "pin A")),
                       thickness=t, shape="link", web_width=hw.link_width, fillet=fil)
     walker = PlateSpec(bosses=((0.0, 0.0, Rb), (c, 0.0, Rb)),
-                       holes=(Hole(0.0, 0.0, round(bore_d, 6), "pin B0"), Hole(c, 0.0, round(bore_d, 6), "pin B")),
+                       holes=(fitted_hole(hw, 0.0, 0.0, bore_d, "pin B0"), fitted_hole(hw, c, 0.0, bore_d, "pin B")),
                        thickness=t, shape="link", web_width=hw.link_width, fillet=fil)
     cb = [(0.0, 0.0, Rb), (b, 0.0, Rb)]
-    ch = [Hole(0.0, 0.0, round(bore_d, 6), "pin A"), Hole(b, 0.0, round(bore_d, 6), "pin B")]
+    ch = [fitted_hole(hw, 0.0, 0.0, bore_d, "pin A"), fitted_hole(hw, b, 0.0, bore_d, "pin B")]
     if (u, v) != (0.0, 0.0) and (u, v) != (b, 0.0):
         cb.append((u, v, Rb))
-        ch.append(Hole(u, v, round(bore_d, 6), "tracer"))
+        ch.append(fitted_hole(hw, u, v, bore_d, "tracer"))
     coupler = PlateSpec(bosses=tuple(cb), holes=tuple(ch), thickness=t, shape="hull")
     for n, spec, desc in (("crank", crank, "input crank A0-A"),
                           ("walker", walker, "walker (rocker) B0-B"),
