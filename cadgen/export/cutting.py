@@ -188,11 +188,33 @@ def _gear_profile(spec: GearSpec, name: str, design, shape) -> CutProfile:
                 h = Hole(cx, cy, round(2 * r, 6), "bolt" if spec.kind == "ring" else "")
         holes.append(_cut_hole(h, hw.ream_allowance, name))
     thick = k["flange_thickness"] if spec.kind == "ring" else k["face_width"]
-    notes = ()
+    notes = gear_notes(design, spec.kind)
     if spec.kind == "ring":
-        notes = (f"teeth through {k['face_width']:g} mm; flange {k['flange_thickness']:g} mm; "
-                 f"rim turned to Ø{2 * (_ring_rim_radius(k)):.3f} above the flange",)
+        notes += (f"teeth through {k['face_width']:g} mm; flange {k['flange_thickness']:g} mm; "
+                  f"rim turned to Ø{2 * (_ring_rim_radius(k)):.3f} above the flange",)
     return CutProfile(tuple(outlines), tuple(holes), thick, name, notes)
+
+
+def gear_notes(design, kind: str) -> tuple[str, ...]:
+    """The gear data table of the planet or ring as text lines (see
+    :mod:`cadgen.standards.gear_inspection`)."""
+    from ..design.tables import gear_pair
+    from ..standards.gear_inspection import gear_data
+    chk = design.checks
+    g = gear_data(gear_pair(design.linkage, design.gears), chk.min_backlash, chk.max_backlash)[kind]
+    lines = [f"{g['gear']}: m {g['module_mm']:g}, z {g['teeth']}, alpha {g['pressure_angle_deg']:g} deg, "
+             f"x {g['profile_shift']:g}",
+             f"d {g['reference_diameter_mm']:.3f}  da {g['tip_diameter_mm']:.3f}  "
+             f"df {g['root_diameter_mm']:.3f}"]
+    if kind == "planet":
+        s = g["span"]
+        lines.append(f"span W{s['k']} = {s['W_k_mm']:.3f} (+{s['upper_mm'] - s['W_k_mm']:.3f} / "
+                     f"{s['lower_mm'] - s['W_k_mm']:.3f}) over {s['k']} teeth")
+    else:
+        s = g["pins"]
+        lines.append(f"between pins Ø{s['pin_diameter_mm']:g}: M = {s['M_mm']:.3f} "
+                     f"(+{s['upper_mm'] - s['M_mm']:.3f} / {s['lower_mm'] - s['M_mm']:.3f})")
+    return tuple(lines)
 
 
 def _ring_rim_radius(k: dict) -> float:
@@ -385,7 +407,7 @@ def profile_polygon(p: CutProfile, step: float = 0.05):
 
 
 # ----------------------------------------------------------------------------- DXF
-def _new_doc():
+def new_cut_doc():
     doc = new_dxf(dxfversion="R2010", units=4)   # 4 = millimetres
     for name, colour in LAYERS.items():
         doc.layers.add(name, color=colour)
@@ -435,7 +457,15 @@ def _mark_point(p: CutProfile) -> tuple[float, float]:
 
 
 def write_cut_dxf(path: Path, p: CutProfile) -> None:
-    """One part's cutting file (the layer set above), byte-reproducible."""
-    doc = _new_doc()
-    add_profile(doc.modelspace(), p)
+    """One part's cutting file (the layer set above; notes, e.g. a gear's data, as MARK text
+    below the part), byte-reproducible."""
+    doc = new_cut_doc()
+    msp = doc.modelspace()
+    add_profile(msp, p)
+    if p.notes:
+        from shapely.geometry import Polygon
+        x0, y0, _, _ = Polygon(p.outlines[0].points(0.5)).bounds
+        for i, line in enumerate(p.notes):
+            msp.add_text(line, height=2.0, dxfattribs={"layer": "MARK",
+                                                        "insert": (x0, y0 - 6.0 - 3.5 * i)})
     atomic_write(path, dxf_text(doc))

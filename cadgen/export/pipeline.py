@@ -30,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..fileio import atomic_write
 from ..hardware.layout import layout, start_transforms
 from ..hardware.specs import GearSpec, PlateSpec, SpacerSpec
 from .bom import bom_rows, write_bom
@@ -38,6 +39,7 @@ from .formats import FORMATS, write_3mf, write_assembly_step, write_step
 from .manifest import build_manifest, write_manifest
 from .meshes import cached_mesh, mesh_key, mesh_tolerance, part_mesh, store_mesh, to_trimesh
 from .reproducible import date_tag
+from .nesting import is_plate_stock, nest, nest_file_name, nest_groups, write_nest_dxf
 from .cutting import cut_profile, offset_profile, write_cut_dxf
 from .outlines import drawing_of, write_gear_drawing, write_svg
 
@@ -289,6 +291,32 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
         write_3mf(adir / "assembly.3mf", objs)
     timings["assembly"] = time.perf_counter() - t
 
+    # ---- nested sheets per material and thickness (cached like the assembly)
+    t = time.perf_counter()
+    nest_files: dict[str, Path] = {}
+    if "dxf" in formats:
+        hw = design.hardware
+        blob = (f"{_assembly_hash(lay, its, T0, mk)}|{_cut_key(design, kerf)}|{hw.sheet_size!r}|"
+                f"{hw.nest_spacing!r}|{hw.material!r}")
+        ndir = out / ".cache" / "nest" / hashlib.sha256(blob.encode()).hexdigest()[:24]
+        index = ndir / "index.json"
+        if cache and index.is_file():
+            names = json.loads(index.read_text())
+        else:
+            built_any = True
+            profiles = {it.name: offset_profile(cut_profile(
+                it.spec, it.name, design, pc.shape(it) if isinstance(it.spec, GearSpec) else None),
+                kerf) for it in its if is_plate_stock(it.spec)}
+            names = []
+            for (mat, thick), parts in nest_groups(design, its, profiles).items():
+                rel = nest_file_name(mat, thick)
+                placed = nest(parts, hw.sheet_size, hw.nest_spacing)
+                write_nest_dxf(ndir / rel, parts, placed, hw.sheet_size)
+                names.append(rel)
+            atomic_write(index, json.dumps(names))
+        nest_files = {rel: ndir / rel for rel in names}
+    timings["nest"] = time.perf_counter() - t
+
     # ---- assemble the output folder
     tmpdir = Path(tempfile.mkdtemp(dir=out, prefix=f".build-{design.name}-"))
     n_written = 0
@@ -309,10 +337,20 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
             for fname, rel in want[it.hash].items():
                 if rel is not None:
                     put(pc.file(it.hash, fname), rel)
+        for rel, src in nest_files.items():
+            put(src, rel)
         for f in ("step", "3mf"):
             if f in formats:
                 put(adir / f"assembly.{f}", f"assembly.{f}")
         files.update(dict.fromkeys(write_bom(tmpdir, bom_rows(design, its))))
+        if any(isinstance(it.spec, GearSpec) for it in its):
+            from ..design.tables import gear_pair
+            from ..standards.gear_inspection import gear_data
+            chk = design.checks
+            with open(tmpdir / "gear_data.json", "w") as fh:
+                json.dump(gear_data(gear_pair(design.linkage, design.gears), chk.min_backlash,
+                                    chk.max_backlash), fh, indent=1)
+            files["gear_data.json"] = None
         with open(tmpdir / "layout.json", "w") as fh:
             json.dump(lay.to_dict(), fh, indent=1, default=float)
         files["layout.json"] = None
