@@ -1,6 +1,7 @@
 """`cadgen build`: every design builds; files are sound; rebuilds are cached; failures are atomic."""
 import csv
 import json
+import math
 import shutil
 import zipfile
 
@@ -102,15 +103,28 @@ def test_3mf(stem):
 
 
 def test_dxf_has_true_arcs():
+    """The outline is one closed LWPOLYLINE whose arcs are true arcs (bulge = tan(sweep / 4)
+    of each outline arc); holes are circles at their cutting diameter."""
     import ezdxf
+
+    from cadgen.export.cutting import cut_profile
+    from cadgen.hardware.specs import Arc
     d, res, out = built("hoeken")
     doc = ezdxf.readfile(out / d.name / "dxf" / "coupler.dxf")
     kinds = [e.dxftype() for e in doc.modelspace()]
-    assert "ARC" in kinds and "CIRCLE" in kinds and "LINE" in kinds
-    assert "LWPOLYLINE" not in kinds and "SPLINE" not in kinds
+    assert "SPLINE" not in kinds and "ARC" not in kinds and "LINE" not in kinds
     spec = res.items[[i.name for i in res.items].index("coupler")].spec
+    (poly,) = doc.modelspace().query('LWPOLYLINE[layer=="OUTLINE"]')
+    assert poly.closed
+    segs = spec.outline()
+    pts = poly.get_points("xyb")
+    assert len(pts) == len(segs)
+    for (x, y, b), s in zip(pts, segs):
+        assert (x, y) == pytest.approx(s.start, abs=1e-8)
+        assert b == pytest.approx(math.tan(s.sweep / 4) if isinstance(s, Arc) else 0.0, abs=1e-9)
     radii = sorted(round(e.dxf.radius, 6) for e in doc.modelspace() if e.dxftype() == "CIRCLE")
-    assert radii == sorted(round(h.d / 2, 6) for h in spec.holes)
+    prof = cut_profile(spec, "coupler", d)
+    assert radii == sorted(round(h.cut_d / 2, 6) for h in prof.holes)
     svg = (out / d.name / "svg" / "coupler.svg").read_text()
     assert " A " in svg
 
