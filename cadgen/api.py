@@ -15,7 +15,7 @@ from typing import Any, Iterable
 
 #: the file formats ``build`` writes by default; the same tuple as ``cadgen.export.FORMATS``
 #: (kept here so the command line's help needs no export import; a test keeps them equal)
-FORMATS = ("step", "stl", "3mf", "dxf", "svg")
+FORMATS = ("step", "stl", "3mf", "dxf", "svg", "pdf")
 
 
 def parse_set_args(items: Iterable[str] | None) -> dict[str, Any]:

@@ -13,7 +13,8 @@ def add_arguments(p) -> None:
     p.add_argument("-o", "--out", default="out", metavar="DIR",
                    help="output folder (default out/); the parts go to DIR/<name>/")
     p.add_argument("--format", default=",".join(FORMATS), metavar="LIST",
-                   help="comma-separated formats from step,stl,3mf,dxf,svg (default all)")
+                   help="comma-separated formats from step,stl,3mf,dxf,svg,pdf (default all; pdf: the "
+                        "drawings, drawings/<item>.svg|.pdf and drawings/drawings.pdf)")
     p.add_argument("--no-cache", action="store_true",
                    help="rebuild every part (ignore and do not fill DIR/.cache/)")
     p.add_argument("--kerf", type=float, default=0.0, metavar="MM",

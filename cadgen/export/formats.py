@@ -20,7 +20,7 @@ from .reproducible import canonical_step, step_timestamp, zip_bytes
 __all__ = ["FORMATS", "STEP_TIMESTAMP", "matrix_to_location", "write_3mf", "write_assembly_step",
            "write_step"]
 
-FORMATS = ("step", "stl", "3mf", "dxf", "svg")
+FORMATS = ("step", "stl", "3mf", "dxf", "svg", "pdf")
 #: the STEP header date when SOURCE_DATE_EPOCH is not set (see cadgen.export.reproducible)
 STEP_TIMESTAMP = "2000-01-01T00:00:00"
 _VERTEX = '<vertex x="%.6f" y="%.6f" z="%.6f"/>\n'

@@ -199,6 +199,39 @@ def _make_part_file(pc: PartCache, it: Item, fname: str, path: Path, mk: str, to
             write_svg(path, loops)
 
 
+def _drawings(design, its, pc: PartCache, cache: bool) -> dict:
+    """{output path: cached file} of every item's drawing (SVG, PDF) and the combined PDF;
+    ``"_built"``: True when any was made now."""
+    from ..version import __version__
+    rows = {r["item"]: r for r in bom_rows(design, its)["items"]}
+    files: dict = {}
+    built_now = False
+    keys = []
+    svgs = []
+    for it in its:
+        blob = f"{design.digest}|{it.name}|{it.quantity}|{__version__}|{date_tag()}"
+        key = hashlib.sha256(blob.encode()).hexdigest()[:12]
+        keys.append(key)
+        svg, pdf = pc.file(it.hash, f"drawing-{key}.svg"), pc.file(it.hash, f"drawing-{key}.pdf")
+        if not (cache and svg.is_file() and pdf.is_file()):
+            from .drawings import part_sheet, sheet_svg, write_pdf
+            built_now = True
+            text = sheet_svg(part_sheet(it, pc.shape(it), design, rows[it.name], __version__))
+            atomic_write(svg, text)
+            write_pdf(pdf, [text], f"{design.name}: {it.name}")
+        files[f"drawings/{it.name}.svg"] = svg
+        files[f"drawings/{it.name}.pdf"] = pdf
+        svgs.append(svg)
+    both = pc.root / "drawings" / hashlib.sha256("|".join(keys).encode()).hexdigest()[:24] / "drawings.pdf"
+    if not (cache and both.is_file()):
+        from .drawings import write_pdf
+        built_now = True
+        write_pdf(both, [p.read_text(encoding="utf-8") for p in svgs], f"{design.name}: drawings")
+    files["drawings/drawings.pdf"] = both
+    files["_built"] = built_now
+    return files
+
+
 def _assembly_hash(lay, its, T0, mk: str) -> str:
     """Hash of what the assembly files show: items, names, poses, colours, mesh tolerance."""
     asm = hashlib.sha256()
@@ -270,6 +303,15 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
         it.props = pc.props(it)
     timings["parts"] = time.perf_counter() - t
 
+    # ---- drawings (per item, cached under the item's hash; the combined PDF cached by them all)
+    t = time.perf_counter()
+    drawing_files: dict[str, Path] = {}
+    if "pdf" in formats:
+        drawing_files = _drawings(design, its, pc, cache)
+        made_now = bool(drawing_files.pop("_built"))
+        built_any = built_any or made_now
+    timings["drawings"] = time.perf_counter() - t
+
     # ---- assembly files (cached by the hash of items, names, poses, colours, mesh tolerance)
     adir = out / ".cache" / "assembly" / _assembly_hash(lay, its, T0, mk)
     t = time.perf_counter()
@@ -337,7 +379,7 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
             for fname, rel in want[it.hash].items():
                 if rel is not None:
                     put(pc.file(it.hash, fname), rel)
-        for rel, src in nest_files.items():
+        for rel, src in list(nest_files.items()) + list(drawing_files.items()):
             put(src, rel)
         for f in ("step", "3mf"):
             if f in formats:

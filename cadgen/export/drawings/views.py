@@ -1,0 +1,365 @@
+"""A made part's drawing: its views, dimensions from a datum, hole callouts, notes and title
+block, composed with build123d's drawing support and written as SVG by build123d's ExportSVG;
+texts (callouts, notes, title block) are SVG text elements in Helvetica, so the PDF carries
+them as text (searchable, and fast: build123d's outlined glyphs cost seconds per sheet to
+export).
+
+Views (first-angle projection, hidden lines dashed): plates, gears and spacers get a plan view
+(looking down the part's z axis) and a side view (looking along +y, showing the thickness and,
+for the ring, the flange step); turned parts (pins, shafts) a side view of their axis. The
+views are ``project_to_viewport`` projections of the built solid (hidden-line removal by
+OpenCascade). Dimension lines are composed here from build123d edges and polygons (extension
+lines, dimension line, filled arrowheads) with the label as text: build123d's own
+``ExtensionLine`` was measured at about 1.5 s per dimension (it fuses the label's glyph faces
+and arrows with booleans), which would have made the drawings five times the build.
+
+Dimensions: every hole is located from the datum (a plate's first bore, a gear's axis) by its
+centre distance, toleranced with ``hardware.center_distance_tol`` when both holes are fitted
+bores and with the ISO 2768-1 class ``hardware.general_tolerance`` otherwise; every hole carries
+its callout (``Ø4 H7 (4.000/4.012)`` with its ISO 286 limits, ``M2.5-6H``, ``Ø5.5 thru``);
+thicknesses and lengths carry their general tolerance; a pin's diameter its shaft zone.
+
+Knows: which views and dimensions each part family needs. May import the specs, the fit tables,
+:mod:`cadgen.export.cutting` (hole callouts, nominal sizes), the sheet module; build123d lazily.
+The drawing's dimensions and callouts are also written, as JSON, into the SVG's ``<desc>``
+(what the tests read back).
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+
+from ...hardware.specs import GearSpec, Hole, PinSpec, PlateSpec, SpacerSpec
+from ...standards import fits
+from ..cutting import gear_notes, nominal_of
+from .sheet import general_tolerance, pick_sheet, scale_text, title_rows
+
+__all__ = ["Sheet", "hole_text", "part_sheet", "shaft_nominal"]
+
+TEXT = 3.0          # paper mm
+SMALL = 2.5
+ROW = 5.0
+TITLE_W = (38.0, 92.0)
+
+
+@dataclass
+class Sheet:
+    """One drawing sheet: shapes per layer in paper mm, and what it states (for the tests)."""
+
+    name: str
+    width: float
+    height: float
+    scale: float
+    layers: dict = field(default_factory=lambda: {"visible": [], "hidden": [], "dims": [],
+                                                  "thin": [], "frame": [], "page": []})
+    texts: list = field(default_factory=list)     # (x, y, text, size) paper mm, left-aligned
+    meta: dict = field(default_factory=dict)
+
+
+def shaft_nominal(fit: str, d: float) -> float:
+    """The nominal size whose ISO 286 shaft zone ``fit`` has its middle at ``d``."""
+    n = d
+    for _ in range(8):
+        n_new = d - (fits.shaft_zone(fit, n).mean - n)
+        if abs(n_new - n) < 1e-12:
+            break
+        n = n_new
+    return round(n, 6)
+
+
+def hole_text(h, general: str) -> str:
+    if h.kind == "ream" and h.fit:
+        nom = nominal_of(h.fit, h.d)
+        z = fits.hole_zone(h.fit, nom)
+        return f"Ø{nom:g} {h.fit} ({z.min:.3f}/{z.max:.3f})"
+    if h.kind == "tap" and h.thread:
+        th = h.thread if "-" in h.thread else f"{h.thread}-6H"
+        return f"{th}, tap drill Ø{h.d:g}"
+    return f"Ø{h.d:g} thru ±{general_tolerance(general, h.d):g}"
+
+
+# ----------------------------------------------------------------------------- composition
+class _View:
+    """Shapes of one view in model mm (viewport frame), moved and scaled onto the sheet later."""
+
+    def __init__(self, s: float):
+        self.s = s
+        self.vis, self.hid, self.dims, self.thin, self.texts = [], [], [], [], []
+
+    def project(self, shape, origin, up):
+        vis, hid = shape.project_to_viewport(origin, up, (0, 0, 0))
+        self.vis += list(vis)
+        self.hid += list(hid)
+
+    def dim(self, p0, p1, offset_paper: float, label: str):
+        """An aligned dimension of p0-p1 (model), its line ``offset_paper`` mm to the left of
+        p0 -> p1: extension lines, a dimension line with filled arrowheads (build123d edges
+        and polygons) and the label as text along it."""
+        from build123d import Edge, Polygon
+        s = self.s
+        (x0, y0), (x1, y1) = p0, p1
+        L = math.hypot(x1 - x0, y1 - y0)
+        ux, uy = (x1 - x0) / L, (y1 - y0) / L
+        nx, ny = -uy, ux
+        off = offset_paper / s
+        sg = 1.0 if off >= 0 else -1.0
+        gap, over = 1.0 / s, 1.5 / s
+        a0 = (x0 + nx * off, y0 + ny * off)
+        a1 = (x1 + nx * off, y1 + ny * off)
+        for (px, py), (qx, qy) in ((p0, a0), (p1, a1)):
+            self.thin.append(Edge.make_line((px + nx * gap * sg, py + ny * gap * sg),
+                                            (qx + nx * over * sg, qy + ny * over * sg)))
+        self.thin.append(Edge.make_line(a0, a1))
+        al, aw = 2.5 / s, 0.6 / s
+        inside = L > 2.5 * al
+        for (tx, ty), d in ((a0, 1.0), (a1, -1.0)):
+            d = d if inside else -d
+            bx, by = tx + ux * al * d, ty + uy * al * d
+            self.dims.append(Polygon((tx, ty), (bx + nx * aw, by + ny * aw),
+                                     (bx - nx * aw, by - ny * aw), align=None))
+        if not inside:
+            for (tx, ty), d in ((a0, -1.0), (a1, 1.0)):
+                self.thin.append(Edge.make_line((tx, ty), (tx + ux * 3 * al * d, ty + uy * 3 * al * d)))
+        ang = math.degrees(math.atan2(uy, ux))
+        if ang > 90.0 + 1e-9 or ang <= -90.0 + 1e-9:
+            ang = ang - 180.0 if ang > 0 else ang + 180.0
+        mx, my = (a0[0] + a1[0]) / 2, (a0[1] + a1[1]) / 2
+        ca, sa = math.cos(math.radians(ang)), math.sin(math.radians(ang))
+        self.texts.append((mx - sa * 0.8 / s, my + ca * 0.8 / s, label, TEXT, ang, "middle"))
+
+    def text(self, x, y, txt, size=SMALL):
+        """A text at model (x, y), ``size`` paper mm (an SVG text: searchable in the PDF)."""
+        self.texts.append((x, y, txt, size, 0.0, "start"))
+
+    def leader(self, x0, y0, x1, y1):
+        from build123d import Edge
+        self.thin.append(Edge.make_line((x0, y0), (x1, y1)))
+
+    def bounds(self):
+        from build123d import Compound
+        bb = Compound(self.vis + self.hid + self.dims).bounding_box()
+        return bb.min.X, bb.min.Y, bb.max.X, bb.max.Y
+
+    def place(self, sheet: Sheet, ox: float, oy: float):
+        """Scale by the sheet's scale and move so the view's model origin lands at (ox, oy)."""
+        from build123d import Compound, Location
+        for src, layer in ((self.vis, "visible"), (self.hid, "hidden"), (self.dims, "dims"),
+                           (self.thin, "thin")):
+            if src:
+                c = Compound(src).scale(self.s).moved(Location((ox, oy, 0)))
+                sheet.layers[layer].append(c)
+        sheet.texts += [(ox + x * self.s, oy + y * self.s, *rest) for x, y, *rest in self.texts]
+
+
+def _hole_annotations(v: _View, holes, datum, hw, meta_holes, fitted_datum: bool):
+    """Centre distances from ``datum`` (x, y) and the callout of every hole."""
+    general = hw.general_tolerance
+    k_off = 0
+    for k, h in enumerate(holes):
+        r = h.d / 2
+        txt = hole_text(h, general)
+        a = math.radians((60, 120, 300, 240)[k % 4])
+        lead = (7 + 3 * (k // 4)) / v.s
+        x0, y0 = h.x + r * math.cos(a), h.y + r * math.sin(a)
+        x1, y1 = h.x + (r + lead) * math.cos(a), h.y + (r + lead) * math.sin(a)
+        v.leader(x0, y0, x1, y1)
+        # text to the right of a leader pointing right, ending at one pointing left
+        width = 0.5 * SMALL * len(txt) / v.s
+        v.text(x1 if math.cos(a) > 0 else x1 - width, y1 + (0.3 if math.sin(a) > 0 else -2.8) / v.s,
+               txt)
+        dist = math.hypot(h.x - datum[0], h.y - datum[1])
+        entry = {"x": h.x, "y": h.y, "callout": txt, "kind": h.kind, "fit": h.fit,
+                 "thread": h.thread, "datum_distance": None, "tolerance": None}
+        if dist > 1e-6:
+            both = fitted_datum and h.kind == "ream"
+            tol = hw.center_distance_tol if both else general_tolerance(general, dist)
+            label = f"{dist:.2f} ±{tol:g}"
+            side = 1 if k_off % 2 == 0 else -1
+            v.dim(datum, (h.x, h.y), side * (10 + 7 * (k_off // 2)), label)
+            k_off += 1
+            entry.update(datum_distance=round(dist, 6), tolerance=tol, label=label)
+        meta_holes.append(entry)
+
+
+def _side_thickness(v: _View, x: float, z0: float, z1: float, hw, what: str, meta: list):
+    t = z1 - z0
+    tol = general_tolerance(hw.general_tolerance, t)
+    label = f"{t:g} ±{tol:g}"
+    v.dim((x, z0), (x, z1), -8, label)
+    meta.append({"what": what, "value": t, "tolerance": tol, "label": label})
+
+
+def part_sheet(it, shape, design, row: dict, version: str) -> Sheet:
+    """The drawing sheet of one BOM item (its built ``shape``, its BOM ``row``)."""
+    hw = design.hardware
+    spec = it.spec
+    bb = shape.bounding_box()
+    w, dp, h = bb.size.X, bb.size.Y, bb.size.Z
+    notes: list[str] = []
+    if isinstance(spec, GearSpec):
+        notes += list(gear_notes(design, spec.kind))
+    turned = isinstance(spec, PinSpec)
+    # model extents of the views as laid out: plan above side (or the side view alone)
+    if turned:
+        span_w, span_h = w, h
+    else:
+        span_w, span_h = w, dp + h
+    reserve = (TITLE_W[0] + TITLE_W[1] + 10, ROW * 12 + 4.5 * len(notes) + 15)
+    name, W, H, s = pick_sheet(span_w, span_h, reserve, pad=(50.0, 70.0))
+    sheet = Sheet(name, W, H, s)
+    meta = {"part": it.name, "sheet": name, "scale": scale_text(s), "holes": [], "dimensions": [],
+            "views": []}
+    # ---- views
+    views = []
+    if not turned:
+        plan = _View(s)
+        plan.project(shape, (0, 0, 1000), (0, 1, 0))
+        holes = list(getattr(spec, "holes", ()))
+        datum, fitted_datum = (0.0, 0.0), True
+        if isinstance(spec, PlateSpec) and holes:
+            datum, fitted_datum = (holes[0].x, holes[0].y), holes[0].kind == "ream"
+        if isinstance(spec, GearSpec) and spec.kind == "planet":
+            k = spec.kwargs()
+            fit = "" if hw.fit == "clearance" else fits.parse_fit(hw.fit)[0]
+            holes = [Hole(0.0, 0.0, k["bore_diameter"], "bore", kind="ream" if fit else "through",
+                          fit=fit)] + holes
+        if isinstance(spec, GearSpec) and spec.kind == "ring":
+            k = spec.kwargs()
+            holes = [Hole(round(k["bolt_circle_diameter"] / 2 * math.cos(math.radians(
+                k["bolt_phase_deg"]) + 2 * math.pi * i / k["bolt_count"]), 9),
+                round(k["bolt_circle_diameter"] / 2 * math.sin(math.radians(
+                    k["bolt_phase_deg"]) + 2 * math.pi * i / k["bolt_count"]), 9),
+                k["bolt_hole_diameter"], "ring bolt") for i in range(k["bolt_count"])]
+            fitted_datum = False
+        if isinstance(spec, SpacerSpec):
+            holes = [Hole(0.0, 0.0, spec.inner_diameter, "bore")]
+            od = spec.outer_diameter
+            tol = general_tolerance(hw.general_tolerance, od)
+            plan.dim((-od / 2, 0), (od / 2, 0), -(od / 2 * s + 8), f"Ø{od:g} ±{tol:g}")
+            meta["dimensions"].append({"what": "outer diameter", "value": od, "tolerance": tol})
+        _hole_annotations(plan, holes, datum, hw, meta["holes"], fitted_datum)
+        views.append(("plan", plan, bb.min.X, bb.max.Y))
+        side = _View(s)
+        side.project(shape, (0, -1000, 0), (0, 0, 1))
+        _side_thickness(side, bb.max.X, bb.min.Z, bb.max.Z, hw, "thickness", meta["dimensions"])
+        if isinstance(spec, GearSpec) and spec.kind == "ring":
+            k = spec.kwargs()
+            _side_thickness(side, bb.min.X, bb.min.Z, bb.min.Z + k["flange_thickness"], hw,
+                            "flange thickness", meta["dimensions"])
+        views.append(("side", side, bb.min.X, bb.max.Z))
+    else:
+        side = _View(s)
+        side.project(shape, (0, -1000, 0), (0, 0, 1))
+        r = spec.diameter / 2
+        _side_thickness(side, r, 0.0, spec.length, hw, "length", meta["dimensions"])
+        if hw.fit == "clearance":
+            dl, zone = f"Ø{spec.diameter:g} ±{general_tolerance(hw.general_tolerance, spec.diameter):g}", ""
+        else:
+            zone = fits.parse_fit(hw.fit)[1]
+            nom = shaft_nominal(zone, spec.diameter)
+            z = fits.shaft_zone(zone, nom)
+            dl = f"Ø{nom:g} {zone} ({z.min:.3f}/{z.max:.3f})"
+        side.dim((-r, spec.length), (r, spec.length), 8, dl)
+        meta["dimensions"].append({"what": "diameter", "value": spec.diameter, "label": dl})
+        c = min(spec.chamfer, 0.25 * r, 0.25 * spec.length)
+        if c > 0:
+            notes.append(f"both ends chamfered {c:g} x 45°")
+        views.append(("side", side, bb.min.X, bb.max.Z))
+    if isinstance(spec, PlateSpec):
+        notes.append(_outline_note(spec))
+    # ---- place the views: top-left downwards
+    x_left = 25.0 + 35.0
+    y = H - 15.0 - 30.0
+    for label, v, x0, ytop in views:
+        bx0, by0, bx1, by1 = v.bounds()
+        ox = x_left - bx0 * s
+        oy = y - by1 * s
+        v.place(sheet, ox, oy)
+        sheet.texts.append((ox + bx0 * s, oy + by1 * s + 8, f"{label} view", TEXT, 0.0, "start"))
+        meta["views"].append(label)
+        y = oy + by0 * s - 18.0
+    _frame_and_title(sheet, it, design, row, version, notes)
+    meta["notes"] = notes
+    sheet.meta = meta
+    return sheet
+
+
+def _outline_note(spec: PlateSpec) -> str:
+    radii = sorted({round(b[2], 6) for b in spec.bosses})
+    rs = ", ".join(f"R{r:g}" for r in radii)
+    if spec.shape == "link" and len(spec.bosses) == 2:
+        return (f"outline: bosses {rs} about the bores, web {spec.web_width:g} wide, "
+                f"fillets R{spec.fillet:g}")
+    return f"outline: bosses {rs} about the hole centres, joined by tangent lines"
+
+
+def _frame_and_title(sheet: Sheet, it, design, row, version, notes):
+    from build123d import Edge, Wire
+    W, H = sheet.width, sheet.height
+    sheet.layers["page"].append(Wire.make_polygon([(0, 0), (W, 0), (W, H), (0, H)], close=True))
+    sheet.layers["frame"].append(Wire.make_polygon([(20, 10), (W - 10, 10), (W - 10, H - 10),
+                                                    (20, H - 10)], close=True))
+    rows = title_rows(part=it.name, design=design.name, material=row["material"],
+                      stock=row["stock"], quantity=row["quantity"], mass_g=row["mass_g"],
+                      scale=sheet.scale, general=design.hardware.general_tolerance,
+                      digest=design.digest, sheet=sheet.name, version=version)
+    x1 = W - 10
+    x0 = x1 - sum(TITLE_W)
+    y0 = 10.0
+    top = y0 + ROW * len(rows)
+    sheet.layers["frame"].append(Wire.make_polygon([(x0, y0), (x1, y0), (x1, top), (x0, top)],
+                                                   close=True))
+    sheet.layers["frame"].append(Edge.make_line((x0 + TITLE_W[0], y0), (x0 + TITLE_W[0], top)))
+    for i, (label, value) in enumerate(reversed(rows)):
+        yy = y0 + ROW * i
+        if i:
+            sheet.layers["frame"].append(Edge.make_line((x0, yy), (x1, yy)))
+        sheet.texts.append((x0 + 1.5, yy + 1.4, label, SMALL, 0.0, "start"))
+        sheet.texts.append((x0 + TITLE_W[0] + 1.5, yy + 1.4, value, SMALL, 0.0, "start"))
+    for i, line in enumerate(reversed(notes)):
+        sheet.texts.append((x0, top + 4 + 4.5 * i, line, SMALL, 0.0, "start"))
+    sheet.meta_title = dict(rows)
+
+
+def sheet_svg(sheet: Sheet) -> str:
+    """The sheet as SVG text (build123d ExportSVG, millimetres), with the sheet's statements as
+    JSON in ``<desc>``."""
+    import os
+    import tempfile
+
+    from build123d import ExportSVG, LineType, Unit
+    exp = ExportSVG(unit=Unit.MM, margin=0)
+    exp.add_layer("page", line_color=(1.0, 1.0, 1.0), line_weight=0.01)
+    exp.add_layer("frame", line_weight=0.5)
+    exp.add_layer("visible", line_weight=0.5)
+    exp.add_layer("hidden", line_weight=0.25, line_type=LineType.ISO_DASH)
+    exp.add_layer("thin", line_weight=0.18)
+    exp.add_layer("dims", fill_color=(0.0, 0.0, 0.0), line_weight=0.0)
+    for layer, shapes in sheet.layers.items():
+        for shp in shapes:
+            exp.add_shape(shp, layer=layer)
+    fd, tmp = tempfile.mkstemp(suffix=".svg")
+    os.close(fd)
+    try:
+        exp.write(tmp)
+        with open(tmp, encoding="utf-8") as fh:
+            text = fh.read()
+    finally:
+        os.unlink(tmp)
+    meta = dict(sheet.meta, title=getattr(sheet, "meta_title", {}))
+    desc = json.dumps(meta, sort_keys=True, ensure_ascii=False).replace("&", "&amp;") \
+        .replace("<", "&lt;").replace(">", "&gt;")
+    i = text.index(">", text.index("<svg")) + 1
+    text = text[:i] + f'\n  <desc id="cadgen-drawing">{desc}</desc>' + text[i:]
+    # texts at the root (y down: the root's y is minus the paper's y), Helvetica: in the PDF
+    # they are text, not outlines
+    j = text.rindex("</svg>")
+    tx = "".join(f'  <text transform="translate({x:.3f},{-y:.3f}) rotate({-a:.4f})" '
+                 f'text-anchor="{anchor}" font-family="Helvetica" font-size="{z:g}" '
+                 f'fill="black">{_esc(t)}</text>\n' for x, y, t, z, a, anchor in sheet.texts)
+    return text[:j] + '  <g id="texts">\n' + tx + "  </g>\n" + text[j:]
+
+
+def _esc(t: str) -> str:
+    return t.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
