@@ -156,11 +156,17 @@ def _hole_annotations(v: _View, holes, datum, hw, meta_holes, fitted_datum: bool
     """Centre distances from ``datum`` (x, y) and the callout of every hole."""
     general = hw.general_tolerance
     k_off = 0
+    cx = sum(h.x for h in holes) / max(len(holes), 1)
+    cy = sum(h.y for h in holes) / max(len(holes), 1)
     for k, h in enumerate(holes):
         r = h.d / 2
         txt = hole_text(h, general)
-        a = math.radians((60, 120, 300, 240)[k % 4])
-        lead = (7 + 3 * (k // 4)) / v.s
+        # the leader points away from the middle of the holes, tilted off the dimension lines
+        if math.hypot(h.x - cx, h.y - cy) > 1e-6:
+            a = math.atan2(h.y - cy, h.x - cx) + math.radians(25)
+        else:
+            a = math.radians(115)
+        lead = 7 / v.s
         x0, y0 = h.x + r * math.cos(a), h.y + r * math.sin(a)
         x1, y1 = h.x + (r + lead) * math.cos(a), h.y + (r + lead) * math.sin(a)
         v.leader(x0, y0, x1, y1)

@@ -1,0 +1,110 @@
+"""Drawings: every hole dimensioned from its datum with its fit's callout; the PDFs open and
+render (pdftoppm) and carry the callouts as text (pdftotext)."""
+import json
+import math
+import re
+import shutil
+import subprocess
+from datetime import date
+
+import pytest
+
+pytest.importorskip("build123d")
+
+from _builds import BY_NAME, built
+
+STEMS = sorted(BY_NAME)
+
+
+def _desc(svg_text):
+    m = re.search(r'<desc id="cadgen-drawing">(.*?)</desc>', svg_text, re.S)
+    assert m
+    raw = m.group(1).replace("&lt;", "<").replace("&gt;", ">").replace("&amp;", "&")
+    return json.loads(raw)
+
+
+def _expected_callout(h):
+    from cadgen.standards import fits
+    if h.kind == "ream":
+        # the nominal size: the zone's middle is the modelled diameter
+        nom = round(h.d * 2) / 2 if abs(h.d - round(h.d * 2) / 2) < 0.05 else None
+        assert nom is not None
+        z = fits.hole_zone(h.fit, nom)
+        assert (z.min + z.max) / 2 == pytest.approx(h.d, abs=1e-6)
+        return f"Ø{nom:g} {h.fit} ({z.min:.3f}/{z.max:.3f})"
+    if h.kind == "tap":
+        return h.thread
+    return f"Ø{h.d:g} thru"
+
+
+@pytest.mark.parametrize("stem", STEMS)
+def test_every_hole_dimensioned_with_its_callout(stem):
+    from cadgen.hardware.specs import GearSpec, PlateSpec
+    d, res, out = built(stem)
+    folder = out / d.name / "drawings"
+    hw = d.hardware
+    for it in res.items:
+        text = (folder / f"{it.name}.svg").read_text(encoding="utf-8")
+        meta = _desc(text)
+        assert meta["part"] == it.name
+        drawn = {t for t in re.findall(r">([^<>]+)</text>", text)}
+        holes = list(getattr(it.spec, "holes", ()))
+        if isinstance(it.spec, PlateSpec) and holes:
+            datum, dk = (holes[0].x, holes[0].y), holes[0].kind
+        else:
+            datum, dk = (0.0, 0.0), None
+        if isinstance(it.spec, GearSpec) and it.spec.kind == "planet":
+            dk = "ream"
+        for h in holes:
+            got = [e for e in meta["holes"] if math.hypot(e["x"] - h.x, e["y"] - h.y) < 1e-6]
+            assert got, (it.name, h)
+            e = got[0]
+            want = _expected_callout(h)
+            assert e["callout"].startswith(want), (it.name, e["callout"], want)
+            assert e["callout"] in drawn          # the text is on the sheet
+            dist = math.hypot(h.x - datum[0], h.y - datum[1])
+            if dist > 1e-6:
+                assert e["datum_distance"] == pytest.approx(dist, abs=1e-6)
+                if h.kind == "ream" and dk == "ream":
+                    assert e["tolerance"] == hw.center_distance_tol
+                else:
+                    from cadgen.export.drawings import general_tolerance
+                    assert e["tolerance"] == general_tolerance(hw.general_tolerance, dist)
+                assert e["label"] in drawn
+        title = meta["title"]
+        assert title["design digest"] == d.digest[:16]
+        assert title["general tolerance"] == f"ISO 2768-{hw.general_tolerance}"
+        assert str(date.today().year) not in json.dumps(title)   # no clock time on the sheet
+
+
+def test_iso2768_table():
+    from cadgen.export.drawings import general_tolerance
+    # ISO 2768-1 Table 1 (class m): 0.5-3: 0.1, 3-6: 0.1, 6-30: 0.2, 30-120: 0.3, 120-400: 0.5
+    assert [general_tolerance("m", x) for x in (2, 4, 20, 100, 300, 700)] == \
+        [0.1, 0.1, 0.2, 0.3, 0.5, 0.8]
+    assert [general_tolerance("f", x) for x in (2, 10, 50)] == [0.05, 0.1, 0.15]
+    assert general_tolerance("c", 6.0) == 0.3 and general_tolerance("c", 6.01) == 0.5
+
+
+@pytest.mark.skipif(shutil.which("pdftoppm") is None or shutil.which("pdftotext") is None,
+                    reason="poppler-utils (pdftoppm, pdftotext) not installed: the PDFs cannot be rendered here")
+@pytest.mark.parametrize("stem", ["cardan", "hoeken"])
+def test_pdf_opens_renders_and_carries_callouts(stem, tmp_path):
+    d, res, out = built(stem)
+    folder = out / d.name / "drawings"
+    both = folder / "drawings.pdf"
+    subprocess.run(["pdftoppm", "-png", "-r", "30", str(both), str(tmp_path / "p")], check=True)
+    pngs = sorted(tmp_path.glob("p-*.png"))
+    assert len(pngs) == len(res.items)
+    import matplotlib.image as mpimg
+    for p in pngs:
+        img = mpimg.imread(p)
+        dark = (img[..., :3].mean(axis=2) < 0.5).mean()
+        assert 0.001 < dark < 0.5, p       # lines on a white page
+    for it in res.items:
+        txt = subprocess.run(["pdftotext", str(folder / f"{it.name}.pdf"), "-"], check=True,
+                             capture_output=True, text=True).stdout
+        meta = _desc((folder / f"{it.name}.svg").read_text(encoding="utf-8"))
+        for e in meta["holes"]:
+            assert e["callout"].split(" (")[0] in txt, (it.name, e["callout"])
+        assert it.name in txt and "ISO 2768" in txt
