@@ -13,7 +13,7 @@ from ..hardware.specs import GearSpec, PinSpec, PlateSpec, SpacerSpec
 
 __all__ = ["BOM_CSV_COLUMNS", "bom_rows", "material_of", "stock_of", "write_bom"]
 
-BOM_CSV_COLUMNS = ["item", "quantity", "material", "stock", "stock_thickness_mm", "volume_mm3",
+BOM_CSV_COLUMNS = ["no", "item", "quantity", "material", "stock", "stock_thickness_mm", "volume_mm3",
                    "mass_g", "total_mass_g", "parts", "description"]
 
 
@@ -48,7 +48,7 @@ def bom_rows(design, items) -> dict:
         vol = it.props["volume"]
         mass = vol * rho / 1000.0   # mm^3 * g/cm^3 / 1000 = g
         total += mass * it.quantity
-        rows.append({"item": it.name, "quantity": it.quantity, "material": mat, "density_g_cm3": rho,
+        rows.append({"no": len(rows) + 1, "item": it.name, "quantity": it.quantity, "material": mat, "density_g_cm3": rho,
                      "stock": stock, "stock_thickness_mm": thick, "volume_mm3": round(vol, 6),
                      "mass_g": round(mass, 6), "total_mass_g": round(mass * it.quantity, 6),
                      "parts": list(it.instances), "description": it.description,

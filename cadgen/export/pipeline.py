@@ -331,6 +331,12 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
                          "matrix": T0[name]})
         adir.mkdir(parents=True, exist_ok=True)
         write_3mf(adir / "assembly.3mf", objs)
+    if "pdf" in formats and not (cache and (adir / "exploded.png").is_file()):
+        built_any = True
+        from .exploded import exploded_view
+        numbers = {n: k + 1 for k, it in enumerate(its) for n in it.instances}
+        adir.mkdir(parents=True, exist_ok=True)
+        exploded_view(adir, lay, {name: pc.shape(item_of[name]) for name in lay.parts}, T0, numbers)
     timings["assembly"] = time.perf_counter() - t
 
     # ---- nested sheets per material and thickness (cached like the assembly)
@@ -384,6 +390,9 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
         for f in ("step", "3mf"):
             if f in formats:
                 put(adir / f"assembly.{f}", f"assembly.{f}")
+        if "pdf" in formats:
+            for f in ("exploded.svg", "exploded.png"):
+                put(adir / f, f)
         files.update(dict.fromkeys(write_bom(tmpdir, bom_rows(design, its))))
         if any(isinstance(it.spec, GearSpec) for it in its):
             from ..design.tables import gear_pair

@@ -5,10 +5,11 @@ them as text (searchable, and fast: build123d's outlined glyphs cost seconds per
 export).
 
 Views (first-angle projection, hidden lines dashed): plates, gears and spacers get a plan view
-(looking down the part's z axis) and a side view (looking along +y, showing the thickness and,
-for the ring, the flange step); turned parts (pins, shafts) a side view of their axis. The
-views are ``project_to_viewport`` projections of the built solid (hidden-line removal by
-OpenCascade). Dimension lines are composed here from build123d edges and polygons (extension
+(looking down the part's z axis: the edges of the solid's upward faces, exact for these
+prismatic parts whose holes go through) and a side view (looking along +y: a
+``project_to_viewport`` projection of the solid, hidden-line removal by OpenCascade; for gears
+the ISO 2203 conventional view, tip lines and the reference line, with the ring's flange step);
+turned parts (pins, shafts) a projected side view of their axis. Dimension lines are composed here from build123d edges and polygons (extension
 lines, dimension line, filled arrowheads) with the label as text: build123d's own
 ``ExtensionLine`` was measured at about 1.5 s per dimension (it fuses the label's glyph faces
 and arrows with booleans), which would have made the drawings five times the build.
@@ -86,6 +87,31 @@ class _View:
     def __init__(self, s: float):
         self.s = s
         self.vis, self.hid, self.dims, self.thin, self.texts = [], [], [], [], []
+
+    def top_faces(self, shape):
+        """Plan view of a prismatic part: the edges of its faces that look up (+z), which is
+        what a view down the axis shows of a prism whose holes go through (no hidden lines)."""
+        for f in shape.faces():
+            try:
+                n = f.normal_at()
+            except Exception:     # pragma: no cover - a non-planar face
+                continue
+            if f.geom_type.name == "PLANE" and n.Z > 0.999:
+                self.vis += list(f.edges())
+
+    def gear_side(self, d_tip: float, d_ref: float, z0: float, z1: float, step=None):
+        """Side view of a spur gear as ISO 2203 draws it: the tip lines and the ends, and the
+        reference (pitch) line as a chain line; ``step`` (r, z): a flange to radius r up to z."""
+        from build123d import Edge
+        rt, rr = d_tip / 2, d_ref / 2
+        self.vis += [Edge.make_line((-rt, z0), (rt, z0)), Edge.make_line((-rt, z1), (rt, z1)),
+                     Edge.make_line((-rt, z0), (-rt, z1)), Edge.make_line((rt, z0), (rt, z1))]
+        if step is not None:
+            r, zs = step
+            self.vis += [Edge.make_line((-r, z0), (-r, zs)), Edge.make_line((r, z0), (r, zs)),
+                         Edge.make_line((-r, zs), (-rt, zs)), Edge.make_line((rt, zs), (r, zs)),
+                         Edge.make_line((-r, z0), (-rt, z0)), Edge.make_line((rt, z0), (r, z0))]
+        self.hid += [Edge.make_line((-rr, z0), (-rr, z1)), Edge.make_line((rr, z0), (rr, z1))]
 
     def project(self, shape, origin, up):
         vis, hid = shape.project_to_viewport(origin, up, (0, 0, 0))
@@ -220,7 +246,7 @@ def part_sheet(it, shape, design, row: dict, version: str) -> Sheet:
     views = []
     if not turned:
         plan = _View(s)
-        plan.project(shape, (0, 0, 1000), (0, 1, 0))
+        plan.top_faces(shape)
         holes = list(getattr(spec, "holes", ()))
         datum, fitted_datum = (0.0, 0.0), True
         if isinstance(spec, PlateSpec) and holes:
@@ -247,7 +273,16 @@ def part_sheet(it, shape, design, row: dict, version: str) -> Sheet:
         _hole_annotations(plan, holes, datum, hw, meta["holes"], fitted_datum)
         views.append(("plan", plan, bb.min.X, bb.max.Y))
         side = _View(s)
-        side.project(shape, (0, -1000, 0), (0, 0, 1))
+        if isinstance(spec, GearSpec):
+            k = spec.kwargs()
+            from ...standards.involute import pitch_radius
+            if spec.kind == "ring":
+                side.gear_side(2 * _ring_outer(k), 2 * pitch_radius(k["module"], k["teeth"]),
+                               0.0, k["face_width"], (k["flange_outer_diameter"] / 2, k["flange_thickness"]))
+            else:
+                side.gear_side(bb.size.X, 2 * pitch_radius(k["module"], k["teeth"]), 0.0, k["face_width"])
+        else:
+            side.project(shape, (0, -1000, 0), (0, 0, 1))
         _side_thickness(side, bb.max.X, bb.min.Z, bb.max.Z, hw, "thickness", meta["dimensions"])
         if isinstance(spec, GearSpec) and spec.kind == "ring":
             k = spec.kwargs()
@@ -289,6 +324,12 @@ def part_sheet(it, shape, design, row: dict, version: str) -> Sheet:
     meta["notes"] = notes
     sheet.meta = meta
     return sheet
+
+
+def _ring_outer(k: dict) -> float:
+    """The ring's rim radius (root radius + rim thickness): its outline above the flange."""
+    from ..cutting import _ring_rim_radius
+    return _ring_rim_radius(k)
 
 
 def _outline_note(spec: PlateSpec) -> str:
