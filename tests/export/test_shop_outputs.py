@@ -205,3 +205,23 @@ def test_two_builds_give_identical_bytes(tmp_path):
     changed = {k for k in a if a[k] != c[k]}
     assert "assembly.step" in changed and "assembly.3mf" in changed
     assert "bom.csv" not in changed and "layout.json" not in changed
+
+
+@pytest.mark.parametrize("stem", ["hoeken", "cardan"])
+def test_exploded_view_balloons_are_bom_numbers(stem):
+    import re
+    d, res, out = built(stem)
+    folder = out / d.name
+    bom = json.loads((folder / "bom.json").read_text())
+    assert [r["no"] for r in bom["items"]] == list(range(1, len(bom["items"]) + 1))
+    svg = (folder / "exploded.svg").read_text(encoding="utf-8")
+    group = svg[svg.index('<g id="balloon-numbers">'):]
+    numbers = [int(n) for n in re.findall(r">(\d+)</text>", group)]
+    assert sorted(numbers) == [r["no"] for r in bom["items"]]
+    # one balloon circle per item on the balloons layer
+    layer = svg[svg.index('id="balloons"'):]
+    layer = layer[:layer.index("</g>")]
+    assert layer.count("<circle") == len(bom["items"])
+    import matplotlib.image as mpimg
+    img = mpimg.imread(folder / "exploded.png")
+    assert 0.001 < (img[..., :3].mean(axis=2) < 0.5).mean() < 0.5
