@@ -1,4 +1,4 @@
-"""cadgen build DESIGN [-o out/] [--format step,stl,3mf,dxf,svg] [--no-cache] [--json]"""
+"""cadgen build DESIGN [-o out/] [--format step,stl,3mf,dxf,svg,pdf] [--kerf MM] [--no-cache] [--json]"""
 from __future__ import annotations
 
 import json

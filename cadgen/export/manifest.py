@@ -15,7 +15,8 @@ from .cache import file_sha256
 
 __all__ = ["VERSIONED_PACKAGES", "build_manifest", "versions", "write_manifest"]
 
-VERSIONED_PACKAGES = ("build123d", "cadquery", "cadquery-ocp", "numpy", "trimesh", "ezdxf")
+VERSIONED_PACKAGES = ("build123d", "cadquery", "cadquery-ocp", "numpy", "trimesh", "ezdxf", "shapely",
+                      "svglib", "reportlab", "matplotlib")
 
 
 def versions() -> dict:

@@ -11,7 +11,10 @@ imports the CAD stack.
 Layout of ``out/<name>/``::
 
     assembly.step   assembly.3mf   bom.csv   bom.json   layout.json   manifest.json
-    step/<item>.step   stl/<item>.stl   dxf/<item>.dxf   svg/<item>.svg   (dxf/svg: flat parts)
+    gear_data.json (gears)   exploded.svg   exploded.png
+    step/<item>.step   stl/<item>.stl   svg/<item>.svg (flat parts)
+    dxf/<item>.dxf (cutting files: plates, spacers, gears)   nest/<material>-<t>mm.dxf
+    drawings/<item>.svg   drawings/<item>.pdf   drawings/drawings.pdf
 
 Knows: the BOM items of a layout, the orchestration of a build and the atomic swap of the
 output folder. May import the other export modules, :mod:`cadgen.hardware` and the ground floor.
