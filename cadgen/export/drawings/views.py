@@ -97,7 +97,9 @@ class _View:
             except Exception:     # pragma: no cover - a non-planar face
                 continue
             if f.geom_type.name == "PLANE" and n.Z > 0.999:
-                self.vis += list(f.edges())
+                from build123d import Location
+                dz = -f.center().Z      # onto the drawing plane z = 0
+                self.vis += [e.moved(Location((0, 0, dz))) for e in f.edges()]
 
     def gear_side(self, d_tip: float, d_ref: float, z0: float, z1: float, step=None):
         """Side view of a spur gear as ISO 2203 draws it: the tip lines and the ends, and the
