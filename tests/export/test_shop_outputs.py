@@ -225,3 +225,16 @@ def test_exploded_view_balloons_are_bom_numbers(stem):
     import matplotlib.image as mpimg
     img = mpimg.imread(folder / "exploded.png")
     assert 0.001 < (img[..., :3].mean(axis=2) < 0.5).mean() < 0.5
+
+
+@pytest.mark.parametrize("args,env,key", [(["--kerf", "-0.1"], {}, "--kerf"),
+                                          (["--kerf", "9"], {}, "--kerf"),
+                                          ([], {"SOURCE_DATE_EPOCH": "yesterday"}, "SOURCE_DATE_EPOCH")])
+def test_bad_kerf_and_date_name_the_key(tmp_path, capsys, monkeypatch, args, env, key):
+    from cadgen.cli import main
+    for k, v in env.items():
+        monkeypatch.setenv(k, v)
+    rc = main(["build", str(BY_NAME["hoeken"]), "-o", str(tmp_path), "--format", "dxf,step", *args])
+    err = capsys.readouterr().err
+    assert rc == 2 and key in err and "Traceback" not in err
+    assert not (tmp_path / "hoeken").exists()
