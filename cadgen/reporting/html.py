@@ -10,7 +10,6 @@ Works on the dict :func:`cadgen.reporting.data.collect` returns; imports numpy, 
 from __future__ import annotations
 
 import base64
-import datetime as _dt
 import hashlib
 import json
 import math
@@ -355,7 +354,11 @@ def render_html(ctx: dict, design) -> str:
               '<span class="none" id="badge-build">build not run</span>')
     an = ctx["analysis"]
     st = an.get("straightness", {})
-    gen = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    # no clock time, so two reports of one design are the same bytes: the date only when
+    # SOURCE_DATE_EPOCH gives one (the reproducible-builds convention)
+    from ..export.reproducible import DEFAULT_DATE, build_date
+    when = build_date()
+    gen = "" if when == DEFAULT_DATE else f" &middot; dated {esc(when.strftime('%Y-%m-%d %H:%M UTC'))}"
     parts = [
         "<!DOCTYPE html><html lang=en><head><meta charset=utf-8>",
         f'<meta http-equiv="Content-Security-Policy" content="{esc(csp)}">',
@@ -383,7 +386,7 @@ def render_html(ctx: dict, design) -> str:
         "<h3>cadgen check</h3>", _verdicts_html(chk, ctx["check_status"]),
         "<h2>Bill of materials</h2>", _bom_html((ctx["build"] or {}).get("bom")),
         "</main>",
-        f'<footer>cadgen {esc(__version__)} &middot; generated {esc(gen)} &middot; design digest '
+        f'<footer>cadgen {esc(__version__)}{gen} &middot; design digest '
         f'{esc(design.digest[:16])} &middot; source {esc(design.source or "")} &middot; three.js '
         f'{esc(info["version"])} (MIT, &copy; 2010-2024 three.js authors) inlined; velocities for a '
         f'crank at 1 rad/s.</footer>',

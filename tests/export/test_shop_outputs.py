@@ -238,3 +238,13 @@ def test_bad_kerf_and_date_name_the_key(tmp_path, capsys, monkeypatch, args, env
     err = capsys.readouterr().err
     assert rc == 2 and key in err and "Traceback" not in err
     assert not (tmp_path / "hoeken").exists()
+
+
+def test_report_html_repeats(tmp_path):
+    """The report carries no clock time: two reports of one design are the same bytes."""
+    from cadgen.cli import main
+    for sub in ("a", "b"):
+        assert main(["report", str(BY_NAME["hoeken"]), "-o", str(tmp_path / sub), "--no-build",
+                     "--no-check", "--no-animation"]) == 0
+    a, b = ((tmp_path / s / "hoeken" / "report.html").read_bytes() for s in "ab")
+    assert a == b and b"generated" not in a
