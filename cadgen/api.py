@@ -162,12 +162,27 @@ def sweep(design_path: str | Path, vary: Iterable[str], **options):
     return run_sweep(design_path, vary, **options)
 
 
+def gear_data(design) -> dict:
+    """The Cardan pair's gear data tables (module, teeth, pressure angle, profile shift,
+    diameters) and inspection dimensions: the planet's span W_k and the ring's dimension
+    between pins M_i, each with its limits from the backlash band (what ``gear_data.json``
+    holds). A DesignError naming ``linkage.kind`` for a design without gears."""
+    from .errors import DesignError
+    if design.kind != "cardan":
+        raise DesignError("linkage.kind", f"{design.kind!r} has no gears (gear data needs a "
+                                          "Cardan pair)")
+    from .design.tables import gear_pair
+    from .standards.gear_inspection import gear_data as _gear_data
+    chk = design.checks
+    return _gear_data(gear_pair(design.linkage, design.gears), chk.min_backlash, chk.max_backlash)
+
+
 def to_cadquery(design):
     """The design's parts as a ``cadquery.Assembly`` on the same OpenCascade binding."""
     from .export import to_cadquery as _to_cq
     return _to_cq(design)
 
 
-__all__ = ["parse_set_args", "load_design", "analyze", "load_spec", "synthesize",
+__all__ = ["gear_data", "parse_set_args", "load_design", "analyze", "load_spec", "synthesize",
            "synthesize_from_nomogram", "build", "check", "check_poses", "check_inputs",
            "write_junit", "parse_formats", "nomogram", "report", "sweep", "to_cadquery", "FORMATS"]

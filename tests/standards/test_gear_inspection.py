@@ -121,3 +121,20 @@ def test_span_and_pins_measured_on_built_gears():
         else:
             hi = mid
     assert 2 * lo - dp == pytest.approx(pin_size(gr, dp)[0], abs=3e-3)
+
+
+def test_api_gear_data_matches_formula_and_refuses_a_fourbar():
+    from cadgen import gear_data, load_design
+    from cadgen.errors import DesignError
+    from conftest import ROOT
+    d = load_design(ROOT / "designs" / "cardan.toml")
+    g = gear_data(d)
+    m, z, a = d.linkage.module, d.linkage.ring_teeth // 2, math.radians(d.gears.pressure_angle_deg)
+    k = g["planet"]["span"]["k"]
+    th = d.gears.backlash * d.gears.planet_share
+    want = m * math.cos(a) * ((k - 0.5) * math.pi + z * inv(a)) \
+        + 2 * d.gears.profile_shift * m * math.sin(a) - th * math.cos(a)
+    assert g["planet"]["span"]["W_k_mm"] == pytest.approx(want, abs=1e-9)
+    with pytest.raises(DesignError) as e:
+        gear_data(load_design(ROOT / "designs" / "hoeken.toml"))
+    assert e.value.key == "linkage.kind"
