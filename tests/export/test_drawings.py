@@ -61,7 +61,7 @@ def test_every_hole_dimensioned_with_its_callout(stem):
             e = got[0]
             want = _expected_callout(h)
             assert e["callout"].startswith(want), (it.name, e["callout"], want)
-            assert e["callout"] in drawn          # the text is on the sheet
+            assert e["callout"] in drawn or f"{e.get('pattern')}x {e['callout']}" in drawn
             dist = math.hypot(h.x - datum[0], h.y - datum[1])
             if dist > 1e-6:
                 assert e["datum_distance"] == pytest.approx(dist, abs=1e-6)

@@ -154,6 +154,9 @@ class _View:
             ang = ang - 180.0 if ang > 0 else ang + 180.0
         mx, my = (a0[0] + a1[0]) / 2, (a0[1] + a1[1]) / 2
         ca, sa = math.cos(math.radians(ang)), math.sin(math.radians(ang))
+        w_label = 0.55 * TEXT * len(label) / s
+        if w_label > L - 2 * al:       # no room between the arrows: beside the second one
+            mx, my = a1[0] + ux * (4 * al + w_label / 2), a1[1] + uy * (4 * al + w_label / 2)
         self.texts.append((mx - sa * 0.8 / s, my + ca * 0.8 / s, label, TEXT, ang, "middle"))
 
     def text(self, x, y, txt, size=SMALL):
@@ -180,15 +183,51 @@ class _View:
         sheet.texts += [(ox + x * self.s, oy + y * self.s, *rest) for x, y, *rest in self.texts]
 
 
+def _patterns(holes, datum) -> dict:
+    """{hole index: (pattern id, count)} of holes that stand equally spaced on one circle about
+    the datum (3 or more of one size and kind): a bolt circle, dimensioned once."""
+    groups: dict = {}
+    for i, h in enumerate(holes):
+        dist = math.hypot(h.x - datum[0], h.y - datum[1])
+        if dist > 1e-6:
+            groups.setdefault((round(dist, 6), round(h.d, 6), h.kind, h.fit, h.thread), []).append(i)
+    out = {}
+    for key, idx in groups.items():
+        if len(idx) < 3:
+            continue
+        angs = sorted(math.atan2(holes[i].y - datum[1], holes[i].x - datum[0]) for i in idx)
+        step = 2 * math.pi / len(idx)
+        gaps = [(angs[(k + 1) % len(angs)] - angs[k]) % (2 * math.pi) for k in range(len(angs))]
+        if all(abs(g - step) < 1e-6 for g in gaps):
+            for i in idx:
+                out[i] = (key, len(idx))
+    return out
+
+
 def _hole_annotations(v: _View, holes, datum, hw, meta_holes, fitted_datum: bool):
-    """Centre distances from ``datum`` (x, y) and the callout of every hole."""
+    """Centre distances from ``datum`` (x, y) and the callout of every hole; the holes of a
+    bolt circle get one radius dimension and one callout "6x ... on PCD ..."."""
     general = hw.general_tolerance
     k_off = 0
     cx = sum(h.x for h in holes) / max(len(holes), 1)
     cy = sum(h.y for h in holes) / max(len(holes), 1)
+    pats = _patterns(holes, datum)
+    done: dict = {}
     for k, h in enumerate(holes):
         r = h.d / 2
         txt = hole_text(h, general)
+        dist = math.hypot(h.x - datum[0], h.y - datum[1])
+        entry = {"x": h.x, "y": h.y, "callout": txt, "kind": h.kind, "fit": h.fit,
+                 "thread": h.thread, "datum_distance": None, "tolerance": None}
+        pat = pats.get(k)
+        both = fitted_datum and h.kind == "ream"
+        tol = (hw.center_distance_tol if both else general_tolerance(general, dist)) if dist > 1e-6 else None
+        if pat is not None and pat[0] in done:
+            entry.update(datum_distance=round(dist, 6), tolerance=tol, label=done[pat[0]],
+                         pattern=pat[1])
+            meta_holes.append(entry)
+            continue
+        shown = txt if pat is None else f"{pat[1]}x {txt}"
         # the leader points away from the middle of the holes, tilted off the dimension lines
         if math.hypot(h.x - cx, h.y - cy) > 1e-6:
             a = math.atan2(h.y - cy, h.x - cx) + math.radians(25)
@@ -199,20 +238,23 @@ def _hole_annotations(v: _View, holes, datum, hw, meta_holes, fitted_datum: bool
         x1, y1 = h.x + (r + lead) * math.cos(a), h.y + (r + lead) * math.sin(a)
         v.leader(x0, y0, x1, y1)
         # text to the right of a leader pointing right, ending at one pointing left
-        width = 0.5 * SMALL * len(txt) / v.s
+        width = 0.5 * SMALL * len(shown) / v.s
         v.text(x1 if math.cos(a) > 0 else x1 - width, y1 + (0.3 if math.sin(a) > 0 else -2.8) / v.s,
-               txt)
-        dist = math.hypot(h.x - datum[0], h.y - datum[1])
-        entry = {"x": h.x, "y": h.y, "callout": txt, "kind": h.kind, "fit": h.fit,
-                 "thread": h.thread, "datum_distance": None, "tolerance": None}
+               shown)
         if dist > 1e-6:
-            both = fitted_datum and h.kind == "ream"
-            tol = hw.center_distance_tol if both else general_tolerance(general, dist)
-            label = f"{dist:.2f} ±{tol:g}"
+            if pat is None:
+                label = f"{dist:.2f} ±{tol:g}"
+            else:
+                deg = math.degrees(math.atan2(h.y - datum[1], h.x - datum[0]))
+                label = (f"R{dist:.2f} ±{tol:g} (PCD {2 * dist:.2f}, {pat[1]}x equally spaced, "
+                         f"this one at {deg:.1f}°)")
+                done[pat[0]] = label
             side = 1 if k_off % 2 == 0 else -1
             v.dim(datum, (h.x, h.y), side * (10 + 7 * (k_off // 2)), label)
             k_off += 1
             entry.update(datum_distance=round(dist, 6), tolerance=tol, label=label)
+            if pat is not None:
+                entry["pattern"] = pat[1]
         meta_holes.append(entry)
 
 
