@@ -152,7 +152,9 @@ class BuildResult:
 def _cut_key(design, kerf: float) -> str:
     """What a cutting file depends on beyond its spec: the design keys it reads and the kerf."""
     hw, chk = design.hardware, design.checks
-    blob = f"{hw.ream_allowance!r}|{hw.fit!r}|{chk.mesh_linear!r}|{kerf!r}|{date_tag()}"
+    # the gears' files carry their data table, whose limits come from the backlash checks
+    blob = (f"{hw.ream_allowance!r}|{hw.fit!r}|{chk.mesh_linear!r}|{kerf!r}|{date_tag()}|"
+            f"{chk.min_backlash!r}|{chk.max_backlash!r}|{design.gears.to_dict()!r}")
     return hashlib.sha256(blob.encode()).hexdigest()[:12]
 
 

@@ -248,3 +248,17 @@ def test_report_html_repeats(tmp_path):
                      "--no-check", "--no-animation"]) == 0
     a, b = ((tmp_path / s / "hoeken" / "report.html").read_bytes() for s in "ab")
     assert a == b and b"generated" not in a
+
+
+def test_cached_gear_dxf_follows_the_backlash_limits(tmp_path):
+    """The ring's cutting file carries its M_i limits: a change of checks.max_backlash (not in
+    the part's spec) rebuilds it from the cache."""
+    import ezdxf
+    from cadgen.cli import main
+    texts = []
+    for mx in ("0.5", "0.3"):
+        assert main(["build", str(BY_NAME["cardan"]), "-o", str(tmp_path), "--format", "dxf",
+                     "--set", f"checks.max_backlash={mx}"]) == 0
+        doc = ezdxf.readfile(tmp_path / "cardan" / "dxf" / "ring.dxf")
+        texts.append(sorted(t.dxf.text for t in doc.modelspace().query("TEXT")))
+    assert texts[0] != texts[1]
