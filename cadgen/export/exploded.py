@@ -86,15 +86,9 @@ def exploded_view(folder: Path, lay, shapes: dict, T0: dict, numbers: dict) -> l
     if hid:
         exp.add_shape(list(hid), layer="hidden")
     exp.add_shape(leaders + balloons, layer="balloons")
-    import os
-    import tempfile
-    fd, tmp = tempfile.mkstemp(suffix=".svg")
-    os.close(fd)
-    try:
-        exp.write(tmp)
-        svg = Path(tmp).read_text(encoding="utf-8")
-    finally:
-        os.unlink(tmp)
+    sbuf = io.BytesIO()         # in memory: nothing is written outside the output folder
+    exp.write(sbuf)
+    svg = sbuf.getvalue().decode("utf-8")
     j = svg.rindex("</svg>")
     txt = "".join(f'  <text x="{x:.3f}" y="{-y + r_b * 0.35:.3f}" text-anchor="middle" '
                   f'font-family="Helvetica" font-size="{r_b:.3f}">{t}</text>\n' for x, y, t in labels)

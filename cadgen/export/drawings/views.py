@@ -416,8 +416,7 @@ def _frame_and_title(sheet: Sheet, it, design, row, version, notes):
 def sheet_svg(sheet: Sheet) -> str:
     """The sheet as SVG text (build123d ExportSVG, millimetres), with the sheet's statements as
     JSON in ``<desc>``."""
-    import os
-    import tempfile
+    import io
 
     from build123d import ExportSVG, LineType, Unit
     exp = ExportSVG(unit=Unit.MM, margin=0)
@@ -430,14 +429,9 @@ def sheet_svg(sheet: Sheet) -> str:
     for layer, shapes in sheet.layers.items():
         for shp in shapes:
             exp.add_shape(shp, layer=layer)
-    fd, tmp = tempfile.mkstemp(suffix=".svg")
-    os.close(fd)
-    try:
-        exp.write(tmp)
-        with open(tmp, encoding="utf-8") as fh:
-            text = fh.read()
-    finally:
-        os.unlink(tmp)
+    buf = io.BytesIO()          # in memory: nothing is written outside the output folder
+    exp.write(buf)
+    text = buf.getvalue().decode("utf-8")
     meta = dict(sheet.meta, title=getattr(sheet, "meta_title", {}))
     desc = json.dumps(meta, sort_keys=True, ensure_ascii=False).replace("&", "&amp;") \
         .replace("<", "&lt;").replace(">", "&gt;")
