@@ -267,17 +267,17 @@ def _wire_contour(wire, tol: float) -> Contour:
 
 
 def _edge_points(e, tol: float) -> list[tuple[float, float]]:
-    """Points along an edge (curve parameter order) whose chords stay within ``tol`` of it:
-    the number of points doubles until every chord's midpoint deviation is below ``tol``."""
+    """Points along an edge (curve parameter order) whose chords stay within ``tol`` / 2 of it:
+    the number of points doubles until every chord's midpoint deviation is below that."""
+    from build123d import PositionMode
     n = 8
     while True:
-        ts = [k / n for k in range(n + 1)]
-        pts = [e.position_at(t) for t in ts]
-        mids = [e.position_at((ts[k] + ts[k + 1]) / 2) for k in range(n)]
-        dev = max(_seg_dist((m.X, m.Y), (pts[k].X, pts[k].Y), (pts[k + 1].X, pts[k + 1].Y))
-                  for k, m in enumerate(mids))
+        ts = [k / (2 * n) for k in range(2 * n + 1)]
+        ps = [(p.X, p.Y) for p in e.positions(ts, position_mode=PositionMode.PARAMETER)]
+        pts, mids = ps[::2], ps[1::2]
+        dev = max(_seg_dist(m, pts[k], pts[k + 1]) for k, m in enumerate(mids))
         if dev <= tol / 2 or n >= 4096:
-            return [(p.X, p.Y) for p in pts]
+            return pts
         n *= 2
 
 
