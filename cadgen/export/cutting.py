@@ -229,8 +229,14 @@ def _ring_rim_radius(k: dict) -> float:
 def _wire_contour(wire, tol: float) -> Contour:
     """A closed wire as a contour: circles stay circles, arcs become bulges, other curves
     polylines within ``tol``."""
-    from build123d import GeomType
-    edges = wire.order_edges() if hasattr(wire, "order_edges") else wire.edges()
+    from build123d import Edge, GeomType
+    from OCP.BRepTools import BRepTools_WireExplorer
+    # OCCT's wire explorer walks the edges in order (build123d's order_edges is slower)
+    edges = []
+    walker = BRepTools_WireExplorer(wire.wrapped)
+    while walker.More():
+        edges.append(Edge(walker.Current()))
+        walker.Next()
     if len(edges) == 1 and edges[0].geom_type == GeomType.CIRCLE and edges[0].is_closed:
         e = edges[0]
         c = e.arc_center

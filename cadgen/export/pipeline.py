@@ -180,13 +180,25 @@ def _wanted_files(its, formats, mk: str, ck: str = "") -> dict:
     return want
 
 
+#: cutting profiles made during this build, {(item hash, cut key): profile}: the part's DXF and
+#: the nested sheet share one (a gear's profile samples its flanks: seconds)
+_PROFILES: dict = {}
+
+
+def _profile(pc: PartCache, it: Item, design, kerf: float):
+    key = (it.hash, _cut_key(design, kerf))
+    if key not in _PROFILES:
+        shape = pc.shape(it) if isinstance(it.spec, GearSpec) else None
+        _PROFILES[key] = offset_profile(cut_profile(it.spec, it.name, design, shape), kerf)
+    return _PROFILES[key]
+
+
 def _make_part_file(pc: PartCache, it: Item, fname: str, path: Path, mk: str, tol,
                     design=None, kerf: float = 0.0) -> None:
     """Write one missing cache file of an item (``fname`` as in :func:`_wanted_files`; ``mk``,
     ``tol``: the mesh key and tolerance)."""
     if fname.startswith("cut-"):
-        shape = pc.shape(it) if isinstance(it.spec, GearSpec) else None
-        write_cut_dxf(path, offset_profile(cut_profile(it.spec, it.name, design, shape), kerf))
+        write_cut_dxf(path, _profile(pc, it, design, kerf))
     elif fname == "props.json":
         pc.props(it)
     elif fname.startswith("part") and fname.endswith(".step"):
@@ -275,6 +287,7 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
     ``fail_after`` (tests only): raise after writing that many files into the temp folder.
     """
     t_start = time.perf_counter()
+    _PROFILES.clear()
     formats = tuple(dict.fromkeys(f.lower() for f in formats))
     bad = [f for f in formats if f not in FORMATS]
     if bad:
@@ -357,9 +370,8 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
             names = json.loads(index.read_text())
         else:
             built_any = True
-            profiles = {it.name: offset_profile(cut_profile(
-                it.spec, it.name, design, pc.shape(it) if isinstance(it.spec, GearSpec) else None),
-                kerf) for it in its if is_plate_stock(it.spec)}
+            profiles = {it.name: _profile(pc, it, design, kerf) for it in its
+                        if is_plate_stock(it.spec)}
             names = []
             for (mat, thick), parts in nest_groups(design, its, profiles).items():
                 rel = nest_file_name(mat, thick)
@@ -417,6 +429,7 @@ def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = Tru
     except BaseException:
         shutil.rmtree(tmpdir, ignore_errors=True)
         raise
+    _PROFILES.clear()
     timings["total"] = time.perf_counter() - t_start
     return BuildResult(name=design.name, out_dir=final, files=manifest["files"], items=its,
                        timings=timings, cached=not built_any, warnings=lay.warnings)
