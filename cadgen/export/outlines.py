@@ -6,7 +6,6 @@ the ground floor, and lazily ezdxf and build123d.
 """
 from __future__ import annotations
 
-import io
 import math
 import os
 from pathlib import Path
