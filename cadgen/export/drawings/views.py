@@ -53,7 +53,8 @@ class Sheet:
     height: float
     scale: float
     layers: dict = field(default_factory=lambda: {"visible": [], "hidden": [], "dims": [],
-                                                  "thin": [], "frame": [], "page": []})
+                                                  "thin": [], "centre": [], "frame": [],
+                                                  "page": []})
     texts: list = field(default_factory=list)     # (x, y, text, size) paper mm, left-aligned
     meta: dict = field(default_factory=dict)
 
@@ -87,6 +88,7 @@ class _View:
     def __init__(self, s: float):
         self.s = s
         self.vis, self.hid, self.dims, self.thin, self.texts = [], [], [], [], []
+        self.centre = []
 
     def top_faces(self, shape):
         """Plan view of a prismatic part: the edges of its faces that look up (+z), which is
@@ -113,7 +115,14 @@ class _View:
             self.vis += [Edge.make_line((-r, z0), (-r, zs)), Edge.make_line((r, z0), (r, zs)),
                          Edge.make_line((-r, zs), (-rt, zs)), Edge.make_line((rt, zs), (r, zs)),
                          Edge.make_line((-r, z0), (-rt, z0)), Edge.make_line((rt, z0), (r, z0))]
-        self.hid += [Edge.make_line((-rr, z0), (-rr, z1)), Edge.make_line((rr, z0), (rr, z1))]
+        self.centre += [Edge.make_line((-rr, z0 - 2 / self.s), (-rr, z1 + 2 / self.s)),
+                        Edge.make_line((rr, z0 - 2 / self.s), (rr, z1 + 2 / self.s))]
+
+    def centre_mark(self, x: float, y: float, r: float):
+        """A hole's centre lines (ISO 128 long dash dot), 2 mm beyond its edge."""
+        from build123d import Edge
+        e = r + 2 / self.s
+        self.centre += [Edge.make_line((x - e, y), (x + e, y)), Edge.make_line((x, y - e), (x, y + e))]
 
     def project(self, shape, origin, up):
         vis, hid = shape.project_to_viewport(origin, up, (0, 0, 0))
@@ -176,7 +185,7 @@ class _View:
         """Scale by the sheet's scale and move so the view's model origin lands at (ox, oy)."""
         from build123d import Compound, Location
         for src, layer in ((self.vis, "visible"), (self.hid, "hidden"), (self.dims, "dims"),
-                           (self.thin, "thin")):
+                           (self.thin, "thin"), (self.centre, "centre")):
             if src:
                 c = Compound(src).scale(self.s).moved(Location((ox, oy, 0)))
                 sheet.layers[layer].append(c)
@@ -215,6 +224,7 @@ def _hole_annotations(v: _View, holes, datum, hw, meta_holes, fitted_datum: bool
     done: dict = {}
     for k, h in enumerate(holes):
         r = h.d / 2
+        v.centre_mark(h.x, h.y, r)
         txt = hole_text(h, general)
         dist = math.hypot(h.x - datum[0], h.y - datum[1])
         entry = {"x": h.x, "y": h.y, "callout": txt, "kind": h.kind, "fit": h.fit,
@@ -425,6 +435,7 @@ def sheet_svg(sheet: Sheet) -> str:
     exp.add_layer("visible", line_weight=0.5)
     exp.add_layer("hidden", line_weight=0.25, line_type=LineType.ISO_DASH)
     exp.add_layer("thin", line_weight=0.18)
+    exp.add_layer("centre", line_weight=0.13, line_type=LineType.ISO_LONG_DASH_DOT)
     exp.add_layer("dims", fill_color=(0.0, 0.0, 0.0), line_weight=0.0)
     for layer, shapes in sheet.layers.items():
         for shp in shapes:
