@@ -15,7 +15,7 @@ from typing import Any, Iterable
 
 #: the file formats ``build`` writes by default; the same tuple as ``cadgen.export.FORMATS``
 #: (kept here so the command line's help needs no export import; a test keeps them equal)
-FORMATS = ("step", "stl", "3mf", "dxf", "svg")
+FORMATS = ("step", "stl", "3mf", "dxf", "svg", "pdf")
 
 
 def parse_set_args(items: Iterable[str] | None) -> dict[str, Any]:
@@ -112,14 +112,15 @@ def _written(outcome, output):
 
 
 def build(design, out: str | Path = "out", formats: Iterable[str] = FORMATS, *,
-          cache: bool = True, progress=None):
+          cache: bool = True, kerf: float = 0.0, progress=None):
     """Build every part and write ``formats`` into ``out/<name>/`` atomically (parts cached in
-    ``out/.cache``); ``progress(stage, done, total)`` is told of the stages. Returns
-    :class:`cadgen.export.BuildResult`."""
+    ``out/.cache``); ``progress(stage, done, total)`` is told of the stages. ``kerf`` (mm, the
+    width of the cut): the cutting files are compensated by half of it (outlines outward, holes
+    inward). Returns :class:`cadgen.export.BuildResult`."""
     from .export import build as _build
     if progress is None:
-        return _build(design, out, parse_formats(formats), cache=cache)
-    return _build(design, out, parse_formats(formats), cache=cache, progress=progress)
+        return _build(design, out, parse_formats(formats), cache=cache, kerf=kerf)
+    return _build(design, out, parse_formats(formats), cache=cache, kerf=kerf, progress=progress)
 
 
 def parse_formats(formats: Iterable[str]) -> list[str]:
@@ -256,6 +257,19 @@ def parse_steps(steps):
     DesignError naming ``--steps`` for an unknown one."""
     from .sweeps import parse_steps as _parse
     return _parse(steps)
+def gear_data(design) -> dict:
+    """The Cardan pair's gear data tables (module, teeth, pressure angle, profile shift,
+    diameters) and inspection dimensions: the planet's span W_k and the ring's dimension
+    between pins M_i, each with its limits from the backlash band (what ``gear_data.json``
+    holds). A DesignError naming ``linkage.kind`` for a design without gears."""
+    from .errors import DesignError
+    if design.kind != "cardan":
+        raise DesignError("linkage.kind", f"{design.kind!r} has no gears (gear data needs a "
+                                          "Cardan pair)")
+    from .design.tables import gear_pair
+    from .standards.gear_inspection import gear_data as _gear_data
+    chk = design.checks
+    return _gear_data(gear_pair(design.linkage, design.gears), chk.min_backlash, chk.max_backlash)
 
 
 def to_cadquery(design):
@@ -267,4 +281,4 @@ def to_cadquery(design):
 __all__ = ["parse_set_args", "load_design", "analyze", "envelope", "design_warnings", "load_spec",
            "synthesize", "synthesize_from_nomogram", "design_text", "build", "check", "check_poses",
            "check_inputs", "write_junit", "parse_formats", "parse_steps", "nomogram", "report",
-           "sweep", "to_cadquery", "FORMATS", "analyze_loads", "size"]
+           "sweep", "to_cadquery", "FORMATS", "analyze_loads", "size", "gear_data"]

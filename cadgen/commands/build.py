@@ -1,4 +1,4 @@
-"""cadgen build DESIGN [-o out/] [--format step,stl,3mf,dxf,svg] [--no-cache] [--json]"""
+"""cadgen build DESIGN [-o out/] [--format step,stl,3mf,dxf,svg,pdf] [--kerf MM] [--no-cache] [--json]"""
 from __future__ import annotations
 
 import json
@@ -13,9 +13,13 @@ def add_arguments(p) -> None:
     p.add_argument("-o", "--out", "--output", dest="out", default="out", metavar="DIR",
                    help="output folder (default out/); the parts go to DIR/<name>/")
     p.add_argument("--format", default=",".join(FORMATS), metavar="LIST",
-                   help="comma-separated formats from step,stl,3mf,dxf,svg (default all)")
+                   help="comma-separated formats from step,stl,3mf,dxf,svg,pdf (default all; pdf: the "
+                        "drawings, drawings/<item>.svg|.pdf and drawings/drawings.pdf)")
     p.add_argument("--no-cache", action="store_true",
                    help="rebuild every part (ignore and do not fill DIR/.cache/)")
+    p.add_argument("--kerf", type=float, default=0.0, metavar="MM",
+                   help="width of the cut (mm): the DXF cutting files are compensated by half "
+                        "of it, outlines outward and holes inward (default 0: drawn at size)")
     p.add_argument("--json", action="store_true", help="print the build summary as JSON")
     p.add_argument("--no-progress", action="store_true",
                    help="no progress on stderr (a bar on a terminal, else one line per stage)")
@@ -30,7 +34,7 @@ def run(args) -> int:
     stages = Stages(f"build {design.name}", quiet=args.quiet or args.no_progress or args.json)
     try:
         res = build(design, args.out, args.format.split(","), cache=not args.no_cache,
-                    progress=stages)
+                    kerf=args.kerf, progress=stages)
     finally:
         stages.close()
     if args.json:

@@ -97,6 +97,19 @@ def metric_size(key: str, v: Any) -> str:
 
 def auto_or_positive(key: str, v: Any):
     return v if v == "auto" else positive(key, v)
+def iso2768_class(key: str, v: Any) -> str:
+    """An ISO 2768-1 general tolerance class for lengths: "f", "m", "c" or "v"."""
+    if v not in ("f", "m", "c", "v"):
+        raise DesignError(key, f'must be an ISO 2768-1 class "f", "m", "c" or "v", got {v!r}')
+    return v
+
+
+def sheet(key: str, v: Any) -> tuple[float, float]:
+    """[width, height] of a stock sheet (mm), both > 0."""
+    w, h = pair(key, v)
+    if w <= 0 or h <= 0:
+        raise DesignError(key, f"must be [width, height] > 0 mm, got {v!r}")
+    return (w, h)
 
 
 def up_down(key: str, v: Any) -> str:
@@ -195,6 +208,10 @@ class Hardware(_Table):
     ring_bolt: str = key(metric_size, "M4")              # Cardan ring flange: ISO 4762 + 7089 + 4032
     plate_screw: str = key(metric_size, "M2.5")          # tracer plate into tapped planet holes
     mount_screw: str = key(metric_size, "M5")            # base mounting screws (optional in the BOM)
+    general_tolerance: str = key(iso2768_class, "m")     # ISO 2768-1 class of untoleranced sizes
+    ream_allowance: float = key(positive, 0.2)           # diametral stock left in a hole to ream
+    sheet_size: tuple[float, float] = key(sheet, (500.0, 300.0))  # stock sheet for nesting
+    nest_spacing: float = key(nonneg, 3.0)               # least gap between nested parts and edge
 
 
 @dataclass(frozen=True, kw_only=True)

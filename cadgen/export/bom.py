@@ -18,10 +18,10 @@ from pathlib import Path
 
 from ..hardware.specs import GearSpec, HubSpec, KeySpec, PinSpec, PlateSpec, SpacerSpec, StandardSpec
 
-__all__ = ["BOM_CSV_COLUMNS", "bom_rows", "material_of", "stock_of", "note_of", "write_bom",
+__all__ = ["BOM_CSV_COLUMNS", "bom_rows", "item_numbers", "material_of", "stock_of", "note_of", "write_bom",
            "BAR_SIZES"]
 
-BOM_CSV_COLUMNS = ["item", "quantity", "make_buy", "designation", "material", "stock",
+BOM_CSV_COLUMNS = ["no", "item", "quantity", "make_buy", "designation", "material", "stock",
                    "stock_thickness_mm", "note", "optional", "volume_mm3", "mass_g", "total_mass_g",
                    "parts", "description"]
 
@@ -121,7 +121,7 @@ def bom_rows(design, items) -> dict:
         mass = vol * rho / 1000.0   # mm^3 * g/cm^3 / 1000 = g
         total += mass * it.quantity
         buy = isinstance(it.spec, (StandardSpec, KeySpec))
-        row = {"item": it.name, "quantity": it.quantity, "make_buy": "bought" if buy else "made",
+        row = {"no": 0, "item": it.name, "quantity": it.quantity, "make_buy": "bought" if buy else "made",
                "designation": it.spec.designation if buy else "",
                "material": mat,
                "density_g_cm3": rho,
@@ -143,7 +143,14 @@ def bom_rows(design, items) -> dict:
             row["item"] = row["designation"]
             bought[row["designation"]] = row
         rows.append(row)
+    for k, row in enumerate(rows, 1):   # item numbers (the exploded view's balloons)
+        row["no"] = k
     return {"design": design.name, "items": rows, "total_mass_g": round(total, 6)}
+
+
+def item_numbers(bom: dict) -> dict[str, int]:
+    """{instance name: its BOM item number} (the exploded view's balloons)."""
+    return {n: row["no"] for row in bom["items"] for n in row["parts"]}
 
 
 def write_bom(folder: Path, bom: dict) -> list[str]:

@@ -12,7 +12,10 @@ imports the CAD stack.
 Layout of ``out/<name>/``::
 
     assembly.step   assembly.3mf   bom.csv   bom.json   layout.json   manifest.json
-    step/<item>.step   stl/<item>.stl   dxf/<item>.dxf   svg/<item>.svg   (dxf/svg: flat parts)
+    gear_data.json (gears)   exploded.svg   exploded.png
+    step/<item>.step   stl/<item>.stl   svg/<item>.svg (flat parts)
+    dxf/<item>.dxf (cutting files: plates, spacers, gears)   nest/<material>-<t>mm.dxf
+    drawings/<item>.svg   drawings/<item>.pdf   drawings/drawings.pdf
 
 Knows: the BOM items of a layout and the orchestration of a build. May import the other export
 modules, :mod:`cadgen.hardware` and the ground floor.
@@ -22,6 +25,8 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
+import math
+import os
 import shutil
 import time
 from dataclasses import dataclass, field
@@ -29,16 +34,19 @@ from pathlib import Path
 
 import numpy as np
 
-from ..fileio import design_folder, make_temp_dir, named
+from ..fileio import atomic_write, design_folder, make_temp_dir, named
 from ..hardware.layout import layout, start_transforms
-from ..hardware.specs import GearSpec
-from .bom import bom_rows, write_bom
+from ..hardware.specs import GearSpec, PlateSpec, SpacerSpec
+from .bom import bom_rows, item_numbers, write_bom
 from .cache import PartCache, code_hash, spec_hash
 from .folder import KEEP_ON_REBUILD, clean_leftovers, hook as _hook, swap_in as _swap_in
 from .formats import FORMATS, write_3mf, write_assembly_step, write_step
 from .manifest import build_manifest, write_manifest
 from .meshes import cached_mesh, mesh_key, mesh_tolerance, part_mesh, store_mesh, to_trimesh
-from .outlines import drawing_of, write_dxf, write_gear_drawing, write_svg
+from .reproducible import date_tag
+from .nesting import is_plate_stock, nest, nest_file_name, nest_groups, write_nest_dxf
+from .cutting import cut_profile, offset_profile, write_cut_dxf
+from .outlines import drawing_of, write_gear_drawing, write_svg
 
 __all__ = ["KEEP_ON_REBUILD", "clean_leftovers", "BuildResult", "Item", "build", "items", "items_of",
            "part_meshes"]
@@ -144,45 +152,104 @@ class BuildResult:
                 "timings": self.timings, "cached": self.cached, "warnings": list(self.warnings)}
 
 
-def _wanted_files(its, formats, mk: str) -> dict:
-    """{item hash: {cache file name: output path relative to out/<name>/ (None: cache only)}}."""
+def _cut_key(design, kerf: float) -> str:
+    """What a cutting file depends on beyond its spec: the design keys it reads and the kerf."""
+    hw, chk = design.hardware, design.checks
+    # the gears' files carry their data table, whose limits come from the backlash checks
+    blob = (f"{hw.ream_allowance!r}|{hw.fit!r}|{chk.mesh_linear!r}|{kerf!r}|{date_tag()}|"
+            f"{chk.min_backlash!r}|{chk.max_backlash!r}|{design.gears.to_dict()!r}")
+    return hashlib.sha256(blob.encode()).hexdigest()[:12]
+
+
+def _wanted_files(its, formats, mk: str, ck: str = "") -> dict:
+    """{item hash: {cache file name: output path relative to out/<name>/ (None: cache only)}}.
+
+    Dated files (STEP) carry :func:`~cadgen.export.reproducible.date_tag` in their cache name."""
     want = {}
+    dt = date_tag()
     for it in its:
         w = {"props.json": None}
         if "step" in formats:
-            w["part.step"] = f"step/{it.name}.step"
+            w[f"part{dt}.step"] = f"step/{it.name}.step"
         if "stl" in formats:
             w[f"part-{mk}.stl"] = f"stl/{it.name}.stl"
         drawable = it.flat and (drawing_of(it.spec) is not None or isinstance(it.spec, GearSpec))
-        if drawable and "dxf" in formats:
-            w["part.dxf"] = f"dxf/{it.name}.dxf"
+        cuttable = isinstance(it.spec, (PlateSpec, SpacerSpec, GearSpec))
+        if cuttable and "dxf" in formats:
+            w[f"cut-{ck}.dxf"] = f"dxf/{it.name}.dxf"
         if drawable and "svg" in formats:
             w["part.svg"] = f"svg/{it.name}.svg"
         want[it.hash] = w
     return want
 
 
-def _make_part_file(pc: PartCache, it: Item, fname: str, path: Path, mk: str, tol) -> None:
+#: cutting profiles made during this build, {(item hash, cut key): profile}: the part's DXF and
+#: the nested sheet share one (a gear's profile samples its flanks: seconds)
+_PROFILES: dict = {}
+
+
+def _profile(pc: PartCache, it: Item, design, kerf: float):
+    key = (it.hash, _cut_key(design, kerf))
+    if key not in _PROFILES:
+        shape = pc.shape(it) if isinstance(it.spec, GearSpec) else None
+        _PROFILES[key] = offset_profile(cut_profile(it.spec, it.name, design, shape), kerf)
+    return _PROFILES[key]
+
+
+def _make_part_file(pc: PartCache, it: Item, fname: str, path: Path, mk: str, tol,
+                    design=None, kerf: float = 0.0) -> None:
     """Write one missing cache file of an item (``fname`` as in :func:`_wanted_files`; ``mk``,
     ``tol``: the mesh key and tolerance)."""
-    if fname == "props.json":
+    if fname.startswith("cut-"):
+        write_cut_dxf(path, _profile(pc, it, design, kerf))
+    elif fname == "props.json":
         pc.props(it)
-    elif fname == "part.step":
+    elif fname.startswith("part") and fname.endswith(".step"):
         write_step(path, pc.shape(it), it.name)
     elif fname.endswith(".stl"):
         m = to_trimesh(*part_mesh(pc.shape(it), it.spec, *tol))
         if not m.is_volume:
             raise RuntimeError(f"part {it.name}: STL is not a closed volume")
         store_mesh(pc, it, mk, m)
-    elif fname in ("part.dxf", "part.svg"):
+    elif fname == "part.svg":
         loops = drawing_of(it.spec)
         if loops is None:
-            write_gear_drawing(pc.shape(it), path if fname == "part.dxf" else None,
-                               path if fname == "part.svg" else None)
-        elif fname == "part.dxf":
-            write_dxf(path, loops)
+            write_gear_drawing(pc.shape(it), None, path)
         else:
             write_svg(path, loops)
+
+
+def _drawings(design, its, pc: PartCache, cache: bool) -> dict:
+    """{output path: cached file} of every item's drawing (SVG, PDF) and the combined PDF;
+    ``"_built"``: True when any was made now."""
+    from ..version import __version__
+    rows = {r["item"]: r for r in bom_rows(design, its)["items"]}
+    files: dict = {}
+    built_now = False
+    keys = []
+    svgs = []
+    for it in its:
+        blob = f"{design.digest}|{it.name}|{it.quantity}|{__version__}|{date_tag()}"
+        key = hashlib.sha256(blob.encode()).hexdigest()[:12]
+        keys.append(key)
+        svg, pdf = pc.file(it.hash, f"drawing-{key}.svg"), pc.file(it.hash, f"drawing-{key}.pdf")
+        if not (cache and svg.is_file() and pdf.is_file()):
+            from .drawings import part_sheet, sheet_svg, write_pdf
+            built_now = True
+            text = sheet_svg(part_sheet(it, pc.shape(it), design, rows[it.name], __version__))
+            atomic_write(svg, text)
+            write_pdf(pdf, [text], f"{design.name}: {it.name}")
+        files[f"drawings/{it.name}.svg"] = svg
+        files[f"drawings/{it.name}.pdf"] = pdf
+        svgs.append(svg)
+    both = pc.root / "drawings" / hashlib.sha256("|".join(keys).encode()).hexdigest()[:24] / "drawings.pdf"
+    if not (cache and both.is_file()):
+        from .drawings import write_pdf
+        built_now = True
+        write_pdf(both, [p.read_text(encoding="utf-8") for p in svgs], f"{design.name}: drawings")
+    files["drawings/drawings.pdf"] = both
+    files["_built"] = built_now
+    return files
 
 
 def _assembly_hash(lay, its, T0, mk: str) -> str:
@@ -192,31 +259,41 @@ def _assembly_hash(lay, its, T0, mk: str) -> str:
         h = next(i.hash for i in its if name in i.instances)
         asm.update(f"{name}|{h}|{p.colour}|{np.round(T0[name], 9).tolist()}|".encode())
     asm.update(mk.encode())
+    asm.update(date_tag().encode())
     return asm.hexdigest()[:24]
 
 
 def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = True,
-          fail_after: str | None = None, progress=None) -> BuildResult:
+          fail_after: str | None = None, progress=None, kerf: float = 0.0) -> BuildResult:
     """Build every part of ``design`` and write the requested formats into ``out/<name>/``.
+
+    ``kerf`` (mm, the width of the cut): the cutting files' contours are compensated by half
+    of it (outlines outward, holes inward); 0 draws the parts at size.
 
     ``fail_after`` (tests only): raise after writing that many files into the temp folder.
     ``progress(stage, done, total)``: told of the stages ("parts": part files made of the
     total, "assembly", "files").
     """
     try:
-        return _build(design, out, formats, cache=cache, fail_after=fail_after, progress=progress)
+        return _build(design, out, formats, cache=cache, fail_after=fail_after, progress=progress,
+                      kerf=kerf)
     except OSError as exc:       # a write that names no path (a full disk): name the folder
         raise named(exc, Path(out) / design.name)
 
 
-def _build(design, out, formats, *, cache: bool, fail_after, progress=None) -> BuildResult:
+def _build(design, out, formats, *, cache: bool, fail_after, progress=None,
+           kerf: float = 0.0) -> BuildResult:
     report = progress or (lambda *a: None)
     t_start = time.perf_counter()
+    _PROFILES.clear()
     formats = tuple(dict.fromkeys(f.lower() for f in formats))
     bad = [f for f in formats if f not in FORMATS]
     if bad:
         from ..errors import DesignError
         raise DesignError("--format", f"unknown format {bad[0]!r} (use {', '.join(FORMATS)})")
+    if not (isinstance(kerf, (int, float)) and math.isfinite(kerf) and 0 <= kerf < 5):
+        from ..errors import DesignError
+        raise DesignError("--kerf", f"must be a width in mm, 0 <= kerf < 5, got {kerf!r}")
     final = design_folder(out, design.name)
     out = final.parent
     lay = layout(design)
@@ -229,7 +306,7 @@ def _build(design, out, formats, *, cache: bool, fail_after, progress=None) -> B
     built_any = False
 
     # ---- per-part files into the cache
-    want = _wanted_files(its, formats, mk)
+    want = _wanted_files(its, formats, mk, _cut_key(design, kerf))
     t = time.perf_counter()
     todo = sum(1 for it in its for f in want[it.hash] if not pc.has(it.hash, f))
     report("parts", 0, todo)
@@ -243,10 +320,19 @@ def _build(design, out, formats, *, cache: bool, fail_after, progress=None) -> B
             built_any = True
             path = pc.file(it.hash, fname)
             path.parent.mkdir(parents=True, exist_ok=True)
-            _make_part_file(pc, it, fname, path, mk, tol)
+            _make_part_file(pc, it, fname, path, mk, tol, design, kerf)
             pc.sealed(path)
         it.props = pc.props(it)
     timings["parts"] = time.perf_counter() - t
+
+    # ---- drawings (per item, cached under the item's hash; the combined PDF cached by them all)
+    t = time.perf_counter()
+    drawing_files: dict[str, Path] = {}
+    if "pdf" in formats:
+        drawing_files = _drawings(design, its, pc, cache)
+        made_now = bool(drawing_files.pop("_built"))
+        built_any = built_any or made_now
+    timings["drawings"] = time.perf_counter() - t
 
     # ---- assembly files (cached by the hash of items, names, poses, colours, mesh tolerance)
     report("parts", done, todo)
@@ -258,7 +344,8 @@ def _build(design, out, formats, *, cache: bool, fail_after, progress=None) -> B
         built_any = True
         write_assembly_step(adir / "assembly.step", design.name,
                             [(name, pc.shape(item_of[name]), T0[name], p.colour)
-                             for name, p in lay.parts.items()])
+                             for name, p in lay.parts.items()],
+                            {name: it.name for name, it in item_of.items()})
         pc.sealed(adir / "assembly.step")
     if "3mf" in formats and not pc.usable(adir / "assembly.3mf"):
         built_any = True
@@ -270,7 +357,40 @@ def _build(design, out, formats, *, cache: bool, fail_after, progress=None) -> B
         adir.mkdir(parents=True, exist_ok=True)
         write_3mf(adir / "assembly.3mf", objs)
         pc.sealed(adir / "assembly.3mf")
+    if "pdf" in formats and not (pc.usable(adir / "exploded.png") and pc.usable(adir / "exploded.svg")):
+        built_any = True
+        from .exploded import exploded_view
+        numbers = item_numbers(bom_rows(design, its))
+        adir.mkdir(parents=True, exist_ok=True)
+        exploded_view(adir, lay, {name: pc.shape(item_of[name]) for name in lay.parts}, T0, numbers)
+        pc.sealed(adir / "exploded.png")
+        pc.sealed(adir / "exploded.svg")
     timings["assembly"] = time.perf_counter() - t
+
+    # ---- nested sheets per material and thickness (cached like the assembly)
+    t = time.perf_counter()
+    nest_files: dict[str, Path] = {}
+    if "dxf" in formats:
+        hw = design.hardware
+        blob = (f"{_assembly_hash(lay, its, T0, mk)}|{_cut_key(design, kerf)}|{hw.sheet_size!r}|"
+                f"{hw.nest_spacing!r}|{hw.material!r}")
+        ndir = out / ".cache" / "nest" / hashlib.sha256(blob.encode()).hexdigest()[:24]
+        index = ndir / "index.json"
+        if cache and index.is_file():
+            names = json.loads(index.read_text())
+        else:
+            built_any = True
+            profiles = {it.name: _profile(pc, it, design, kerf) for it in its
+                        if is_plate_stock(it.spec)}
+            names = []
+            for (mat, thick), parts in nest_groups(design, its, profiles).items():
+                rel = nest_file_name(mat, thick)
+                placed = nest(parts, hw.sheet_size, hw.nest_spacing)
+                write_nest_dxf(ndir / rel, parts, placed, hw.sheet_size)
+                names.append(rel)
+            atomic_write(index, json.dumps(names))
+        nest_files = {rel: ndir / rel for rel in names}
+    timings["nest"] = time.perf_counter() - t
 
     # ---- assemble the output folder
     report("files", 0, 0)
@@ -294,10 +414,23 @@ def _build(design, out, formats, *, cache: bool, fail_after, progress=None) -> B
             for fname, rel in want[it.hash].items():
                 if rel is not None:
                     put(pc.file(it.hash, fname), rel)
+        for rel, src in list(nest_files.items()) + list(drawing_files.items()):
+            put(src, rel)
         for f in ("step", "3mf"):
             if f in formats:
                 put(adir / f"assembly.{f}", f"assembly.{f}")
+        if "pdf" in formats:
+            for f in ("exploded.svg", "exploded.png"):
+                put(adir / f, f)
         files.update(dict.fromkeys(write_bom(tmpdir, bom_rows(design, its))))
+        if any(isinstance(it.spec, GearSpec) for it in its):
+            from ..design.tables import gear_pair
+            from ..standards.gear_inspection import gear_data
+            chk = design.checks
+            with open(tmpdir / "gear_data.json", "w") as fh:
+                json.dump(gear_data(gear_pair(design.linkage, design.gears), chk.min_backlash,
+                                    chk.max_backlash), fh, indent=1)
+            files["gear_data.json"] = None
         with open(tmpdir / "layout.json", "w") as fh:
             json.dump(lay.to_dict(), fh, indent=1, default=float)
         files["layout.json"] = None
@@ -308,6 +441,7 @@ def _build(design, out, formats, *, cache: bool, fail_after, progress=None) -> B
     except BaseException:
         shutil.rmtree(tmpdir, ignore_errors=True)
         raise
+    _PROFILES.clear()
     timings["total"] = time.perf_counter() - t_start
     return BuildResult(name=design.name, out_dir=final, files=manifest["files"], items=its,
                        timings=timings, cached=not built_any,

@@ -11,7 +11,6 @@ Works on the dict :func:`cadgen.reporting.data.collect` returns; imports numpy, 
 from __future__ import annotations
 
 import base64
-import datetime as _dt
 import hashlib
 import json
 import math
@@ -435,7 +434,11 @@ def render_html(ctx: dict, design) -> str:
               '<span class="none" id="badge-build">build not run</span>')
     an = ctx["analysis"]
     st = an.get("straightness", {})
-    gen = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    # no clock time, so two reports of one design are the same bytes: the date only when
+    # SOURCE_DATE_EPOCH gives one (the reproducible-builds convention)
+    from ..export.reproducible import DEFAULT_DATE, build_date
+    when = build_date()
+    gen = "" if when == DEFAULT_DATE else f" &middot; dated {esc(when.strftime('%Y-%m-%d %H:%M UTC'))}"
     parts = [
         "<!DOCTYPE html><html lang=en><head><meta charset=utf-8>",
         f'<meta http-equiv="Content-Security-Policy" content="{esc(csp)}">',
@@ -460,7 +463,7 @@ def render_html(ctx: dict, design) -> str:
         *(f'<section id="sec-{esc(sid)}"><h2>{esc(title)}</h2>{body}</section>'
           for sid, title, body in page_sections(ctx)),
         "</main>",
-        f'<footer>cadgen {esc(__version__)} &middot; generated {esc(gen)} &middot; design digest '
+        f'<footer>cadgen {esc(__version__)}{gen} &middot; design digest '
         f'{esc(design.digest[:16])} &middot; source {esc(design.source or "")} &middot; three.js '
         f'{esc(info["version"])} (MIT, &copy; 2010-2024 three.js authors) inlined; velocities for a '
         f'crank at 1 rad/s.</footer>',
