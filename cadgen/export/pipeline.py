@@ -36,7 +36,7 @@ import numpy as np
 
 from ..fileio import atomic_write, design_folder, make_temp_dir, named
 from ..hardware.layout import layout, start_transforms
-from ..hardware.specs import GearSpec, PlateSpec, SpacerSpec
+from ..hardware.specs import GearSpec, KeySpec, PlateSpec, SpacerSpec, StandardSpec
 from .bom import bom_rows, item_numbers, write_bom
 from .cache import PartCache, code_hash, spec_hash
 from .folder import KEEP_ON_REBUILD, clean_leftovers, hook as _hook, swap_in as _swap_in
@@ -219,9 +219,14 @@ def _make_part_file(pc: PartCache, it: Item, fname: str, path: Path, mk: str, to
             write_svg(path, loops)
 
 
+#: part specs that are bought by designation, not made (no drawing, no cutting file)
+BOUGHT = (StandardSpec, KeySpec)
+
+
 def _drawings(design, its, pc: PartCache, cache: bool) -> dict:
-    """{output path: cached file} of every item's drawing (SVG, PDF) and the combined PDF;
-    ``"_built"``: True when any was made now."""
+    """{output path: cached file} of every made item's drawing (SVG, PDF) and the combined PDF
+    (bought parts, ordered by their standard designation, get none); ``"_built"``: True when
+    any was made now."""
     from ..version import __version__
     rows = {r["item"]: r for r in bom_rows(design, its)["items"]}
     files: dict = {}
@@ -229,6 +234,8 @@ def _drawings(design, its, pc: PartCache, cache: bool) -> dict:
     keys = []
     svgs = []
     for it in its:
+        if isinstance(it.spec, BOUGHT):
+            continue
         blob = f"{design.digest}|{it.name}|{it.quantity}|{__version__}|{date_tag()}"
         key = hashlib.sha256(blob.encode()).hexdigest()[:12]
         keys.append(key)
