@@ -137,10 +137,11 @@ def check_inputs(design, *, poses: int | None = None) -> None:
     layout(design)
 
 
-def write_junit(reports, path: str | Path) -> None:
-    """JUnit XML of check reports (one test case per check per pair), for CI."""
+def write_junit(reports, path: str | Path, *, errors=()) -> None:
+    """JUnit XML of check reports (one test case per check per pair), for CI; ``errors``
+    (input, message) pairs become error test cases (a design that could not be read)."""
     from .validation import write_junit as _write_junit
-    _write_junit(list(reports), Path(path))
+    _write_junit(list(reports), Path(path), errors=list(errors))
 
 
 def report(design, out: str | Path = "out", *, at_deg: float | None = None,

@@ -23,14 +23,26 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
+    """Check every design given. A design that cannot be read or laid out (bad key, missing
+    file, layout rule) is reported on one line and becomes an error test case in the JUnit file;
+    the other designs are still checked. Exit 2 if any input was bad, else 1 if any check
+    failed, else 0."""
+    import sys
     from pathlib import Path
 
     from ..api import check, check_inputs, check_poses, load_design, write_junit
-    from ..errors import CheckFailed
+    from ..errors import CadgenError, CheckFailed
     check_poses(args.poses)
-    designs = [load_design(p, args.overrides) for p in args.design]  # all inputs first: exit 2
-    for d in designs:        # layout errors (hardware.pin_protrusion, spacer_diameter) too
-        check_inputs(d, poses=args.poses)
+    designs, errors = [], []
+    for p in args.design:  # every input read first: the bad ones are named before any check
+        try:
+            d = load_design(p, args.overrides)
+            check_inputs(d, poses=args.poses)  # layout errors (hardware.pin_protrusion, ...)
+        except CadgenError as exc:
+            errors.append((str(p), str(exc)))
+            print(f"cadgen: {p}: {exc}", file=sys.stderr)
+            continue
+        designs.append(d)
     reports = []
     for d in designs:
         r = check(d, args.out, poses=args.poses, cache=not args.no_cache, plot=not args.no_plot)
@@ -39,11 +51,15 @@ def run(args) -> int:
         if not args.json:
             print(_summary(r, folder))
     if args.junit:
-        write_junit(reports, Path(args.junit))
+        write_junit(reports, Path(args.junit), errors=errors)
     if args.json:
         out = [r.to_dict() for r in reports]
         print(json.dumps(out[0] if len(out) == 1 else out, indent=1, allow_nan=False))
     bad = [r.name for r in reports if not r.passed]
+    if errors:
+        raise CadgenError(f"{len(errors)} of {len(args.design)} design(s) could not be checked: "
+                          + ", ".join(e[0] for e in errors)
+                          + (f"; {len(bad)} checked design(s) fail: {', '.join(bad)}" if bad else ""))
     if bad:
         raise CheckFailed(f"{len(bad)} of {len(reports)} design(s) fail: {', '.join(bad)}")
     return 0
@@ -57,14 +73,21 @@ def _summary(r, folder) -> str:
     lines = [head]
     tb = r.info.get("tracer_budget")
     if tb:
+        st = tb["statistical"]
         lines.append(f"  tracer: straightness {tb['zone_mm']:.4g} mm + 2 x {tb['normal_max_mm']:.4g} mm "
-                     f"joint play = {tb['budget_mm']:.4g} mm over {tb['interval_deg'][0]:g}.."
-                     f"{tb['interval_deg'][1]:g} deg")
+                     f"joint play (least material) = {tb['worst_case_mm']:.4g} mm worst case; "
+                     f"statistical {st['three_sigma_mm']:.4g} mm (mean + 3 sigma), RSS "
+                     f"{tb['rss_mm']:.4g} mm; over {tb['interval_deg'][0]:g}..{tb['interval_deg'][1]:g} deg")
     bl = r.info.get("backlash")
     if bl:
         v = r.verdict("backlash", "ring|planet")
-        lines.append(f"  backlash: {_g(v.value)}..{_g(v.detail['max_mm'])} mm (designed "
-                     f"{v.detail['designed_mm']:g}, +/- {v.detail['uncertainty_mm']:.3g} mm)")
+        line = (f"  backlash (involute): {_g(v.value)}..{_g(v.detail['max_mm'])} mm over the centre "
+                f"distance +/- {v.detail['center_distance_tol_mm']:g} mm (designed {v.detail['designed_mm']:g})")
+        if "mesh" in bl:
+            m = r.verdict("backlash_mesh", "ring|planet").detail
+            line += (f"; on the meshes {_g(m['min_mm'])}..{_g(m['max_mm'])} mm "
+                     f"(+/- {m['uncertainty_mm']:.3g})")
+        lines.append(line)
     for v in f:
         bands = ", ".join(f"{a:g}..{b:g}" for a, b in v.fail_bands[:4])
         lines.append(f"  FAIL {v.check} {v.subject}: {v.message}" + (f"  [bands {bands} deg]" if bands else ""))

@@ -68,6 +68,13 @@ def pin_extension(key: str, v: Any) -> dict:
     return {str(j): nonneg(f"{key}.{j}", x) for j, x in v.items()}
 
 
+def tolerance_basis(key: str, v: Any) -> str:
+    """What checks.tracer_tolerance is held to: the worst case or the statistical (3 sigma) figure."""
+    if v not in ("worst_case", "statistical"):
+        raise DesignError(key, f'must be "worst_case" or "statistical", got {v!r}')
+    return v
+
+
 def up_down(key: str, v: Any) -> str:
     if v not in ("up", "down"):
         raise DesignError(key, f'must be "up" or "down", got {v!r}')
@@ -153,6 +160,7 @@ class Checks(_Table):
     max_interference_volume: float = key(nonneg, 0.0)    # allowed overlap of two parts (mm^3)
     transmission_angle: tuple[float, float] = key(pair, (0.0, 180.0))  # [min, max] (deg)
     tracer_tolerance: float = key(nonneg, 0.0)           # straightness + joint play budget (mm)
+    tolerance_basis: str = key(tolerance_basis, "worst_case")  # or "statistical" (3 sigma)
     mesh_linear: float = key(positive, 0.01)             # STL/3MF chordal tolerance (mm)
     mesh_angular_deg: float = key(positive, 5.0)         # STL/3MF angular tolerance (deg)
 

@@ -21,11 +21,13 @@ from pathlib import Path
 
 import numpy as np
 
+from ..design.joints import interfaces
 from .assembly import Assembly, assemble, poses_of
 from .budget import tracer_budget
+from .gearing import backlash_range
 from .motion import backlash_sweep, run_motion
-from .verdicts import (CheckReport, backlash_verdicts, budget_verdicts, least_free_clearance, mesh_info,
-                       pair_verdicts, pin_fit_verdicts, scalars, tracer_path_verdicts,
+from .verdicts import (CheckReport, backlash_verdicts, budget_verdicts, fit_verdicts, least_free_clearance,
+                       mesh_info, pair_verdicts, pin_fit_verdicts, scalars, tracer_path_verdicts,
                        transmission_verdicts, watertight_verdicts)
 
 __all__ = ["check_design"]
@@ -45,12 +47,15 @@ def check_design(design, out: str | Path = "out", *, poses: int | None = None, a
     V = pair_verdicts(rep) + pin_fit_verdicts(asm, rep, pdeg)
     series = {"min_clearance_free": least_free_clearance(rep)}
     info = mesh_info(asm, rep)
-    bl = backlash_sweep(asm, theta)
-    if bl is not None:
-        V += backlash_verdicts(bl, (chk.min_backlash, chk.max_backlash), pdeg,
+    V += fit_verdicts(interfaces(design))
+    if design.kind == "cardan":
+        inv = backlash_range(design)
+        bl = backlash_sweep(asm, theta)
+        V += backlash_verdicts(inv, bl, (chk.min_backlash, chk.max_backlash), pdeg,
                                designed_mm=design.gears.backlash)
-        series["backlash_mm"] = bl["total_mm"]
-        info["backlash"] = scalars(bl)
+        info["backlash"] = {"involute": inv, **({"mesh": scalars(bl)} if bl is not None else {})}
+        if bl is not None:
+            series["backlash_mm"] = bl["total_mm"]
     mo = design.mechanism().motion(theta)
     V += tracer_path_verdicts(asm.lay, T, mo.tracer.position, pdeg)
     if design.kind == "fourbar":
@@ -60,7 +65,7 @@ def check_design(design, out: str | Path = "out", *, poses: int | None = None, a
     V += watertight_verdicts(asm)
     tb = tracer_budget(design)
     info["tracer_budget"] = scalars(tb)
-    V += budget_verdicts(tb, chk.tracer_tolerance)
+    V += budget_verdicts(tb, chk.tracer_tolerance, chk.tolerance_basis)
     t3 = time.perf_counter()
     timings = {**asm.timings, "motion_s": t2 - t1, "checks_s": t3 - t2, "total_s": t3 - t0}
     info["stats"] = {k: float(v) for k, v in rep.stats.items()}

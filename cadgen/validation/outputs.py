@@ -44,9 +44,18 @@ def write_svg(report: CheckReport, path: Path) -> None:
     atomic_write(Path(path), chart_svg(report.poses_deg, panels))
 
 
-def write_junit(reports: list[CheckReport], path: Path) -> None:
-    """JUnit XML: one testsuite per design, one testcase per check per pair."""
+def write_junit(reports: list[CheckReport], path: Path, *, errors=()) -> None:
+    """JUnit XML: one testsuite per design, one testcase per check per pair; every
+    (input, message) of ``errors`` (a design that could not be read or laid out) is a testsuite
+    with one testcase in error."""
     lines = ['<?xml version="1.0" encoding="UTF-8"?>', "<testsuites>"]
+    for src, msg in errors:
+        lines.append(f'<testsuite name={quoteattr("cadgen check " + src)} tests="1" failures="0" '
+                     f'errors="1" time="0.000">')
+        lines.append(f'<testcase classname={quoteattr(src + ".input")} name="input">'
+                     f'<error message={quoteattr(msg)} type="DesignError">{escape(msg)}</error>'
+                     f'</testcase>')
+        lines.append("</testsuite>")
     for r in reports:
         nf = len(r.failures())
         lines.append(f'<testsuite name={quoteattr("cadgen check " + r.name)} '

@@ -25,6 +25,7 @@ from .reports import MotionReport, bands, json_float
 
 __all__ = ["Verdict", "CheckReport", "pair_verdicts", "pin_fit_verdicts", "backlash_verdicts",
            "tracer_path_verdicts", "transmission_verdicts", "watertight_verdicts", "budget_verdicts",
+           "fit_verdicts",
            "least_free_clearance", "mesh_info", "scalars"]
 
 
@@ -152,21 +153,62 @@ def pin_fit_verdicts(asm: Assembly, rep: MotionReport, pdeg: np.ndarray) -> list
     return V
 
 
-def backlash_verdicts(bl: dict, limits: tuple[float, float], pdeg: np.ndarray, *,
+def backlash_verdicts(inv: dict, bl: dict | None, limits: tuple[float, float], pdeg: np.ndarray, *,
                       designed_mm: float) -> list[Verdict]:
-    """The gear backlash (:func:`cadgen.validation.motion.backlash_sweep`) within
-    ``limits`` = (min, max) mm at every pose, allowing for its uncertainty."""
-    tot = bl["total_mm"]
-    i = int(np.argmin(tot))
+    """The gear backlash from the involute geometry (``inv``:
+    :func:`cadgen.validation.gearing.backlash_range`): its least value over the carrier's
+    centre-distance tolerance within ``limits`` = (min, max) mm, its largest below the max, both
+    flanks clear (a phase error takes one flank's gap), the contact ratio at least 1. Then the
+    mesh measurement (``bl``: :func:`cadgen.validation.motion.backlash_sweep`) as a cross-check:
+    at every pose it must agree with the involute backlash at the nominal centre distance
+    within its uncertainty (``2 t / cos(alpha)``, t = checks.mesh_linear), and the meshes must
+    not touch where the involute says the flanks clear."""
     lo, hi = limits
+    least, most = inv["min_mm"], inv["max_mm"]
+    flank = inv["least_flank_mm"]
+    cr = inv["contact_ratio_min"]
+    ok = least >= lo and most <= hi and flank > 0 and cr >= 1.0
+    why = []
+    if flank <= 0:
+        why.append(f"one flank's gap is {flank:.4g} mm (planet phase error "
+                   f"{inv['phase_error_mm']:.4g} mm): the teeth interfere")
+    if least < lo:
+        why.append(f"{least:.4g} mm at the centre distance - {inv['center_distance_tol_mm']:g} mm "
+                   f"< checks.min_backlash {lo:g} mm")
+    if most > hi:
+        why.append(f"{most:.4g} mm at the centre distance + {inv['center_distance_tol_mm']:g} mm "
+                   f"> checks.max_backlash {hi:g} mm")
+    if cr < 1.0:
+        why.append(f"contact ratio {cr:.3g} < 1: the involute backlash is not constant")
+    V = [Verdict("backlash", "ring|planet", ok, float(least), [lo, hi], "mm", None, [],
+                 "; ".join(why),
+                 {"method": "involute geometry", "nominal_mm": inv["nominal_mm"], "max_mm": most,
+                  "least_flank_mm": flank, "phase_error_mm": inv["phase_error_mm"],
+                  "contact_ratio_min": cr, "center_distance_tol_mm": inv["center_distance_tol_mm"],
+                  "designed_mm": designed_mm})]
+    if bl is None:
+        return V
+    tot = bl["total_mm"]
     ub = bl["uncertainty_mm"]
-    fail = (tot - ub < lo) | (tot + ub > hi) | ~np.isfinite(tot)
-    return [Verdict("backlash", "ring|planet", not fail.any(), float(tot[i]), [lo, hi], "mm",
-                    float(pdeg[i]), list(bands(fail, pdeg)),
-                    "" if not fail.any() else
-                    f"{tot[i]:.4g} mm (+/- {ub:.3g}) outside [{lo:g}, {hi:g}] mm at {pdeg[i]:g} deg",
-                    {"max_mm": json_float(np.max(tot)), "n_distinct_poses": bl["n_distinct"],
-                     "uncertainty_mm": ub, "designed_mm": designed_mm})]
+    nominal = inv["nominal_mm"]
+    if flank > 0:
+        off = ~np.isfinite(tot) | (np.abs(tot - nominal) > ub + bl["tol_mm"])
+    else:  # the involute says the teeth interfere: the meshes must not show a free mesh
+        off = np.isfinite(tot) & (tot - ub > 0)
+    i = int(np.argmax(np.where(np.isfinite(tot), np.abs(tot - nominal), np.inf)))
+    V.append(Verdict("backlash_mesh", "ring|planet", not off.any(), json_float(tot[i]),
+                     [nominal - ub, nominal + ub], "mm", float(pdeg[i]), list(bands(off, pdeg)),
+                     "" if not off.any() else
+                     f"measured on the meshes {_fmt(tot[i])} mm at {pdeg[i]:g} deg, the involute "
+                     f"geometry gives {nominal:.4g} mm (+/- {ub:.3g} mm for the meshes)",
+                     {"min_mm": json_float(np.min(tot)), "max_mm": json_float(np.max(tot)),
+                      "n_distinct_poses": bl["n_distinct"], "uncertainty_mm": ub,
+                      "involute_mm": nominal}))
+    return V
+
+
+def _fmt(x) -> str:
+    return f"{x:.4g}" if np.isfinite(x) else "none (teeth touch)"
 
 
 def tracer_path_verdicts(lay, T: dict, kin: np.ndarray, pdeg: np.ndarray) -> list[Verdict]:
@@ -213,17 +255,47 @@ def watertight_verdicts(asm: Assembly) -> list[Verdict]:
             for name, ok in watertight([asm.bodies[n] for n in asm.lay.parts]).items()]
 
 
-def budget_verdicts(tb: dict, tolerance: float) -> list[Verdict]:
+def budget_verdicts(tb: dict, tolerance: float, basis: str = "worst_case") -> list[Verdict]:
     """The tracer error budget (:func:`cadgen.validation.budget.tracer_budget`): the sampled
-    cross-check within the linear bound, and (when ``tolerance`` > 0 mm) the budget within it."""
+    cross-check within the linear bound, and (when ``tolerance`` > 0 mm) the budget at
+    ``basis`` (checks.tolerance_basis) within it; the worst case is reported either way."""
+    from .budget import budget_value
     consistent = tb["sampled_normal_max_mm"] <= tb["normal_max_mm"] * (1 + 1e-3) + 1e-9
     V = [Verdict("tracer_budget_model", "tracer", consistent, tb["sampled_normal_max_mm"],
                  tb["normal_max_mm"], "mm", tb["worst_pose_deg"], [],
                  "" if consistent else "sampled clearance vectors exceed the linear bound")]
     if tolerance > 0:
-        ok = tb["budget_mm"] <= tolerance
-        V.append(Verdict("tracer_tolerance", "tracer", ok, tb["budget_mm"], tolerance, "mm",
-                         tb["worst_pose_deg"], [],
-                         "" if ok else f"straightness {tb['zone_mm']:.4g} + 2 x {tb['normal_max_mm']:.4g} "
-                         f"mm of joint play = {tb['budget_mm']:.4g} mm > {tolerance:g} mm"))
+        val = budget_value(tb, basis)
+        ok = val <= tolerance
+        st = tb["statistical"]
+        detail = {"basis": basis, "worst_case_mm": tb["worst_case_mm"], "rss_mm": tb["rss_mm"],
+                  "three_sigma_mm": st["three_sigma_mm"], "mean_mm": st["mean_mm"],
+                  "mc_max_mm": st["max_mm"]}
+        if basis == "worst_case":
+            msg = (f"straightness {tb['zone_mm']:.4g} + 2 x {tb['normal_max_mm']:.4g} mm of joint "
+                   f"play (least material) = {val:.4g} mm > {tolerance:g} mm")
+        else:
+            msg = (f"statistical tracer deviation (mean + 3 sigma of {st['samples']} Monte Carlo "
+                   f"samples) {val:.4g} mm > {tolerance:g} mm (worst case {tb['worst_case_mm']:.4g} mm)")
+        V.append(Verdict("tracer_tolerance", "tracer", ok, val, tolerance, "mm",
+                         tb["worst_pose_deg"], [], "" if ok else msg, detail))
+    return V
+
+
+def fit_verdicts(itfs) -> list[Verdict]:
+    """Every fitted interface (:func:`cadgen.design.joints.interfaces`) at maximum material: a
+    member that turns on its pin must clear it with the largest pin in the smallest bore (a
+    transition or press fit there fails, naming the joint and member); a fixed one may be
+    pressed. The clearance at least material (what drives the play) is reported beside it."""
+    V = []
+    for itf in itfs:
+        ok = itf.role != "turning" or itf.min_clearance >= 0
+        V.append(Verdict("fit", f"{itf.joint}|{itf.member}", ok, itf.min_clearance, 0.0, "mm",
+                         None, [],
+                         "" if ok else f"joint {itf.joint}: the {itf.member} turns on a "
+                         f"{itf.fit} fit that interferes by {-itf.min_clearance:.4g} mm at maximum "
+                         f"material (largest pin in the smallest bore)",
+                         {"role": itf.role, "fit": itf.fit, "nominal_mm": itf.nominal,
+                          "max_material_clearance_mm": itf.min_clearance,
+                          "least_material_clearance_mm": itf.max_clearance}))
     return V
