@@ -51,11 +51,11 @@ def check_design(design, out: str | Path = "out", *, poses: int | None = None, a
     if design.kind == "cardan":
         inv = backlash_range(design)
         bl = backlash_sweep(asm, theta)
-        V += backlash_verdicts(inv, bl, (chk.min_backlash, chk.max_backlash), pdeg,
+        V += backlash_verdicts(inv, bl, (chk.min_backlash, chk.max_backlash),
                                designed_mm=design.gears.backlash)
         info["backlash"] = {"involute": inv, **({"mesh": scalars(bl)} if bl is not None else {})}
-        if bl is not None:
-            series["backlash_mm"] = bl["total_mm"]
+        # the involute backlash is the same at every carrier angle (contact ratio >= 1)
+        series["backlash_mm"] = np.full(len(pdeg), inv["nominal_mm"])
     mo = design.mechanism().motion(theta)
     V += tracer_path_verdicts(asm.lay, T, mo.tracer.position, pdeg)
     if design.kind == "fourbar":

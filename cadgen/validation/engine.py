@@ -57,14 +57,17 @@ import math
 import time
 from typing import Mapping, Sequence
 
+from dataclasses import replace
+
 import numpy as np
 
 from .bodies import Body, Pair
+from .continuity import Motion, bounds_from, certify_pair, fine_params
 from .meshes import fcl_transform, rigid_inverse
 from .queries import Queries, lower_bounds, place
-from .reports import MotionReport, pair_report
+from .reports import Check, MotionReport, PairReport, pair_report
 
-__all__ = ["Body", "Pair", "check_motion", "check_motion_plain"]
+__all__ = ["Body", "Pair", "Motion", "check_motion", "check_motion_plain"]
 
 _RIGID_TOL = 1e-6  # |R^T R - I| and |det R - 1| above this: not a rigid transform
 #: relative poses of a pair equal to this quantum (rotation entries; translations in mm) are
@@ -141,6 +144,7 @@ def check_motion(
     mesh_tolerance: float,
     distance_margin: float = 0.0,
     collide_first: bool = False,
+    motion: Motion | None = None,
 ) -> MotionReport:
     """Interference and clearance of every pair at every pose, with pruning.
 
@@ -149,13 +153,23 @@ def check_motion(
     ``mesh_tolerance`` (mm) is the largest distance of a mesh from its true surface.
     ``distance_margin`` (mm): exact distances are computed wherever the cheap lower bound is
     at most ``threshold + 2*mesh_tolerance + distance_margin`` (threshold 0 for pairs without
-    a clearance requirement); elsewhere the lower bound is reported.
+    a clearance requirement); elsewhere the lower bound is used, internally.
 
     Where contact cannot be excluded, the first exact test is fcl ``distance`` (0 exactly when
     the surfaces meet, about 0.05 ms then); ``collide_first=True`` runs fcl ``collide`` before
     it instead (about 0.3 ms, wasted wherever the bodies turn out apart, e.g. every pin in its
     bore at every pose). Either way manifold3d computes a volume only where fcl found contact
     or a nesting test found one body inside the other.
+
+    Every pair's reported least distance is measured (fcl): the poses whose lower bound is below
+    the least distance measured so far are measured too (to 1 % of it, or the mesh uncertainty),
+    then two more distances half a pose step either side of the worst pose.
+
+    ``motion`` (:class:`~cadgen.validation.continuity.Motion`): how the bodies move between the
+    poses. With it, the motion bound between consecutive poses also prunes (a pair measured far
+    apart cannot close the gap in one step), every pair gets a between-poses certificate
+    (:func:`~cadgen.validation.continuity.certify_pair`, a third check ``between_poses``), and
+    pose labels of points between poses are degrees of the motion parameter.
 
     Only bodies named in ``pairs`` need transforms. Raises ValueError on bad input.
     """
@@ -170,65 +184,249 @@ def check_motion(
     inv = {name: rigid_inverse(T) for name, T in Ts.items()}
     q = Queries()
     pruned = {"pairposes": 0, "by_layer": 0, "by_sphere_or_box": 0, "lower_bound_only": 0,
-              "repeated_relative_pose": 0}
+              "repeated_relative_pose": 0, "by_motion_bound": 0}
+    fine = _fine_transforms(motion, list(Ts), n) if motion is not None else None
     reports = []
+    exact_at = {}
     for pair in pairs:
-        A, B = by_name[pair.a], by_name[pair.b]
-        lb = lower_bounds(placed[pair.a], A.sphere_radius, placed[pair.b], B.sphere_radius)
-        horizon = (pair.min_clearance or 0.0) + u + distance_margin
-        volume = np.zeros(n)
-        distance = lb["lb"].copy()
-        exact = np.zeros(n, dtype=bool)
-        contact = np.zeros(n, dtype=bool)
-        maybe = lb["lb"] <= 0.0  # contact cannot be excluded
-        near = (~maybe) & (lb["lb"] <= horizon)  # disjoint, but the distance can bind
-        pruned["pairposes"] += n
-        pruned["by_layer"] += int(np.count_nonzero(lb["z"] > 0))
-        pruned["by_sphere_or_box"] += int(np.count_nonzero(~maybe))
-        pruned["lower_bound_only"] += int(np.count_nonzero(~maybe & ~near))
-        idx = np.flatnonzero(maybe | near)
-        if len(idx):
-            M_all = np.einsum("nij,njk->nik", inv[pair.a][idx], Ts[pair.b][idx])  # b in a's frame
-            oa, ob = q.obj(A, 0), q.obj(B, 1)
-            done: dict[bytes, int] = {}  # relative pose -> pose index already measured
-            keys = np.round(M_all[:, :3, :4] / _DEDUP_QUANTUM).astype(np.int64)
-            for i, M, key in zip(idx, M_all, keys):
-                k = key.tobytes()
-                j = done.get(k)
-                if j is not None:  # same relative pose (to 1e-7): same geometry, same answer
-                    volume[i], distance[i] = volume[j], distance[j]
-                    exact[i], contact[i] = exact[j], contact[j]
-                    pruned["repeated_relative_pose"] += 1
-                    continue
-                done[k] = i
-                ob.setTransform(fcl_transform(M))
-                if maybe[i] and collide_first:
-                    hit = q.collide(oa, ob)
-                    d = 0.0 if hit else q.distance(oa, ob)
-                else:
-                    # fcl distance is 0 exactly when the surfaces meet: the same exact test as
-                    # collide, and as cheap when they do (0.05 ms); when they do not, the
-                    # distance is needed anyway, so a collide first would be wasted
-                    d = q.distance(oa, ob)
-                    hit = d <= 0.0
-                if maybe[i] and not hit and lb["b_in_a"][i]:
-                    hit = q.inside(A, B, M)
-                if maybe[i] and not hit and lb["a_in_b"][i]:
-                    hit = q.inside(B, A, rigid_inverse(M))
-                exact[i] = True
-                if hit:
-                    volume[i] = q.volume(A, B, M)
-                    distance[i] = 0.0
-                    contact[i] = True
-                else:
-                    distance[i] = d
-        reports.append(pair_report(pair, poses, volume, distance, exact, contact, u, vol_zero))
+        reports.append(_one_pair(pair, by_name, placed, inv, Ts, poses, u, vol_zero, distance_margin,
+                                 collide_first, q, pruned, fine, motion, exact_at))
     stats = q.stats(time.perf_counter() - t_start)
     stats.update({f"pruned_{k}" if k != "pairposes" else "pair_poses": float(v)
                   for k, v in pruned.items()})
+    least = _least_free(reports, exact_at, u)
     return MotionReport(poses_deg=poses, pairs=tuple(reports), mesh_tolerance=float(mesh_tolerance),
                         distance_uncertainty=u, volume_zero=vol_zero,
-                        distance_margin=float(distance_margin), method="pruned", stats=stats)
+                        distance_margin=float(distance_margin), method="pruned", stats=stats,
+                        least_free_distance=least)
+
+
+def _one_pair(pair, by_name, placed, inv, Ts, poses, u, vol_zero, distance_margin, collide_first,
+              q, pruned, fine, motion, exact_at):
+    """Interference and clearance of one pair at every pose (and between them with ``motion``)."""
+    n = len(poses)
+    A, B = by_name[pair.a], by_name[pair.b]
+    oa, ob = q.obj(A, 0), q.obj(B, 1)
+    lb = lower_bounds(placed[pair.a], A.sphere_radius, placed[pair.b], B.sphere_radius)
+    horizon = (pair.min_clearance or 0.0) + u + distance_margin
+    volume = np.zeros(n)
+    distance = lb["lb"].copy()
+    exact = np.zeros(n, dtype=bool)
+    contact = np.zeros(n, dtype=bool)
+    maybe = lb["lb"] <= 0.0  # contact cannot be excluded
+    near = (~maybe) & (lb["lb"] <= horizon)  # disjoint, but the distance can bind
+    pruned["pairposes"] += n
+    pruned["by_layer"] += int(np.count_nonzero(lb["z"] > 0))
+    pruned["by_sphere_or_box"] += int(np.count_nonzero(~maybe))
+    M_all = np.einsum("nij,njk->nik", inv[pair.a], Ts[pair.b])  # b in a's frame
+    keys = np.round(M_all[:, :3, :4] / _DEDUP_QUANTUM).astype(np.int64)
+    D = None
+    own = motion is not None and (motion.pair_params or {}).get((pair.a, pair.b)) is not None
+    if fine is not None and not own:
+        D = _pair_bounds(fine, pair.a, pair.b, B, keys)
+    cumD = np.concatenate([[0.0], np.cumsum(D[:n - 1])]) if D is not None else None
+    done: dict[bytes, int] = {}  # relative pose -> pose index already measured
+
+    def measure(i: int) -> None:
+        k = keys[i].tobytes()
+        j = done.get(k)
+        if j is not None:  # same relative pose (to 1e-7): same geometry, same answer
+            volume[i], distance[i] = volume[j], distance[j]
+            exact[i], contact[i] = exact[j], contact[j]
+            pruned["repeated_relative_pose"] += 1
+            return
+        done[k] = i
+        M = M_all[i]
+        ob.setTransform(fcl_transform(M))
+        if maybe[i] and collide_first:
+            hit = q.collide(oa, ob)
+            d = 0.0 if hit else q.distance(oa, ob)
+        else:
+            # fcl distance is 0 exactly when the surfaces meet: the same exact test as
+            # collide, and as cheap when they do (0.05 ms); when they do not, the
+            # distance is needed anyway, so a collide first would be wasted
+            d = q.distance(oa, ob)
+            hit = d <= 0.0
+        if maybe[i] and not hit and lb["b_in_a"][i]:
+            hit = q.inside(A, B, M)
+        if maybe[i] and not hit and lb["a_in_b"][i]:
+            hit = q.inside(B, A, rigid_inverse(M))
+        exact[i] = True
+        if hit:
+            volume[i] = q.volume(A, B, M)
+            distance[i] = 0.0
+            contact[i] = True
+        else:
+            distance[i] = d
+
+    P = -math.inf  # max over measured poses j of d_j + cumD[j]: the motion bound
+    for i in np.flatnonzero(maybe | near):
+        if cumD is not None and P - cumD[i] > horizon:
+            distance[i] = max(distance[i], P - cumD[i])
+            pruned["by_motion_bound"] += 1
+            continue
+        measure(int(i))
+        if cumD is not None:
+            P = max(P, distance[i] + cumD[i])
+    pruned["lower_bound_only"] += int(np.count_nonzero(~exact))
+    # the reported least distance is measured: branch and bound over the poses
+    _measure_least(distance, exact, u, measure, cumD)
+    exact_at[(pair.a, pair.b)] = (measure, cumD)
+    rep = pair_report(pair, poses, volume, distance, exact, contact, u, vol_zero)
+    if motion is not None:
+        rep = _between(rep, motion, A, B, pair, poses, u, q, None if own else D)
+
+    return rep
+
+
+def propagate(distance: np.ndarray, exact: np.ndarray, cumD: np.ndarray | None) -> None:
+    """Raise the lower bounds of the poses not measured by the motion bound from every measured
+    pose j, both ways: ``d_i >= d_j - |cumD_i - cumD_j|``."""
+    if cumD is None or not exact.any():
+        return
+    fwd = np.where(exact, distance + cumD, -np.inf)
+    bwd = np.where(exact, distance - cumD, -np.inf)
+    lbp = np.maximum(np.maximum.accumulate(fwd) - cumD,
+                     np.maximum.accumulate(bwd[::-1])[::-1] + cumD)
+    np.copyto(distance, np.maximum(distance, lbp), where=~exact)
+
+
+def _measure_least(distance: np.ndarray, exact: np.ndarray, u: float, measure, cumD=None) -> None:
+    """Measure poses (``measure(i)`` fills ``distance[i]`` and ``exact[i]``) until no pose whose
+    distance is only a lower bound could be below the least measured one by more than
+    max(u, 1 %)."""
+    if not exact.any():
+        measure(int(np.argmin(distance)))
+    for _ in range(LEAST_MEASURES):
+        propagate(distance, exact, cumD)
+        best = float(np.min(distance[exact]))
+        eps = max(u, LEAST_REL * best)
+        cand = np.flatnonzero(~exact & (distance < best - eps))
+        if not len(cand):
+            return
+        measure(int(cand[np.argmin(distance[cand])]))
+    propagate(distance, exact, cumD)
+
+
+#: the branch and bound on a pair's least distance measures at most this many more poses, and
+#: stops when no unmeasured pose can be nearer than the least measured one by more than
+#: max(2t, LEAST_REL x it); what is left is reported as the least lower bound beside it
+LEAST_MEASURES = 24
+LEAST_REL = 0.05
+
+
+def _least_free(reports, exact_at, u: float) -> np.ndarray:
+    """Least measured distance (mm) over the free pairs at every pose (inf without free pairs):
+    at each pose the pairs are measured in order of their lower bounds until none can be
+    nearer than the least measured one (by more than max(u, LEAST_REL of it)), at most
+    LEAST_MEASURES more queries per pose."""
+    free = [r for r in reports if r.pair.kind == "free"]
+    if not free:
+        return np.full(len(reports[0].distance) if reports else 0, np.inf)
+    n = len(free[0].distance)
+    out = np.empty(n)
+    for i in range(n):
+        for _ in range(LEAST_MEASURES):
+            vals = np.array([r.distance[i] for r in free])
+            ex = np.array([r.distance_exact[i] for r in free])
+            k = int(np.argmin(vals))
+            best = vals[ex].min() if ex.any() else math.inf
+            eps = max(u, LEAST_REL * best) if math.isfinite(best) else 0.0
+            if ex[k] or (math.isfinite(best) and vals[k] >= best - eps):
+                out[i] = best if math.isfinite(best) else vals[k]
+                break
+            r = free[k]
+            for arr in (r.volume, r.distance, r.distance_exact, r.contact):
+                arr.setflags(write=True)
+            fn, cumD = exact_at[(r.pair.a, r.pair.b)]
+            fn(i)
+            propagate(r.distance, r.distance_exact, cumD)
+            for arr in (r.volume, r.distance, r.distance_exact, r.contact):
+                arr.setflags(write=False)
+        else:
+            vals = np.array([r.distance[i] for r in free])
+            ex = np.array([r.distance_exact[i] for r in free])
+            out[i] = vals[ex].min() if ex.any() else vals.min()
+    return out
+
+
+def _fine_transforms(motion: Motion, names: list, n: int) -> dict:
+    """Transforms of every body at the speed bound's fine parameters of every interval between
+    consecutive poses of ``motion`` (and the closing one of a period)."""
+    s = np.asarray(motion.params, float)
+    s0, s1 = s[:-1], s[1:]
+    if motion.period is not None and len(s) > 1:
+        s0, s1 = s, np.r_[s[1:], s[0] + motion.period]
+    S, h = fine_params(s0, s1)
+    T = motion.at(names, S.ravel()) if len(s0) else {}
+    shape = (len(s0), S.shape[1] if len(s0) else 0, 4, 4)
+    return {"h": h, "T": {k: v.reshape(shape) for k, v in T.items()}}
+
+
+def _pair_bounds(fine: dict, a: str, b: str, B: Body, keys: np.ndarray) -> np.ndarray:
+    """Motion bound D (mm) of b relative to a between consecutive poses (0 where the relative
+    pose does not change over the whole motion)."""
+    if len(keys) < 2 or (keys == keys[0]).all():
+        return np.zeros(len(fine["h"]))
+    return bounds_from(fine["T"][a], fine["T"][b], B, fine["h"])
+
+
+def _between(rep: PairReport, motion: Motion, A: Body, B: Body, pair: Pair, poses: np.ndarray,
+             u: float, q: Queries, D: np.ndarray | None) -> PairReport:
+    """The pair's between-poses certificate, and its measured least distance refined there."""
+    s_all, period = motion.of_pair(pair.a, pair.b)
+    order = np.argsort(s_all, kind="stable")
+    s_sorted = s_all[order]
+    keep = np.r_[True, np.diff(s_sorted) > 1e-12]
+    idx = order[keep]
+    s = s_all[idx]
+    vol_fail = np.isnan(rep.volume) | (rep.volume > pair.max_interference_volume + (u / 2) ** 3)
+    thr = (pair.min_clearance + u) if pair.min_clearance is not None else 0.0
+    dfail = rep.distance < thr if pair.min_clearance is not None else rep.contact
+    fail = vol_fail | dfail
+    oa, ob = q.obj(A, 0), q.obj(B, 1)
+
+    def transforms(x: float):
+        T = motion.at([pair.a, pair.b], np.array([x]))
+        return T[pair.a][0], T[pair.b][0]
+
+    def measure(x: float) -> float:
+        Ta, Tb = transforms(x)
+        M = rigid_inverse(Ta[None])[0] @ Tb
+        ob.setTransform(fcl_transform(M))
+        return q.distance(oa, ob)
+
+    def lower(x: float) -> float:
+        Ta, Tb = transforms(x)
+        lbx = lower_bounds(place(A, Ta[None]), A.sphere_radius, place(B, Tb[None]), B.sphere_radius)
+        return float(lbx["lb"][0])
+
+    cert = certify_pair(motion, A, B, s, rep.distance[idx], ~fail[idx], period, thr, measure, lower,
+                        D=D if D is not None and len(idx) == len(poses) else None)
+    # the least distance, measured: at the worst pose, half a step either side, the midpoints
+    i = int(np.argmin(rep.distance))
+    best, best_s = float(rep.distance[i]), float(s_all[i])
+    step = np.diff(s).min() if len(s) > 1 else 0.0
+    static = D is not None and not np.any(D > 0)   # the relative pose never changes
+    for x in ((s_all[i] - step / 2, s_all[i] + step / 2) if step > 0 and not static else ()):
+        lo_ok = period is not None or (s[0] <= x <= s[-1])
+        if lo_ok:
+            dx = measure(float(x))
+            if dx < best:
+                best, best_s = dx, float(x)
+    for x, dx in cert.measured.items():
+        if dx < best:
+            best, best_s = dx, float(x)
+    label = float(poses[i] + math.degrees(best_s - s_all[i]))
+    found = cert.found
+    passed = cert.certified
+    between = Check(name="between_poses", threshold=thr, uncertainty=u, passed=passed,
+                    worst_index=i, worst_pose_deg=label if found is None else
+                    float(poses[i] + math.degrees(found[0] - s_all[i])),
+                    worst_value=float(found[1]) if found is not None else float(cert.least_bound),
+                    worst_exact=found is not None, n_fail=0 if passed else 1, fail_bands=())
+    return replace(rep, checks=rep.checks + (between,), measured_min=best, measured_min_deg=label,
+                   certificate=cert)
 
 
 def check_motion_plain(

@@ -29,6 +29,7 @@ import numpy as np
 
 from .assembly import Assembly, alias_body, assembly_transforms, motion_pairs
 from .backlash import Reach, rotational_backlash
+from .continuity import Motion
 from .engine import check_motion
 
 __all__ = ["run_motion", "backlash_sweep", "fold_gear", "rz", "z_angle"]
@@ -70,6 +71,7 @@ def run_motion(asm: Assembly, theta: np.ndarray, *, dedup: bool = True):
                             mesh_tolerance=asm.mesh_tolerance), T
     rev = asm.revolved
     bodies, trans, new_pairs = {}, {}, []
+    recipe: dict[str, tuple[str, str | None]] = {}  # key -> (part, partner it co-rotates with)
     ang = {n: z_angle(M) for n, M in T.items()}
     folded = fold_gear(asm, theta)
     Tf = assembly_transforms(asm, folded) if folded is not None else None
@@ -79,12 +81,14 @@ def run_motion(asm: Assembly, theta: np.ndarray, *, dedup: bool = True):
         if key not in bodies:
             bodies[key] = asm.bodies[name] if not tag else alias_body(asm.bodies[name], key)
             trans[key] = M
+            recipe[key] = (name, tag[1:] if tag.startswith("@") and tag != "@fold" else None)
         return key
 
     for pr in pairs:
         a, b = pr.a, pr.b
         if pr.kind == "gear" and Tf is not None:
             ka, kb = use(a, Tf[a], "@fold"), use(b, Tf[b], "@fold")
+            _crop_fixed_gear(bodies, ka, kb, Tf[a], Tf[b])
         elif b in rev and a not in rev:
             ka = use(a, T[a])
             kb = use(b, T[b] @ rz(ang[a] - ang[b]), f"@{a}")
@@ -94,18 +98,59 @@ def run_motion(asm: Assembly, theta: np.ndarray, *, dedup: bool = True):
         else:
             ka, kb = use(a, T[a]), use(b, T[b])
         new_pairs.append(replace(pr, a=ka, b=kb))
+    full = len(theta) > 1 and abs(theta[0] + 2 * math.pi * (1 - 1 / len(theta)) - theta[-1]) < 1e-9
+
+    def at(names, s):
+        Ts = assembly_transforms(asm, np.asarray(s, float))
+        out = {}
+        for key in names:
+            part, partner = recipe[key]
+            M = Ts[part]
+            out[key] = M if partner is None else M @ rz(z_angle(Ts[partner]) - z_angle(M))
+        return out
+
+    pair_params = {}
+    if folded is not None:
+        for pr in new_pairs:
+            if pr.kind == "gear":
+                pair_params[(pr.a, pr.b)] = (folded, 2 * math.pi / asm.design.linkage.ring_teeth)
+    mo = Motion(params=np.asarray(theta, float), at=at, period=2 * math.pi if full else None,
+                pair_params=pair_params)
     rep = check_motion(list(bodies.values()), trans, new_pairs, poses_deg=poses,
-                       mesh_tolerance=asm.mesh_tolerance)
+                       mesh_tolerance=asm.mesh_tolerance, motion=mo)
     # report under the part names
     fixed = tuple(replace(pr_rep, pair=pr_orig) for pr_orig, pr_rep in zip(pairs, rep.pairs))
     return replace(rep, pairs=fixed, method="pruned+co-rotated+folded"), T
 
 
-def backlash_sweep(asm: Assembly, theta: np.ndarray) -> dict | None:
-    """Circumferential backlash (mm, on the planet's pitch circle) of the Cardan gear mesh at
-    every pose: the planet turned about its own axis each way until it touches the ring
-    (:func:`cadgen.validation.backlash.rotational_backlash`), at the distinct poses folded into one
-    ring tooth pitch."""
+#: margin (mm) of the fixed gear's crop beyond the turning gear's reach (:func:`_crop_fixed_gear`)
+CROP_MARGIN = 2.0
+
+
+def _crop_fixed_gear(bodies: dict, ka: str, kb: str, Ta: np.ndarray, Tb: np.ndarray) -> None:
+    """Give the fixed gear ``ka`` (the ring) the BVH of only its triangles within reach of the
+    turning gear ``kb`` over the folded poses (:class:`cadgen.validation.backlash.Reach`: the
+    kept triangles are the ring's own, so every contact, and every distance below
+    ``CROP_MARGIN``, is the one the whole ring gives; gear distances are the tooth gaps, well
+    below it, and a pose between two folded ones moves the planet's axis by far less). The
+    interference volume still uses the whole ring."""
+    planet = bodies[kb]
+    r = float(np.linalg.norm(np.asarray(planet.mesh.vertices)[:, :2], axis=1).max())
+    z = np.array([0.0, 0.0, 1.0])
+    keys = np.unique(np.round(Tb[:, :3, 3] / 1e-9).astype(np.int64), axis=0, return_index=True)[1]
+    reach = Reach.of(bodies[ka], Ta[keys], Tb[keys][:, :3, 3], z, r + CROP_MARGIN)
+    if reach.bvh is not None:
+        ring = alias_body(bodies[ka], ka)
+        object.__setattr__(ring, "bvh", reach.bvh)
+        bodies[ka] = ring
+
+
+def backlash_sweep(asm: Assembly, theta: np.ndarray, *, max_poses: int = 5) -> dict | None:
+    """Circumferential backlash (mm, on the planet's pitch circle) of the Cardan gear mesh measured
+    on the meshes: the planet turned about its own axis each way until it touches the ring
+    (:func:`cadgen.validation.backlash.rotational_backlash`), at (at most ``max_poses``, evenly
+    chosen) distinct poses folded into one ring tooth pitch; ``theta_rad`` are the poses it
+    measured (every pose with one of those folded angles)."""
     if asm.design.kind != "cardan" or "planet" not in asm.bodies or "ring" not in asm.bodies:
         return None
     lk = asm.design.linkage
@@ -114,6 +159,12 @@ def backlash_sweep(asm: Assembly, theta: np.ndarray) -> dict | None:
     folded = fold_gear(asm, theta)
     keys = np.round(folded / 1e-9).astype(np.int64)
     uniq, inv = np.unique(keys, return_inverse=True)
+    if len(uniq) > max_poses:  # a cross-check of the involute figure: a few phases of the mesh
+        pick = np.unique(np.linspace(0, len(uniq) - 1, max_poses).round().astype(int))
+        sel = np.isin(inv, pick)
+        folded, theta, inv = folded[sel], np.asarray(theta)[sel], inv[sel]
+        uniq = uniq[pick]
+        inv = np.searchsorted(pick, inv)
     rep_idx = np.array([np.flatnonzero(inv == k)[0] for k in range(len(uniq))])
     Tf = assembly_transforms(asm, folded[rep_idx])
     ccw = np.empty(len(uniq))
@@ -134,7 +185,8 @@ def backlash_sweep(asm: Assembly, theta: np.ndarray) -> dict | None:
         ccw[k], cw[k] = bl.ccw_rad, bl.cw_rad
         n_q += bl.n_collide + bl.n_distance
     alpha = math.radians(asm.design.gears.pressure_angle_deg)
-    return {"ccw_mm": ccw[inv] * rp, "cw_mm": cw[inv] * rp, "total_mm": (ccw + cw)[inv] * rp,
+    return {"theta_rad": np.asarray(theta, float),
+            "ccw_mm": ccw[inv] * rp, "cw_mm": cw[inv] * rp, "total_mm": (ccw + cw)[inv] * rp,
             "pitch_radius": rp, "n_distinct": int(len(uniq)), "n_queries": int(n_q),
             # each flank may sit t off along its normal: 2 t / cos(alpha) along the pitch circle
             "uncertainty_mm": 2 * asm.mesh_tolerance / math.cos(alpha), "tol_mm": tol * rp}

@@ -94,6 +94,12 @@ class PairReport:
     distance_exact: np.ndarray
     contact: np.ndarray
     checks: tuple[Check, ...]
+    #: the least distance measured over the motion (mm; at a pose or between poses) and its pose
+    #: label (deg), when the engine was given the motion between poses
+    measured_min: float | None = None
+    measured_min_deg: float | None = None
+    #: the between-poses certificate (:class:`~cadgen.validation.continuity.Certificate`)
+    certificate: object = None
 
     @property
     def passed(self) -> bool:
@@ -105,15 +111,25 @@ class PairReport:
 
     @property
     def clearance(self) -> Check | None:
-        return self.checks[1] if len(self.checks) > 1 else None
+        c = [c for c in self.checks[1:] if c.name in ("clearance", "radial_clearance")]
+        return c[0] if c else None
+
+    @property
+    def between(self) -> Check | None:
+        c = [c for c in self.checks if c.name == "between_poses"]
+        return c[0] if c else None
 
     @property
     def min_distance(self) -> float:
+        """The least distance (mm): measured over the motion when the engine had it, else the
+        least at the poses (measured at its pose: the engine's branch and bound)."""
+        if self.measured_min is not None:
+            return float(min(self.measured_min, np.min(self.distance)))
         return float(np.min(self.distance))
 
     @property
     def min_distance_exact(self) -> bool:
-        return bool(self.distance_exact[int(np.argmin(self.distance))])
+        return self.measured_min is not None or bool(self.distance_exact[int(np.argmin(self.distance))])
 
     def to_dict(self, *, per_pose: bool = True) -> dict:
         i = int(np.argmin(self.distance))
@@ -123,17 +139,23 @@ class PairReport:
             "kind": self.pair.kind,
             "passed": self.passed,
             "max_volume": json_float(np.max(self.volume)) if not np.isnan(self.volume).any() else None,
-            "min_distance": json_float(self.distance[i]),
-            "min_distance_exact": bool(self.distance_exact[i]),
+            "min_distance": json_float(self.min_distance),
+            "min_distance_exact": self.min_distance_exact,
             "min_distance_index": i,
+            "min_distance_pose_deg": json_float(self.measured_min_deg),
+            # a bound, not a measurement: no pose not measured is nearer than this
+            "unmeasured_poses_lower_bound": json_float(np.min(self.distance[~self.distance_exact]))
+            if (~self.distance_exact).any() else None,
             "checks": [c.to_dict() for c in self.checks],
         }
+        if self.certificate is not None:
+            d["between_poses"] = self.certificate.to_dict()
         if self.pair.kind == "joint":
             d["radial_clearance"] = d["min_distance"]
         if per_pose:
             d["volume"] = [json_float(v) for v in self.volume]
-            d["distance"] = [json_float(v) for v in self.distance]
-            d["distance_exact"] = [bool(v) for v in self.distance_exact]
+            # per-pose distances: measured ones only (the pruning's lower bounds stay internal)
+            d["distance"] = [json_float(v) if e else None for v, e in zip(self.distance, self.distance_exact)]
         return d
 
 
@@ -154,6 +176,8 @@ class MotionReport:
     distance_margin: float
     method: str
     stats: Mapping[str, float]
+    #: least measured distance over the free pairs at every pose (mm; None: not computed)
+    least_free_distance: np.ndarray | None = None
 
     @property
     def passed(self) -> bool:
@@ -183,8 +207,9 @@ class MotionReport:
                 f"(+/- {self.distance_uncertainty:g} mm here). Verdicts are conservative: "
                 "clearance passes only if distance - uncertainty >= min_clearance; "
                 "interference passes only if volume <= max_interference_volume + volume_zero. "
-                "Distances flagged not exact are lower bounds from bounding spheres and boxes "
-                "(for layered parts, the layer gap), used only where they clear the threshold."
+                "Every reported distance is measured (fcl); the pruning's lower bounds (bounding "
+                "spheres and boxes, layer gaps, the motion bound between poses) are used only "
+                "where they clear the threshold, and are not reported."
             ),
             "stats": {k: float(v) for k, v in self.stats.items()},
             "pairs": [p.to_dict(per_pose=per_pose) for p in self.pairs],

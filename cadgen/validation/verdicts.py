@@ -107,7 +107,9 @@ def mesh_info(asm: Assembly, rep: MotionReport) -> dict:
 
 
 def least_free_clearance(rep: MotionReport) -> np.ndarray:
-    """Least distance (mm) over the free pairs at every pose (inf when there is none)."""
+    """Least measured distance (mm) over the free pairs at every pose (inf when there is none)."""
+    if rep.least_free_distance is not None:
+        return np.asarray(rep.least_free_distance)
     return np.min([p.distance for p in rep.pairs if p.pair.kind == "free"]
                   or [np.full(len(rep.poses_deg), np.inf)], axis=0)
 
@@ -131,7 +133,23 @@ def pair_verdicts(rep: MotionReport) -> list[Verdict]:
                              cc.worst_pose_deg, list(cc.fail_bands),
                              "" if cc.passed else f"{cc.worst_value:.4g} mm (+/- {u:g}) < "
                              f"{cc.threshold:g} mm at {cc.worst_pose_deg:g} deg",
-                             {"kind": pr.pair.kind, "exact": cc.worst_exact}))
+                             {"kind": pr.pair.kind, "measured_min_mm": pr.min_distance,
+                              "measured_min_pose_deg": pr.measured_min_deg}))
+        bc = pr.between
+        if bc is not None:
+            cert = pr.certificate
+            if bc.passed:
+                msg = ""
+            elif cert.found is not None:
+                what = "contact" if bc.threshold <= 0 else "clearance"
+                msg = (f"{what} between the sampled poses: {cert.found[1]:.4g} mm at "
+                       f"{bc.worst_pose_deg:.6g} deg (threshold {bc.threshold:g} mm)")
+            else:
+                msg = (f"not certified between the poses in {len(cert.uncertified)} interval(s) "
+                       f"(subdivision limit)")
+            V.append(Verdict("between_poses", subj, bc.passed, bc.worst_value, bc.threshold, "mm",
+                             bc.worst_pose_deg, [], msg,
+                             {"kind": pr.pair.kind, **cert.to_dict()}))
     return V
 
 
@@ -153,7 +171,7 @@ def pin_fit_verdicts(asm: Assembly, rep: MotionReport, pdeg: np.ndarray) -> list
     return V
 
 
-def backlash_verdicts(inv: dict, bl: dict | None, limits: tuple[float, float], pdeg: np.ndarray, *,
+def backlash_verdicts(inv: dict, bl: dict | None, limits: tuple[float, float], *,
                       designed_mm: float) -> list[Verdict]:
     """The gear backlash from the involute geometry (``inv``:
     :func:`cadgen.validation.gearing.backlash_range`): its least value over the carrier's
@@ -191,6 +209,7 @@ def backlash_verdicts(inv: dict, bl: dict | None, limits: tuple[float, float], p
     tot = bl["total_mm"]
     ub = bl["uncertainty_mm"]
     nominal = inv["nominal_mm"]
+    pdeg = np.degrees(bl["theta_rad"])       # the poses measured on the meshes
     if flank > 0:
         off = ~np.isfinite(tot) | (np.abs(tot - nominal) > ub + bl["tol_mm"])
     else:  # the involute says the teeth interfere: the meshes must not show a free mesh

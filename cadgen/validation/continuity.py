@@ -1,0 +1,217 @@
+"""Between the sampled poses: how far any point of one body can move relative to another between
+consecutive poses (:func:`rate_bounds`), and the per-pair certificate that no contact (or no
+clearance violation) hides between them (:func:`certify_pair`).
+
+The bound. Body b seen from body a moves rigidly: ``M(s) = T_a(s)^-1 T_b(s)`` over the motion
+parameter s (the crank angle, rad). A point p of b, at distance at most ``r`` from b's reference
+point c about the relative rotation axis, moves at speed ``|dM/ds p| <= |v_c(s)| + |omega(s)| r``
+(v_c: the velocity of c in a's frame, omega: the relative angular velocity). Over an interval
+of width ``ds`` between two poses no point moves more than ``D = S ds``, with ``S`` the largest
+speed over the interval. ``S`` is taken from the exact transforms at K + 1 points of the interval
+(velocities by central differences of the motion at those points) plus the interpolation
+remainder ``h^2 / 8 max|S''|`` (h = ds / K; S'' by second differences), doubled. It is a bound
+wherever the speed is smooth on the scale of h; the subdivision below makes h smaller where it
+matters.
+
+The certificate. With lower bounds ``d_0, d_1`` of the pair's distance at the two ends (exact
+fcl distances, or the engine's sphere / box bounds), the distance anywhere inside is at least
+``(d_0 + d_1 - D) / 2`` (each end's bound falls by at most the motion since it). Where that is
+below the threshold (0 for contact; ``min_clearance + 2t`` for a free pair) the interval is
+halved, the distance measured at the midpoint, and each half tried again with its own D, until
+every piece is certified, or a measured distance below the threshold is found (a contact or a
+clearance violation between the poses, reported with its parameter), or the piece count runs
+out (not certified). Pieces whose relative pose does not change (a pin co-rotated in its bore)
+need no distance: the geometry is the same.
+
+Part of the generic engine: bodies, transforms and a callable giving transforms at any
+parameter; never a linkage. May import numpy and the engine modules.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable, Mapping
+
+import numpy as np
+
+from .bodies import Body
+from .meshes import rigid_inverse
+
+__all__ = ["Motion", "rate_bounds", "bounds_from", "fine_params", "certify_pair", "Certificate",
+           "speed_bound"]
+
+K_SUB = 4            # interior samples per interval for the speed bound
+MAX_PIECES = 400     # subdivisions per pair before an interval is left uncertified
+STATIC = 1e-12       # mm per rad: below this the relative pose does not change
+
+
+@dataclass(frozen=True)
+class Motion:
+    """How the bodies move between the sampled poses. ``params`` (n,): the motion parameter of
+    each pose (rad), increasing; ``period``: the parameter's period (a full turn: the last pose
+    is followed by the first) or None; ``at(names, s)``: transforms {name: (m, 4, 4)} at
+    parameters s (m,). ``pair_params`` may give one pair (by its body names) its own
+    parameter per pose and period (a folded periodic pair: poses with one parameter are one)."""
+
+    params: np.ndarray
+    at: Callable[[list, np.ndarray], Mapping[str, np.ndarray]]
+    period: float | None = None
+    pair_params: Mapping[tuple[str, str], tuple[np.ndarray, float | None]] | None = None
+
+    def of_pair(self, a: str, b: str) -> tuple[np.ndarray, float | None]:
+        pp = (self.pair_params or {}).get((a, b))
+        return (np.asarray(self.params, float), self.period) if pp is None else (np.asarray(pp[0], float), pp[1])
+
+
+@dataclass(frozen=True)
+class Certificate:
+    """The between-poses result of one pair: ``certified`` (every interval between consecutive
+    poses whose ends pass is proved free), ``found`` (parameter, distance) of a measured violation
+    between poses or None, the least certified lower bound (mm), interval and query counts, and
+    the measured distances at the midpoints it took (parameter -> mm)."""
+
+    certified: bool
+    found: tuple[float, float] | None
+    least_bound: float
+    n_intervals: int
+    n_subdivided: int
+    n_queries: int
+    uncertified: list
+    measured: dict
+
+    def to_dict(self) -> dict:
+        return {"certified": self.certified,
+                "found_deg": None if self.found is None else math.degrees(self.found[0]),
+                "found_mm": None if self.found is None else self.found[1],
+                "least_bound_mm": self.least_bound if math.isfinite(self.least_bound) else None,
+                "n_intervals": self.n_intervals, "n_subdivided": self.n_subdivided,
+                "n_queries": self.n_queries,
+                "uncertified_deg": [[math.degrees(a), math.degrees(b)] for a, b in self.uncertified[:10]]}
+
+
+def _radius_xy(body: Body) -> tuple[float, float]:
+    """(largest distance of the hull from the z axis through the sphere centre, 3-D radius)."""
+    h = body.hull - body.sphere_centre
+    return float(np.sqrt((h[:, :2] ** 2).sum(axis=1)).max()), float(body.sphere_radius)
+
+
+def speed_bound(Ta: np.ndarray, Tb: np.ndarray, body_b: Body, h: np.ndarray) -> np.ndarray:
+    """Speed bound (mm per unit parameter) of every point of b relative to a. ``Ta``, ``Tb``:
+    (m, k, 4, 4) transforms at k parameters spaced ``h`` (m,) apart; returns (m, k - 2) at the
+    inner samples (central differences)."""
+    M = np.einsum("mnji,mnjk->mnik", Ta[..., :3, :3], Tb[..., :3, :3])       # R_a^T R_b
+    t = np.einsum("mnji,mnj->mni", Ta[..., :3, :3], Tb[..., :3, 3] - Ta[..., :3, 3])
+    hh = (2 * np.where(h > 0, h, 1.0))[:, None, None]
+    dR = (M[:, 2:] - M[:, :-2]) / hh[..., None]
+    dt = (t[:, 2:] - t[:, :-2]) / hh
+    R = M[:, 1:-1]
+    W = np.einsum("mnij,mnkj->mnik", dR, R)                  # dR R^T = skew(omega)
+    om = np.stack([W[..., 2, 1] - W[..., 1, 2], W[..., 0, 2] - W[..., 2, 0],
+                   W[..., 1, 0] - W[..., 0, 1]], -1) / 2
+    c = body_b.sphere_centre
+    vc = np.einsum("mnij,j->mni", dR, c) + dt
+    rxy, r3 = _radius_xy(body_b)
+    # about z in a's frame (planar) the points' lever is their distance from b's z axis
+    planar = (np.abs(R[..., 2, 2] - 1.0) < 1e-9) & (np.abs(om[..., 0]) + np.abs(om[..., 1]) < 1e-9)
+    lever = np.where(planar, rxy, r3)
+    return np.linalg.norm(vc, axis=-1) + np.linalg.norm(om, axis=-1) * lever
+
+
+def fine_params(s0: np.ndarray, s1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The K + 3 parameters per interval the speed bound samples (one beyond each end), (m, K+3),
+    and the spacing h (m,)."""
+    h = (s1 - s0) / K_SUB
+    j = np.arange(-1, K_SUB + 2)
+    return s0[:, None] + j[None, :] * h[:, None], h
+
+
+def bounds_from(Ta: np.ndarray, Tb: np.ndarray, body_b: Body, h: np.ndarray) -> np.ndarray:
+    """Displacement bound D (mm) over each interval from transforms at its fine parameters."""
+    sp = speed_bound(Ta, Tb, body_b, h)                     # (m, K + 1)
+    d2 = np.abs(np.diff(sp, 2, axis=1)).max(axis=1) if sp.shape[1] > 2 else 0.0
+    return (sp.max(axis=1) + d2 / 4) * (K_SUB * h)
+
+
+def rate_bounds(motion: Motion, a: str, b: str, body_b: Body, s0: np.ndarray, s1: np.ndarray) -> np.ndarray:
+    """Displacement bound D (mm) of b relative to a over each interval [s0_k, s1_k]."""
+    s0, s1 = np.asarray(s0, float), np.asarray(s1, float)
+    m = len(s0)
+    if m == 0:
+        return np.zeros(0)
+    S, h = fine_params(s0, s1)
+    T = motion.at([a, b], S.ravel())
+    shape = (m, K_SUB + 3, 4, 4)
+    return bounds_from(T[a].reshape(shape), T[b].reshape(shape), body_b, h)
+
+
+def certify_pair(motion: Motion, a: Body, b: Body, s: np.ndarray, d: np.ndarray, ok: np.ndarray,
+                 period: float | None, thr: float, measure: Callable[[float], float],
+                 lower: Callable[[float], float], D: np.ndarray | None = None) -> Certificate:
+    """Certify the intervals between consecutive distinct parameters ``s`` (sorted; ``d`` lower
+    bounds of the distance there, ``ok`` the poses that pass) against ``thr`` (mm; contact when
+    0). ``measure(s)`` is the exact distance at a parameter, ``lower(s)`` a cheap lower bound.
+    ``D``: the motion bounds of the intervals when already known (the closing one last)."""
+    n = len(s)
+    s0, s1 = list(s[:-1]), list(s[1:])
+    d0, d1 = list(d[:-1]), list(d[1:])
+    k0, k1 = list(range(n - 1)), list(range(1, n))
+    if period is not None and n >= 1:
+        s0.append(s[-1]); s1.append(s[0] + period); d0.append(d[-1]); d1.append(d[0])
+        k0.append(n - 1); k1.append(0)
+    s0, s1, d0, d1 = map(np.asarray, (s0, s1, d0, d1))
+    use = np.array([bool(ok[i] and ok[j]) for i, j in zip(k0, k1)], bool) if len(k0) else np.zeros(0, bool)
+    if D is not None and len(D) == len(s0):
+        D = np.asarray(D, float)
+    else:
+        D = np.zeros(len(s0))
+        if use.any():
+            D[use] = rate_bounds(motion, a.name, b.name, b, s0[use], s1[use])
+    strict = thr <= 0
+    least = math.inf
+    found = None
+    uncert = []
+    n_sub = n_q = 0
+    measured: dict[float, float] = {}
+    budget = MAX_PIECES
+
+    def good(x: float) -> bool:
+        return x > thr if strict else x >= thr
+
+    for k in np.flatnonzero(use):
+        if D[k] <= STATIC * (s1[k] - s0[k]) or D[k] == 0.0:
+            least = min(least, d0[k], d1[k])
+            continue
+        rate = D[k] / (s1[k] - s0[k])
+        stack = [(s0[k], s1[k], d0[k], d1[k])]
+        subdivided = False
+        while stack:
+            lo, hi, dl, dh = stack.pop()
+            bound = 0.5 * (dl + dh - rate * (hi - lo))
+            if good(bound):
+                least = min(least, bound)
+                continue
+            if budget <= 0 or hi - lo < 1e-10:
+                uncert.append((lo, hi))
+                continue
+            budget -= 1
+            subdivided = True
+            mid = 0.5 * (lo + hi)
+            dm = lower(mid)
+            need = 2 * max(thr, 0.0) + 0.5 * rate * (hi - lo) - min(dl, dh)
+            if not good(dm) or dm < need:  # the cheap bound cannot settle the halves: measure
+                dm = measure(mid)
+                n_q += 1
+                measured[mid] = dm
+                if not good(dm):
+                    found = (mid, dm) if found is None or dm < found[1] else found
+                    stack.clear()
+                    break
+            # a new rate over the half (tighter where the speed drops)
+            stack.append((lo, mid, dl, dm))
+            stack.append((mid, hi, dm, dh))
+        n_sub += subdivided
+        if found is not None:
+            break
+    return Certificate(certified=found is None and not uncert, found=found, least_bound=least,
+                       n_intervals=int(use.sum()), n_subdivided=n_sub, n_queries=n_q,
+                       uncertified=uncert, measured=measured)
