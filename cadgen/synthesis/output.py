@@ -47,7 +47,30 @@ def design_data(spec: Spec, *, ground, crank, coupler, walker, branch, tracer, s
                         "branch": "open" if branch in (1, "open") else "crossed",
                         "tracer": [rounded(tracer[0]), rounded(tracer[1])]},
             "motion": {"start_deg": rounded(start_deg), "end_deg": rounded(end_deg),
-                       "samples": spec.output_samples}}
+                       "samples": spec.output_samples},
+            **({"checks": checks_table(spec)} if checks_table(spec) else {})}
+
+
+def checks_table(spec: Spec) -> dict:
+    """The [checks] a synthesised design carries: the spec's straightness tolerance
+    (``synthesis.line.tolerance``) as ``tracer_tolerance`` and its basis, so that ``cadgen check``
+    holds the design to the requirement it was synthesised for (empty without a tolerance)."""
+    if spec.line is None or spec.line.get("tolerance") is None:
+        return {}
+    return {"tracer_tolerance": float(spec.line["tolerance"]),
+            "tolerance_basis": spec.line.get("tolerance_basis", "worst_case")}
+
+
+def tolerance_figures(design, tolerance: float, basis: str) -> dict:
+    """The paper's criterion on a synthesised design, by the model ``cadgen check`` uses
+    (:func:`cadgen.analysis.budget.tracer_budget`: straightness + twice the joint play of the
+    design's fits at least material, and the dimension tolerances; or its statistical figure)."""
+    from ..analysis.budget import budget_value, tracer_budget
+    tb = tracer_budget(design, samples=200, mc_samples=300)
+    return {"tolerance_mm": tolerance, "basis": basis, "value_mm": budget_value(tb, basis),
+            "zone_mm": tb["zone_mm"], "play_normal_max_mm": tb["normal_max_mm"],
+            "worst_case_mm": tb["worst_case_mm"],
+            "three_sigma_mm": tb["statistical"]["three_sigma_mm"], "fit": design.hardware.fit}
 
 
 def verify_design(spec: Spec, data: dict, *, check_line: bool = True) -> dict:
@@ -80,6 +103,14 @@ def verify_design(spec: Spec, data: dict, *, check_line: bool = True) -> dict:
         if ln["tolerance"] is not None and st["zone_width"] > ln["tolerance"] * (1 + eps):
             bad.append(f"straightness {st['zone_width']:.6g} mm exceeds the tolerance "
                        f"{ln['tolerance']:g} mm")
+        elif ln["tolerance"] is not None:
+            tf = tolerance_figures(design, ln["tolerance"], ln.get("tolerance_basis", "worst_case"))
+            fig["tolerance"] = tf
+            if tf["value_mm"] > ln["tolerance"] * (1 + eps):
+                bad.append(f"line deviation + joint play ({tf['basis'].replace('_', ' ')}, "
+                           f"{tf['fit']} fits) {tf['value_mm']:.4g} mm exceeds the tolerance "
+                           f"{ln['tolerance']:g} mm (straightness {tf['zone_mm']:.4g} + 2 x "
+                           f"{tf['play_normal_max_mm']:.4g} mm play)")
     if c["transmission"] is not None:
         lo, hi = c["transmission"]
         if c["transmission_over"] == "turn":
@@ -139,6 +170,12 @@ def header_lines(spec: Spec, fig: dict) -> list[str]:
                      f"{fig['stroke_mm']:.6g} mm ({fig['straightness_per_stroke_percent']:.6g} %), "
                      f"transmission {fig['transmission_deg'][0]:.3f}..{fig['transmission_deg'][1]:.3f} deg, "
                      f"{fig['classification']}.")
+    if "tolerance" in fig:
+        tf = fig["tolerance"]
+        lines.append(f"Tolerance {tf['tolerance_mm']:g} mm ({tf['basis'].replace('_', ' ')}, written to "
+                     f"[checks]): line deviation + joint play of {tf['fit']} fits = "
+                     f"{tf['value_mm']:.4g} mm (straightness {tf['zone_mm']:.4g} + 2 x "
+                     f"{tf['play_normal_max_mm']:.4g} mm, with the centre-distance tolerance).")
     if "ball" in fig:
         lines.append(f"Ball's point of crank {fig['ball']['pose_deg']:.4f} deg; window "
                      f"{fig['ball']['window_deg']:.4f} deg centred on it.")

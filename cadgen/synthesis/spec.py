@@ -76,7 +76,7 @@ class Spec:
 
 SYN_KEYS = {"method", "seed", "family", "branch", "samples", "output_samples", "maxiter",
             "popsize", "line", "points", "constraints", "rau", "ball", "positions"}
-LINE_KEYS = {"stroke", "tolerance", "window_deg", "window_fraction", "start_deg"}
+LINE_KEYS = {"stroke", "tolerance", "tolerance_basis", "window_deg", "window_fraction", "start_deg"}
 POINTS_KEYS = {"xy", "crank_deg"}
 CONS_KEYS = {"crank_rotates", "transmission_deg", "transmission_over", "footprint",
              "max_velocity_variation", "length_step", "tracer_radius", "ratio_bounds", "bounds",
@@ -164,6 +164,7 @@ def _parse_line(raw) -> dict:
     out = {"stroke": positive("synthesis.line.stroke", t["stroke"])}
     out["tolerance"] = (positive("synthesis.line.tolerance", t["tolerance"])
                         if "tolerance" in t else None)
+    out["tolerance_basis"] = _tolerance_basis(t)
     if "window_deg" in t and "window_fraction" in t:
         raise DesignError("synthesis.line.window_fraction",
                           "give window_deg or window_fraction, not both")
@@ -187,6 +188,17 @@ def _parse_line(raw) -> dict:
                           f"a straightness tolerance of {out['tolerance']:g} mm is not less than "
                           f"the stroke ({out['stroke']:g} mm): that is no straight line")
     return out
+
+
+def _tolerance_basis(t: dict) -> str:
+    """synthesis.line.tolerance_basis: what the tolerance is held to (as checks.tolerance_basis)."""
+    v = t.get("tolerance_basis", "worst_case")
+    if v not in ("worst_case", "statistical"):
+        raise DesignError("synthesis.line.tolerance_basis",
+                          f'must be "worst_case" or "statistical", got {v!r}')
+    if "tolerance" not in t and "tolerance_basis" in t:
+        raise DesignError("synthesis.line.tolerance_basis", "needs synthesis.line.tolerance (mm)")
+    return v
 
 
 def _parse_points(raw) -> dict:

@@ -13,7 +13,7 @@ Nothing below the commands, report and sweep stages imports validation.
 from .assembly import Assembly, assemble, assembly_transforms, poses_of
 from .backlash import Backlash, Reach, circumferential_backlash, rotational_backlash
 from .bodies import Body, Pair
-from .budget import tracer_budget
+from ..analysis.budget import tracer_budget
 from .design_check import check_design
 from .engine import check_motion, check_motion_plain
 from .meshes import manifold_to_trimesh, trimesh_to_manifold, watertight

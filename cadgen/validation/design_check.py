@@ -23,8 +23,8 @@ import numpy as np
 
 from ..design.joints import interfaces
 from .assembly import Assembly, assemble, poses_of
-from .budget import tracer_budget
-from .gearing import backlash_range
+from ..analysis.budget import tracer_budget
+from ..analysis.gearing import backlash_range
 from .motion import backlash_sweep, run_motion
 from .verdicts import (CheckReport, backlash_verdicts, budget_verdicts, fit_verdicts, least_free_clearance,
                        mesh_info, pair_verdicts, pin_fit_verdicts, scalars, tracer_path_verdicts,

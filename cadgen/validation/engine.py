@@ -145,6 +145,7 @@ def check_motion(
     distance_margin: float = 0.0,
     collide_first: bool = False,
     motion: Motion | None = None,
+    least_free: bool = False,
 ) -> MotionReport:
     """Interference and clearance of every pair at every pose, with pruning.
 
@@ -171,6 +172,10 @@ def check_motion(
     (:func:`~cadgen.validation.continuity.certify_pair`, a third check ``between_poses``), and
     pose labels of points between poses are degrees of the motion parameter.
 
+    ``least_free``: also measure, at every pose, the least distance over the free pairs
+    (``MotionReport.least_free_distance``: the pairs measured in order of their lower bounds
+    until none can be nearer), for a chart of measured values.
+
     Only bodies named in ``pairs`` need transforms. Raises ValueError on bad input.
     """
     t_start = time.perf_counter()
@@ -194,7 +199,7 @@ def check_motion(
     stats = q.stats(time.perf_counter() - t_start)
     stats.update({f"pruned_{k}" if k != "pairposes" else "pair_poses": float(v)
                   for k, v in pruned.items()})
-    least = _least_free(reports, exact_at, u)
+    least = _least_free(reports, exact_at, u) if least_free else None
     return MotionReport(poses_deg=poses, pairs=tuple(reports), mesh_tolerance=float(mesh_tolerance),
                         distance_uncertainty=u, volume_zero=vol_zero,
                         distance_margin=float(distance_margin), method="pruned", stats=stats,

@@ -117,7 +117,7 @@ def run_motion(asm: Assembly, theta: np.ndarray, *, dedup: bool = True):
     mo = Motion(params=np.asarray(theta, float), at=at, period=2 * math.pi if full else None,
                 pair_params=pair_params)
     rep = check_motion(list(bodies.values()), trans, new_pairs, poses_deg=poses,
-                       mesh_tolerance=asm.mesh_tolerance, motion=mo)
+                       mesh_tolerance=asm.mesh_tolerance, motion=mo, least_free=True)
     # report under the part names
     fixed = tuple(replace(pr_rep, pair=pr_orig) for pr_orig, pr_rep in zip(pairs, rep.pairs))
     return replace(rep, pairs=fixed, method="pruned+co-rotated+folded"), T

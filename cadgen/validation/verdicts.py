@@ -174,7 +174,7 @@ def pin_fit_verdicts(asm: Assembly, rep: MotionReport, pdeg: np.ndarray) -> list
 def backlash_verdicts(inv: dict, bl: dict | None, limits: tuple[float, float], *,
                       designed_mm: float) -> list[Verdict]:
     """The gear backlash from the involute geometry (``inv``:
-    :func:`cadgen.validation.gearing.backlash_range`): its least value over the carrier's
+    :func:`cadgen.analysis.gearing.backlash_range`): its least value over the carrier's
     centre-distance tolerance within ``limits`` = (min, max) mm, its largest below the max, both
     flanks clear (a phase error takes one flank's gap), the contact ratio at least 1. Then the
     mesh measurement (``bl``: :func:`cadgen.validation.motion.backlash_sweep`) as a cross-check:
@@ -275,10 +275,10 @@ def watertight_verdicts(asm: Assembly) -> list[Verdict]:
 
 
 def budget_verdicts(tb: dict, tolerance: float, basis: str = "worst_case") -> list[Verdict]:
-    """The tracer error budget (:func:`cadgen.validation.budget.tracer_budget`): the sampled
+    """The tracer error budget (:func:`cadgen.analysis.budget.tracer_budget`): the sampled
     cross-check within the linear bound, and (when ``tolerance`` > 0 mm) the budget at
     ``basis`` (checks.tolerance_basis) within it; the worst case is reported either way."""
-    from .budget import budget_value
+    from ..analysis.budget import budget_value
     consistent = tb["sampled_normal_max_mm"] <= tb["normal_max_mm"] * (1 + 1e-3) + 1e-9
     V = [Verdict("tracer_budget_model", "tracer", consistent, tb["sampled_normal_max_mm"],
                  tb["normal_max_mm"], "mm", tb["worst_pose_deg"], [],

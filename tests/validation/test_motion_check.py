@@ -185,11 +185,14 @@ def test_layer_pruning_plates_on_two_layers():
     rep = check_motion(*args, [pair], poses_deg=np.arange(n), mesh_tolerance=0.01,
                        distance_margin=0.0)
     pr = rep.pairs[0]
-    assert rep.stats["n_collide"] == rep.stats["n_distance"] == rep.stats["n_intersection"] == 0
+    # the layers prune every pose; one distance is measured: the reported least one
+    assert rep.stats["n_collide"] == rep.stats["n_intersection"] == 0
+    assert rep.stats["n_distance"] == 1 and pr.distance_exact.sum() == 1
     assert rep.stats["pruned_by_layer"] == n
-    assert np.all(pr.volume == 0) and not pr.distance_exact.any()
+    assert np.all(pr.volume == 0)
+    assert pr.min_distance == pytest.approx(truth.min(), abs=1e-6) and pr.min_distance_exact
     overl = np.abs(xs) <= 20
-    np.testing.assert_allclose(pr.distance[overl], 0.5, atol=1e-9)  # the z gap, a lower bound
+    np.testing.assert_allclose(pr.distance[overl], 0.5, atol=1e-9)  # the z gap (a bound, or measured)
     assert np.all(pr.distance <= truth + 1e-9)
     assert rep.passed
     # with a margin beyond the threshold the exact distance is read and equals the analytic one

@@ -16,9 +16,9 @@ other's ``j / 2 + delta``; a negative gap is interference (a quarter or half too
 
 The joints' play lets the planet's centre move within the carrier and shaft clearances; the
 teeth then set the planet, which is why the play is not a further reduction of the backlash
-here (it is one of the tracer's error budget terms). Knows designs ([linkage], [gears],
-[hardware] center_distance_tol). May import the design tables, the standards and the ground
-floor. Units: mm, rad.
+here (it is one of the tracer's error budget terms). Part of the analysis stage (the error
+budget uses it). Knows designs ([linkage], [gears], [hardware] center_distance_tol). May import
+the design tables, the standards and the ground floor. Units: mm, rad.
 """
 from __future__ import annotations
 

@@ -8,7 +8,7 @@ Worst case. Every joint j may sit anywhere within its play ``delta_j`` at least 
 (:func:`cadgen.design.joints.joint_play`, the sum of its interfaces' largest radial clearances);
 the Cardan planet may also turn within half the largest gear backlash (designed backlash at the
 largest centre distance the carrier's ``center_distance_tol`` allows, by the involute geometry:
-:func:`cadgen.validation.gearing.backlash_range`). Linearised (central differences of the exact
+:func:`cadgen.analysis.gearing.backlash_range`). Linearised (central differences of the exact
 loop), the tracer moves by ``sum_j J_j e_j``; its worst case along the normal n of the
 minimum-zone line is ``sum_j delta_j |J_j^T n|``, attained through the exact loop by the linear
 maximiser to second order (``attained_normal_max_mm``) and never exceeded by random clearance
@@ -32,9 +32,12 @@ path width across the zone direction over the corners of the centre-distance box
 the play; ``clearance_worst_case_mm`` is the nominal zone plus twice the play (clearances only). The statistical figure stands beside the worst case; ``checks.tolerance_basis`` says
 which one ``checks.tracer_tolerance`` is held to (default ``"worst_case"``).
 
-Knows designs (the fitted interfaces of :mod:`cadgen.design.joints`, the [gears] backlash, the
-motion interval) and the joint-play model of :mod:`cadgen.kinematics.joint_play`; no meshes. May
-import design, kinematics, standards and the ground floor. Units: mm; crank angles in rad,
+It is the one model of the tracer's tolerance: ``cadgen check`` holds ``checks.tracer_tolerance``
+to it, and ``cadgen synth`` holds a synthesised four-bar's straightness tolerance to it (line
+deviation + play <= tolerance) before writing the design. Knows designs (the fitted interfaces of
+:mod:`cadgen.design.joints`, the [gears] backlash, the motion interval) and the joint-play model
+of :mod:`cadgen.kinematics.joint_play`; no meshes. May import design, kinematics, standards and
+the ground floor (it is part of the analysis stage so that synthesis may use it). Units: mm; crank angles in rad,
 reported in deg.
 """
 from __future__ import annotations
@@ -48,7 +51,7 @@ from ..planar import to_xy
 from ..standards import fits
 from .gearing import backlash_range
 
-__all__ = ["tracer_budget", "budget_tracer_fn", "BASES"]
+__all__ = ["tracer_budget", "budget_tracer_fn", "budget_value", "worst_case_play", "BASES"]
 
 BASES = ("worst_case", "statistical")
 
