@@ -10,9 +10,14 @@ the Cardan planet may also turn within half the largest gear backlash (designed 
 largest centre distance the carrier's ``center_distance_tol`` allows, by the involute geometry:
 :func:`cadgen.analysis.gearing.backlash_range`). Linearised (central differences of the exact
 loop), the tracer moves by ``sum_j J_j e_j``; its worst case along the normal n of the
-minimum-zone line is ``sum_j delta_j |J_j^T n|``, attained through the exact loop by the linear
-maximiser to second order (``attained_normal_max_mm``) and never exceeded by random clearance
-vectors through the exact loop (``sampled_normal_max_mm``). The budget is ``zone + 2 * max``
+minimum-zone line is ``sum_j delta_j |J_j^T n|`` (``linear_normal_max_mm``), attained through the
+exact loop by the linear maximiser to second order (``attained_normal_max_mm``). The reported
+worst case (``normal_max_mm``) is the exact loop's: the offsets re-aimed along the exact loop's
+gradient at the current offsets until they settle
+(:func:`cadgen.kinematics.joint_play.exact_worst_case`); where that differs from the linear
+figure by more than 5 % (the loop is not near linear over the play, next to a change point) the
+larger of the two. Random clearance vectors through the exact loop never exceed it
+(``sampled_normal_max_mm``). The budget is ``zone + 2 * max``
 over the working interval (the tracer can be off the line on either side): the paper's
 criterion, line deviation + total joint play <= tolerance.
 
@@ -142,7 +147,12 @@ def tracer_budget(design, theta: np.ndarray | None = None, *, samples: int = 200
     deltas = worst_case_play(design)
     tracer = budget_tracer_fn(design, th)
     J = jp.jacobian(tracer, list(deltas))
-    normal = jp.worst_case(J, deltas, n_vec)
+    linear = jp.worst_case(J, deltas, n_vec)
+    exact = jp.exact_worst_case(tracer, deltas, n_vec)
+    # the exact loop's maximum where the loop is near linear over the play; the larger of the
+    # two where it is not (near a change point), so the worst case is never under-reported
+    near = np.isfinite(exact) & (np.abs(exact - linear) <= 0.05 * np.abs(linear) + 1e-12)
+    normal = np.where(near, exact, np.fmax(linear, exact))
     mag = jp.worst_case_magnitude(J, deltas)
     samp = jp.sampled_max(tracer, deltas, n_vec, samples=samples, rng=rng, shape=th.shape)
     attained = jp.attained(tracer, J, deltas, n_vec)
@@ -158,6 +168,7 @@ def tracer_budget(design, theta: np.ndarray | None = None, *, samples: int = 200
     return {"zone_mm": zone.width, "normal_max_mm": normal_max,
             "magnitude_max_mm": float(np.nanmax(mag)), "worst_pose_deg": float(np.degrees(th[i])),
             "sampled_normal_max_mm": float(np.nanmax(samp)),
+            "linear_normal_max_mm": float(np.nanmax(linear)),
             "attained_normal_max_mm": float(np.nanmax(attained)),
             "budget_mm": dims_w + 2 * normal_max, "worst_case_mm": dims_w + 2 * normal_max,
             "clearance_worst_case_mm": zone.width + 2 * normal_max, "dimensions_zone_mm": dims_w,

@@ -30,7 +30,7 @@ SCALAR_JOINTS = ("phi",)
 
 __all__ = ["FOURBAR_JOINTS", "fourbar_tracer", "fourbar_tracer_fn", "cardan_tracer_fn",
            "fourbar_play", "jacobian", "worst_case", "worst_case_magnitude", "sampled_max", "maximiser",
-           "attained"]
+           "attained", "exact_worst_case"]
 
 #: the four-bar's joints: base->crank at A0, base->walker at B0, crank->coupler at A,
 #: walker->coupler at B, coupler->stylus at T
@@ -170,3 +170,22 @@ def attained(tracer: TracerFn, J, deltas, direction) -> np.ndarray:
     :func:`worst_case` to second order in the play."""
     p0 = tracer({k: 0j for k in deltas})
     return np.real((tracer(maximiser(J, deltas, direction)) - p0) * np.conj(direction))
+
+
+def exact_worst_case(tracer: TracerFn, deltas: Mapping[str, float], direction, *,
+                     iterations: int = 4, h: float = 1e-6) -> np.ndarray:
+    """The worst-case displacement along n (mm, shape S) through the exact loop: starting from
+    the linear maximiser, the offsets are re-aimed along the exact loop's gradient at the
+    current offsets (the maximiser of the loop linearised there) ``iterations`` times; the
+    displacement of the last offsets through the exact loop is returned (nan where the loop
+    does not close). Converges to the exact maximum where the loop is smooth on the scale of the
+    play (the support function is then nearly linear)."""
+    names = list(deltas)
+    p0 = tracer({k: 0j for k in names})
+    J = jacobian(tracer, names, h)
+    e = maximiser(J, deltas, direction)
+    for _ in range(iterations):
+        def shifted(off, e=e):
+            return tracer({k: e[k] + off[k] for k in names})
+        e = maximiser(jacobian(shifted, names, h), deltas, direction)
+    return np.real((tracer(e) - p0) * np.conj(direction))

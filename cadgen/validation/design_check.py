@@ -51,7 +51,7 @@ def check_design(design, out: str | Path = "out", *, poses: int | None = None, a
     if design.kind == "cardan":
         inv = backlash_range(design)
         bl = backlash_sweep(asm, theta)
-        V += backlash_verdicts(inv, bl, (chk.min_backlash, chk.max_backlash),
+        V += backlash_verdicts(inv, bl, (chk.min_backlash, chk.max_backlash), pdeg,
                                designed_mm=design.gears.backlash)
         info["backlash"] = {"involute": inv, **({"mesh": scalars(bl)} if bl is not None else {})}
         # the involute backlash is the same at every carrier angle (contact ratio >= 1)

@@ -171,8 +171,8 @@ def pin_fit_verdicts(asm: Assembly, rep: MotionReport, pdeg: np.ndarray) -> list
     return V
 
 
-def backlash_verdicts(inv: dict, bl: dict | None, limits: tuple[float, float], *,
-                      designed_mm: float) -> list[Verdict]:
+def backlash_verdicts(inv: dict, bl: dict | None, limits: tuple[float, float], poses_deg: np.ndarray,
+                      *, designed_mm: float) -> list[Verdict]:
     """The gear backlash from the involute geometry (``inv``:
     :func:`cadgen.analysis.gearing.backlash_range`): its least value over the carrier's
     centre-distance tolerance within ``limits`` = (min, max) mm, its largest below the max, both
@@ -198,8 +198,10 @@ def backlash_verdicts(inv: dict, bl: dict | None, limits: tuple[float, float], *
                    f"> checks.max_backlash {hi:g} mm")
     if cr < 1.0:
         why.append(f"contact ratio {cr:.3g} < 1: the involute backlash is not constant")
-    V = [Verdict("backlash", "ring|planet", ok, float(least), [lo, hi], "mm", None, [],
-                 "; ".join(why),
+    # the involute backlash is the same at every carrier angle: a failure holds over the motion
+    band = [(float(poses_deg[0]), float(poses_deg[-1]))] if not ok else []
+    V = [Verdict("backlash", "ring|planet", ok, float(least), [lo, hi], "mm", float(poses_deg[0]),
+                 band, "; ".join(why),
                  {"method": "involute geometry", "nominal_mm": inv["nominal_mm"], "max_mm": most,
                   "least_flank_mm": flank, "phase_error_mm": inv["phase_error_mm"],
                   "contact_ratio_min": cr, "center_distance_tol_mm": inv["center_distance_tol_mm"],

@@ -331,7 +331,9 @@ def test_tracer_budget_linear_against_sampling():
     assert 0 < tb["sampled_normal_max_mm"] <= tb["normal_max_mm"] * (1 + 1e-3)
     # the linear maximiser through the exact loop attains the bound to second order
     assert tb["attained_normal_max_mm"] == pytest.approx(tb["normal_max_mm"], rel=1e-3)
-    assert tb["budget_mm"] == pytest.approx(tb["zone_mm"] + 2 * tb["normal_max_mm"])
+    assert tb["clearance_worst_case_mm"] == pytest.approx(tb["zone_mm"] + 2 * tb["normal_max_mm"])
+    # the worst case adds the dimensions' corners (a wider path) to the clearances' play
+    assert tb["budget_mm"] >= tb["clearance_worst_case_mm"]
     # zero play: zero displacement
     d0 = load_design(ROOT / "designs" / "hoeken.toml", {"hardware.fit": "clearance",
                                                         "hardware.hole_clearance": 0.0})
