@@ -41,7 +41,7 @@ __all__ = ["Motion", "rate_bounds", "bounds_from", "fine_params", "certify_pair"
            "speed_bound"]
 
 K_SUB = 4            # interior samples per interval for the speed bound
-MAX_PIECES = 400     # subdivisions per pair before an interval is left uncertified
+MAX_PIECES = 3000    # subdivisions per pair before an interval is left uncertified
 STATIC = 1e-12       # mm per rad: below this the relative pose does not change
 
 

@@ -409,7 +409,8 @@ def _between(rep: PairReport, motion: Motion, A: Body, B: Body, pair: Pair, pose
     cert = certify_pair(motion, A, B, s, rep.distance[idx], ~fail[idx], period, thr, measure, lower,
                         D=D if D is not None and len(idx) == len(poses) else None)
     # the least distance, measured: at the worst pose, half a step either side, the midpoints
-    i = int(np.argmin(rep.distance))
+    ex = rep.distance_exact
+    i = int(np.argmin(np.where(ex, rep.distance, np.inf))) if ex.any() else int(np.argmin(rep.distance))
     best, best_s = float(rep.distance[i]), float(s_all[i])
     step = np.diff(s).min() if len(s) > 1 else 0.0
     static = D is not None and not np.any(D > 0)   # the relative pose never changes

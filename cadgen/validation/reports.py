@@ -123,16 +123,19 @@ class PairReport:
     def min_distance(self) -> float:
         """The least distance (mm): measured over the motion when the engine had it, else the
         least at the poses (measured at its pose: the engine's branch and bound)."""
+        ex = self.distance_exact
+        at_poses = float(np.min(self.distance[ex])) if ex.any() else float(np.min(self.distance))
         if self.measured_min is not None:
-            return float(min(self.measured_min, np.min(self.distance)))
-        return float(np.min(self.distance))
+            return float(min(self.measured_min, at_poses))
+        return at_poses
 
     @property
     def min_distance_exact(self) -> bool:
-        return self.measured_min is not None or bool(self.distance_exact[int(np.argmin(self.distance))])
+        return self.measured_min is not None or bool(self.distance_exact.any())
 
     def to_dict(self, *, per_pose: bool = True) -> dict:
-        i = int(np.argmin(self.distance))
+        ex = self.distance_exact
+        i = int(np.argmin(np.where(ex, self.distance, np.inf))) if ex.any() else int(np.argmin(self.distance))
         d = {
             "a": self.pair.a,
             "b": self.pair.b,
@@ -249,7 +252,9 @@ def pair_report(
             fail_bands=bands(vfail, poses),
         )
     ]
-    idist = int(np.argmin(distance))
+    # the worst pose: the least measured distance (the engine measures the least one; the
+    # lower bounds elsewhere are not reported)
+    idist = int(np.argmin(np.where(exact, distance, np.inf))) if exact.any() else int(np.argmin(distance))
     if pair.min_clearance is not None or pair.kind == "joint":
         thr = pair.min_clearance
         dfail = (distance - u < thr) if thr is not None else np.zeros(len(poses), bool)

@@ -285,10 +285,15 @@ def test_gear_defects_against_the_plain_intersection(bad_reports, out):
             # a tooth on a tooth: far more overlap than tessellation slivers
             assert np.all(vol > 1.0)
         else:
-            # the teeth already touch at rest: backlash -inf (JSON null), below any minimum
+            # no designed backlash: by the involute geometry none at the nominal centre distance
+            # and -2 tol tan(alpha) at the largest; the meshes touch at rest (the cross-check
+            # agrees: backlash -inf, JSON null)
             bv = rep.verdict("backlash", "ring|planet")
-            assert bv.value is None and bv.message.startswith("-inf mm")
-            assert bv.threshold[0] == d.checks.min_backlash > 0
+            tol = d.hardware.center_distance_tol
+            assert bv.value == pytest.approx(-2 * tol * math.tan(math.radians(20)), rel=0.02)
+            assert "interfere" in bv.message and bv.threshold[0] == d.checks.min_backlash > 0
+            mv = rep.verdict("backlash_mesh", "ring|planet")
+            assert mv.value is None and mv.passed
 
 
 def test_tight_hole_against_the_fit(bad_reports):
@@ -319,7 +324,9 @@ def test_deduplicated_equals_plain(stem, out):
                                poses_deg=np.degrees(th), mesh_tolerance=asm.mesh_tolerance)
     u = rep.distance_uncertainty
     for a, b in zip(pairs, plain.pairs):
-        assert [c.passed for c in a.checks] == [c.passed for c in b.checks], a.pair.label
+        # the plain method samples the poses only: its checks are the first ones (then the
+        # between-poses certificate)
+        assert [c.passed for c in a.checks[:len(b.checks)]] == [c.passed for c in b.checks], a.pair.label
         ex = a.distance_exact
         assert np.allclose(a.distance[ex], b.distance[ex], atol=u), a.pair.label
         assert np.allclose(a.volume, b.volume, atol=max(rep.volume_zero, 1e-3)), a.pair.label
@@ -366,3 +373,79 @@ def test_check_svg_chart_is_plain_svg_with_curves_limits_and_gaps():
     assert all(w in words for w in ("demo: PASS", "crank angle (deg)", "least clearance", "min"))
     assert nice_ticks(0.0, 359.0, 9) == [0.0, 50.0, 100.0, 150.0, 200.0, 250.0, 300.0, 350.0]
     assert nice_ticks(0.18, 0.52, 6) == pytest.approx([0.2, 0.3, 0.4, 0.5])
+
+
+# ----------------------------------------------------------------------------- measured, between
+def test_measured_clearances_equal_an_fcl_distance_at_the_reported_pose(out):
+    """Every pair's reported least distance is a distance measured at its reported pose: fcl,
+    run here on the part meshes placed by the layout's transforms at that crank angle, gives the
+    same (to the mesh uncertainty: the engine co-rotates revolved parts about their axes)."""
+    import fcl
+    d = load_design(ROOT / "designs" / "hoeken.toml")
+    rep = check_design(d, out, poses=90)
+    asm = assemble(d, out)
+    u = rep.motion.distance_uncertainty
+    checked = 0
+    for pr in rep.motion.pairs:
+        if pr.pair.kind != "free":
+            continue
+        assert pr.min_distance_exact and pr.measured_min_deg is not None
+        T = assembly_transforms(asm, np.radians(np.array([pr.measured_min_deg])))
+        objs = []
+        for n in (pr.pair.a, pr.pair.b):
+            m = asm.bodies[n].mesh
+            bvh = fcl.BVHModel()
+            bvh.beginModel(len(m.vertices), len(m.faces))
+            bvh.addSubModel(np.asarray(m.vertices, float), np.asarray(m.faces, np.int64))
+            bvh.endModel()
+            objs.append(fcl.CollisionObject(bvh, fcl.Transform(T[n][0][:3, :3], T[n][0][:3, 3])))
+        truth = max(fcl.distance(*objs, fcl.DistanceRequest(), fcl.DistanceResult()), 0.0)
+        assert pr.min_distance == pytest.approx(truth, abs=u + 1e-6), pr.pair.label
+        checked += 1
+    assert checked > 20
+    # the issue's example: walker|spacer_A was reported at its 0.30 mm bound; measured it is 9.5
+    v = next(p for p in rep.motion.pairs if {p.pair.a, p.pair.b} == {"walker", "spacer_A"})
+    assert v.min_distance > 5.0
+    # the per-pose least clearance of check.svg is measured: never below a pair's measurement
+    least = rep.series["min_clearance_free"]
+    for pr in rep.motion.pairs:
+        if pr.pair.kind == "free":
+            ex = pr.distance_exact
+            assert np.all(least[ex] <= pr.distance[ex] + 1e-12)
+
+
+def test_collision_between_sampled_poses_fails(bad_reports, out):
+    """The stylus pointing down (tracer_hits_base) sweeps through the crank over a band of crank
+    angles; sampled so sparsely that no pose falls in that band, the samples see nothing and the
+    between-poses certificate still finds the contact, inside the band."""
+    d, lay, rep = bad_reports["tracer_hits_base"]
+    v = rep.verdict("interference", "crank|tracer_pin_T")
+    step = rep.poses_deg[1] - rep.poses_deg[0]
+    lo, hi = v.fail_bands[0][0] - step, v.fail_bands[0][1] + step   # the band, widened a step
+    choice = None
+    for n in range(3, 40):
+        pdeg = np.degrees(poses_of(d, n))
+        if not np.any((pdeg >= lo) & (pdeg <= hi)):
+            choice = n
+            break
+    assert choice is not None
+    r = check_design(d, out, poses=choice)
+    iv = r.verdict("interference", "crank|tracer_pin_T")
+    bv = r.verdict("between_poses", "crank|tracer_pin_T")
+    assert iv.passed and not bv.passed and not r.passed
+    assert lo <= bv.detail["found_deg"] <= hi and bv.detail["found_mm"] == 0.0
+
+
+def test_multi_design_junit_has_an_error_case_for_a_bad_input(out, tmp_path, capsys):
+    junit = tmp_path / "multi.xml"
+    missing = tmp_path / "missing.toml"
+    rc = main(["check", str(ROOT / "designs" / "hoeken.toml"), str(missing), "-o", str(out),
+               "--poses", "6", "--no-plot", "--junit", str(junit)])
+    err = capsys.readouterr().err
+    assert rc == 2 and "missing.toml" in err
+    suites = ET.parse(junit).getroot().findall("testsuite")
+    bad = [s for s in suites if s.get("errors") == "1"]
+    good = [s for s in suites if "hoeken" in s.get("name")]
+    assert len(bad) == 1 and bad[0].find("testcase").find("error") is not None
+    assert "missing.toml" in bad[0].get("name")
+    assert len(good) == 1 and int(good[0].get("tests")) > 50     # the good design was checked
