@@ -36,9 +36,10 @@ def place(body: Body, T: np.ndarray) -> Placed:
     lo = np.empty_like(t)
     hi = np.empty_like(t)
     for ax in range(3):  # one axis at a time: (n, k) floats, not (n, 3, k)
-        # einsum, not matmul: no BLAS thread pool for a (n, 3) x (3, k) product (on a loaded
-        # machine the pool's start-up costs 100x the product)
-        proj = np.einsum("nj,kj->nk", R[:, ax, :], body.hull)
+        # three broadcast products, not matmul: no BLAS thread pool for a (n, 3) x (3, k)
+        # product (on a loaded machine the pool's start-up costs 100x the product)
+        h = body.hull
+        proj = R[:, ax, 0:1] * h[:, 0] + R[:, ax, 1:2] * h[:, 1] + R[:, ax, 2:3] * h[:, 2]
         lo[:, ax] = proj.min(axis=1)
         hi[:, ax] = proj.max(axis=1)
     return Placed(centre, lo + t, hi + t)
