@@ -144,6 +144,14 @@ def write_junit(reports, path: str | Path, *, errors=()) -> None:
     _write_junit(list(reports), Path(path), errors=list(errors))
 
 
+def tracer_budget(design, *, samples: int = 2000, seed: int = 0, mc_samples: int = 500) -> dict:
+    """The tracer's error budget (mm): worst case (clearances at least material, dimensions at
+    their tolerance corners) and statistical (RSS, seeded Monte Carlo); no meshes. See
+    docs/check.md."""
+    from .analysis.budget import tracer_budget as _tb
+    return _tb(design, samples=samples, seed=seed, mc_samples=mc_samples)
+
+
 def report(design, out: str | Path = "out", *, at_deg: float | None = None,
            poses: int | None = None, build: bool = True, check: bool = True, cache: bool = True,
            animation: bool = True, log=None):
@@ -170,4 +178,4 @@ def to_cadquery(design):
 
 __all__ = ["parse_set_args", "load_design", "analyze", "load_spec", "synthesize",
            "synthesize_from_nomogram", "build", "check", "check_poses", "check_inputs",
-           "write_junit", "parse_formats", "nomogram", "report", "sweep", "to_cadquery", "FORMATS"]
+           "write_junit", "tracer_budget", "parse_formats", "nomogram", "report", "sweep", "to_cadquery", "FORMATS"]

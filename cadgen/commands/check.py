@@ -39,6 +39,10 @@ def run(args) -> int:
             d = load_design(p, args.overrides)
             check_inputs(d, poses=args.poses)  # layout errors (hardware.pin_protrusion, ...)
         except CadgenError as exc:
+            if len(args.design) == 1:      # one input: its own one-line error, exit 2
+                if args.junit:
+                    write_junit([], Path(args.junit), errors=[(str(p), str(exc))])
+                raise
             errors.append((str(p), str(exc)))
             print(f"cadgen: {p}: {exc}", file=sys.stderr)
             continue

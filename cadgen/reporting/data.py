@@ -306,6 +306,20 @@ def straightness(design):
     return th[ok], xy[ok], zone
 
 
+def requirement_status(design) -> dict | None:
+    """The design's stated tracer requirement (``checks.tracer_tolerance``, at
+    ``checks.tolerance_basis``) against the error budget (:func:`cadgen.analysis.budget.tracer_budget`,
+    the model ``cadgen check`` uses; no meshes needed), or None when it states none."""
+    chk = design.checks
+    if not chk.tracer_tolerance > 0:
+        return None
+    from ..analysis.budget import budget_value, tracer_budget
+    tb = tracer_budget(design, samples=200, mc_samples=300)
+    val = budget_value(tb, chk.tolerance_basis)
+    return {"tolerance_mm": chk.tracer_tolerance, "basis": chk.tolerance_basis, "value_mm": val,
+            "passed": bool(val <= chk.tracer_tolerance)}
+
+
 def collect(design, *, at_deg: float | None = None, check: dict | None = None,
             check_status: str = "not run", build: dict | None = None) -> dict:
     """All page data. ``check``: {"report": check.json dict, "series": {...}, "poses_deg": [...]}
@@ -358,4 +372,5 @@ def collect(design, *, at_deg: float | None = None, check: dict | None = None,
     }
     return {"data": data, "analysis": an, "lay": lay, "where": where, "zone": zone,
             "straight": {"th": th_w, "along": along, "dev": dev}, "check": check,
-            "check_status": check_status, "build": build}
+            "check_status": check_status, "build": build,
+            "requirement": requirement_status(design)}

@@ -154,12 +154,23 @@ def _verdicts_html(check: dict | None, status: str) -> str:
         out.append("<h3>Failures</h3>" + table(bad, "check-failures"))
     tb = (rep.get("info") or {}).get("tracer_budget")
     if tb:
-        out.append(f"<p>Tracer error budget: straightness {_num(tb.get('zone_mm'))} mm + 2 × "
-                   f"{_num(tb.get('normal_max_mm'))} mm joint play = <b>{_num(tb.get('budget_mm'))} mm</b>"
-                   f" over {_num((tb.get('interval_deg') or [None])[0], '{:g}')}..."
-                   f"{_num((tb.get('interval_deg') or [None, None])[-1], '{:g}')} deg.</p>")
+        out.append(_budget_html(tb))
     out.append(f"<details><summary>all {len(V)} verdicts</summary>{table(V, 'check-all')}</details>")
     return "".join(out)
+
+
+def _budget_html(tb: dict) -> str:
+    """The tracer's error budget line: worst case (clearances at least material, with the
+    dimensions' corners) first, the statistical figures beside it."""
+    st = tb.get("statistical") or {}
+    stat = (f"; statistical {_num(st.get('three_sigma_mm'))} mm (mean + 3 sigma), RSS "
+            f"{_num(tb.get('rss_mm'))} mm" if st else "")
+    clear = tb.get("clearance_worst_case_mm", tb.get("budget_mm"))
+    return (f"<p>Tracer error budget, worst case: straightness {_num(tb.get('zone_mm'))} mm + 2 × "
+            f"{_num(tb.get('normal_max_mm'))} mm joint play (least material) = {_num(clear)} mm; "
+            f"with the centre-distance tolerance <b>{_num(tb.get('budget_mm'))} mm</b>{stat}; over "
+            f"{_num((tb.get('interval_deg') or [None])[0], '{:g}')}..."
+            f"{_num((tb.get('interval_deg') or [None, None])[-1], '{:g}')} deg.</p>")
 
 
 def _build_html(build: dict | None) -> str:
@@ -353,6 +364,10 @@ def render_html(ctx: dict, design) -> str:
         cbadge = f'<span class="none" id="badge-check">check {esc(ctx["check_status"])}</span>'
     bbadge = ('<span class="pass" id="badge-build">build OK</span>' if ctx["build"] else
               '<span class="none" id="badge-build">build not run</span>')
+    rq = ctx.get("requirement")
+    if rq:  # the stated tracer tolerance: fails the page whether or not the check ran
+        cbadge += (f'<span class="{"pass" if rq["passed"] else "fail"}" id="badge-requirement">'
+                   f'tolerance {rq["tolerance_mm"]:g} mm {"PASS" if rq["passed"] else "FAIL"}</span>')
     an = ctx["analysis"]
     st = an.get("straightness", {})
     gen = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")

@@ -35,7 +35,6 @@ from typing import Callable, Mapping
 import numpy as np
 
 from .bodies import Body
-from .meshes import rigid_inverse
 
 __all__ = ["Motion", "rate_bounds", "bounds_from", "fine_params", "certify_pair", "Certificate",
            "speed_bound"]

@@ -3,12 +3,13 @@
 It assembles the built parts (:mod:`cadgen.validation.assembly`), moves them through the
 engine with the exact speed-ups of :mod:`cadgen.validation.motion`, and collects the verdicts of
 :mod:`cadgen.validation.verdicts` into a :class:`~cadgen.validation.verdicts.CheckReport`:
-interference and clearance of every pair at every pose; the radial clearance of every pin in its
-bore (the fit, and the meshes); the gear mesh of the Cardan pair (interference and
-circumferential backlash, measured on the meshes over one tooth pitch of carrier rotation: the
-mesh repeats); the tracer-pin centre against the kinematic path; the transmission angle;
-watertight meshes; the tracer's error budget (:mod:`cadgen.validation.budget`) against
-``checks.tracer_tolerance``. See docs/check.md.
+interference and clearance of every pair at every pose, with measured least distances and a
+certificate between the poses; the radial clearance of every pin in its bore (the fit, and the
+meshes); every fitted interface at maximum material; the gear mesh of the Cardan pair
+(interference, the involute backlash over the centre-distance tolerance, cross-checked on the
+meshes); the tracer-pin centre against the kinematic path; the transmission angle; watertight
+meshes; the tracer's error budget (:mod:`cadgen.analysis.budget`, worst case and statistical)
+against ``checks.tracer_tolerance`` at ``checks.tolerance_basis``. See docs/check.md.
 
 Knows designs (their [checks] and [gears] tables and mechanism). May import the modules of
 :mod:`cadgen.validation` (and through them export, hardware, design, kinematics). Units: mm,

@@ -391,9 +391,14 @@ def _between(rep: PairReport, motion: Motion, A: Body, B: Body, pair: Pair, pose
     fail = vol_fail | dfail
     oa, ob = q.obj(A, 0), q.obj(B, 1)
 
+    memo: dict[float, tuple] = {}
+
     def transforms(x: float):
-        T = motion.at([pair.a, pair.b], np.array([x]))
-        return T[pair.a][0], T[pair.b][0]
+        if x not in memo:   # lower() and measure() ask for the same midpoint
+            T = motion.at([pair.a, pair.b], np.array([x]))
+            memo.clear()
+            memo[x] = (T[pair.a][0], T[pair.b][0])
+        return memo[x]
 
     def measure(x: float) -> float:
         Ta, Tb = transforms(x)
