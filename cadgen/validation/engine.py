@@ -316,7 +316,7 @@ def _measure_least(distance: np.ndarray, exact: np.ndarray, u: float, measure, c
 #: the branch and bound on a pair's least distance measures at most this many more poses, and
 #: stops when no unmeasured pose can be nearer than the least measured one by more than
 #: max(2t, LEAST_REL x it); what is left is reported as the least lower bound beside it
-LEAST_MEASURES = 24
+LEAST_MEASURES = 12
 LEAST_REL = 0.05
 
 

@@ -1,10 +1,12 @@
 """Query internals of the validation engine: the cheap lower bounds that prune pair-poses
-(world bounding spheres and boxes of every body at every pose, vectorised with numpy) and the
+(world bounding spheres and boxes of every body at every pose: numpy, and a small numba loop
+for the boxes) and the
 exact queries with their counters (fcl collide and distance, manifold3d intersection volume,
 winding-number containment).
 
 Part of the generic engine: it knows bodies (:class:`~cadgen.validation.bodies.Body`) and
-transforms, never a linkage. It may import numpy, python-fcl and :mod:`cadgen.validation.bodies`.
+transforms, never a linkage. It may import numpy, numba, python-fcl and
+:mod:`cadgen.validation.bodies`.
 """
 from __future__ import annotations
 
@@ -14,6 +16,7 @@ from dataclasses import dataclass
 
 import fcl
 import numpy as np
+from numba import njit
 
 from .bodies import Body
 
@@ -30,19 +33,34 @@ class Placed:
 
 
 def place(body: Body, T: np.ndarray) -> Placed:
-    """World bounding sphere and exact world AABB of the mesh at every pose (vectorised)."""
+    """World bounding sphere and exact world AABB of the mesh at every pose (the AABB of the
+    convex-hull vertices under each transform: a compiled loop, no (n, k) temporaries)."""
     R, t = T[:, :3, :3], T[:, :3, 3]
     centre = np.einsum("nij,j->ni", R, body.sphere_centre) + t
-    lo = np.empty_like(t)
-    hi = np.empty_like(t)
-    for ax in range(3):  # one axis at a time: (n, k) floats, not (n, 3, k)
-        # three broadcast products, not matmul: no BLAS thread pool for a (n, 3) x (3, k)
-        # product (on a loaded machine the pool's start-up costs 100x the product)
-        h = body.hull
-        proj = R[:, ax, 0:1] * h[:, 0] + R[:, ax, 1:2] * h[:, 1] + R[:, ax, 2:3] * h[:, 2]
-        lo[:, ax] = proj.min(axis=1)
-        hi[:, ax] = proj.max(axis=1)
-    return Placed(centre, lo + t, hi + t)
+    lo, hi = _world_aabb(np.ascontiguousarray(R), np.ascontiguousarray(t),
+                         np.ascontiguousarray(body.hull))
+    return Placed(centre, lo, hi)
+
+
+@njit(cache=True)
+def _world_aabb(R, t, hull):
+    n, k = R.shape[0], hull.shape[0]
+    lo = np.empty((n, 3))
+    hi = np.empty((n, 3))
+    for i in range(n):
+        for ax in range(3):
+            r0, r1, r2 = R[i, ax, 0], R[i, ax, 1], R[i, ax, 2]
+            mn = np.inf
+            mx = -np.inf
+            for j in range(k):
+                v = r0 * hull[j, 0] + r1 * hull[j, 1] + r2 * hull[j, 2]
+                if v < mn:
+                    mn = v
+                if v > mx:
+                    mx = v
+            lo[i, ax] = mn + t[i, ax]
+            hi[i, ax] = mx + t[i, ax]
+    return lo, hi
 
 
 def lower_bounds(pa: Placed, ra: float, pb: Placed, rb: float) -> dict[str, np.ndarray]:
