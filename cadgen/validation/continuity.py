@@ -144,12 +144,15 @@ def rate_bounds(motion: Motion, a: str, b: str, body_b: Body, s0: np.ndarray, s1
 
 
 def certify_pair(motion: Motion, a: Body, b: Body, s: np.ndarray, d: np.ndarray, ok: np.ndarray,
-                 period: float | None, thr: float, measure: Callable[[float], float],
-                 lower: Callable[[float], float], D: np.ndarray | None = None) -> Certificate:
+                 period: float | None, thr: float, measure: Callable[[np.ndarray, np.ndarray], float],
+                 lower: Callable[[np.ndarray, np.ndarray], np.ndarray],
+                 D: np.ndarray | None = None) -> Certificate:
     """Certify the intervals between consecutive distinct parameters ``s`` (sorted; ``d`` lower
     bounds of the distance there, ``ok`` the poses that pass) against ``thr`` (mm; contact when
-    0). ``measure(s)`` is the exact distance at a parameter, ``lower(s)`` a cheap lower bound.
-    ``D``: the motion bounds of the intervals when already known (the closing one last)."""
+    0). ``measure(Ta, Tb)`` is the exact distance with a and b placed by (4, 4) transforms,
+    ``lower(Ta, Tb)`` cheap lower bounds for (m, 4, 4) stacks. ``D``: the motion bounds of the
+    intervals when already known (the closing one last). The pieces are halved level by level,
+    every level's midpoints placed by one call of ``motion.at``."""
     n = len(s)
     s0, s1 = list(s[:-1]), list(s[1:])
     d0, d1 = list(d[:-1]), list(d[1:])
@@ -166,51 +169,56 @@ def certify_pair(motion: Motion, a: Body, b: Body, s: np.ndarray, d: np.ndarray,
         if use.any():
             D[use] = rate_bounds(motion, a.name, b.name, b, s0[use], s1[use])
     strict = thr <= 0
+
+    def good(x):
+        return x > thr if strict else x >= thr
+
     least = math.inf
     found = None
     uncert = []
-    n_sub = n_q = 0
+    n_q = 0
     measured: dict[float, float] = {}
     budget = MAX_PIECES
-
-    def good(x: float) -> bool:
-        return x > thr if strict else x >= thr
-
+    # pieces: (lo, hi, d_lo, d_hi, rate, interval)
+    pieces = []
     for k in np.flatnonzero(use):
-        if D[k] <= STATIC * (s1[k] - s0[k]) or D[k] == 0.0:
+        width = s1[k] - s0[k]
+        if D[k] == 0.0 or D[k] <= STATIC * width:
             least = min(least, d0[k], d1[k])
             continue
-        rate = D[k] / (s1[k] - s0[k])
-        stack = [(s0[k], s1[k], d0[k], d1[k])]
-        subdivided = False
-        while stack:
-            lo, hi, dl, dh = stack.pop()
+        pieces.append((s0[k], s1[k], d0[k], d1[k], D[k] / width, int(k)))
+    subdivided = set()
+    while pieces and found is None:
+        todo = []
+        for pc in pieces:
+            lo, hi, dl, dh, rate, k = pc
             bound = 0.5 * (dl + dh - rate * (hi - lo))
             if good(bound):
                 least = min(least, bound)
-                continue
-            if budget <= 0 or hi - lo < 1e-10:
+            elif budget <= 0 or hi - lo < 1e-10:
                 uncert.append((lo, hi))
-                continue
-            budget -= 1
-            subdivided = True
-            mid = 0.5 * (lo + hi)
-            dm = lower(mid)
+            else:
+                budget -= 1
+                todo.append(pc)
+        if not todo:
+            break
+        mids = np.array([0.5 * (pc[0] + pc[1]) for pc in todo])
+        T = motion.at([a.name, b.name], mids)
+        lbs = lower(T[a.name], T[b.name])
+        pieces = []
+        for j, (lo, hi, dl, dh, rate, k) in enumerate(todo):
+            subdivided.add(k)
+            dm = float(lbs[j])
             need = 2 * max(thr, 0.0) + 0.5 * rate * (hi - lo) - min(dl, dh)
             if not good(dm) or dm < need:  # the cheap bound cannot settle the halves: measure
-                dm = measure(mid)
+                dm = measure(T[a.name][j], T[b.name][j])
                 n_q += 1
-                measured[mid] = dm
+                measured[float(mids[j])] = dm
                 if not good(dm):
-                    found = (mid, dm) if found is None or dm < found[1] else found
-                    stack.clear()
-                    break
-            # a new rate over the half (tighter where the speed drops)
-            stack.append((lo, mid, dl, dm))
-            stack.append((mid, hi, dm, dh))
-        n_sub += subdivided
-        if found is not None:
-            break
+                    found = (float(mids[j]), dm) if found is None or dm < found[1] else found
+                    continue
+            pieces.append((lo, mids[j], dl, dm, rate, k))
+            pieces.append((mids[j], hi, dm, dh, rate, k))
     return Certificate(certified=found is None and not uncert, found=found, least_bound=least,
-                       n_intervals=int(use.sum()), n_subdivided=n_sub, n_queries=n_q,
+                       n_intervals=int(use.sum()), n_subdivided=len(subdivided), n_queries=n_q,
                        uncertified=uncert, measured=measured)

@@ -391,27 +391,14 @@ def _between(rep: PairReport, motion: Motion, A: Body, B: Body, pair: Pair, pose
     fail = vol_fail | dfail
     oa, ob = q.obj(A, 0), q.obj(B, 1)
 
-    memo: dict[float, tuple] = {}
-
-    def transforms(x: float):
-        if x not in memo:   # lower() and measure() ask for the same midpoint
-            T = motion.at([pair.a, pair.b], np.array([x]))
-            memo.clear()
-            memo[x] = (T[pair.a][0], T[pair.b][0])
-        return memo[x]
-
-    def measure(x: float) -> float:
-        Ta, Tb = transforms(x)
-        M = rigid_inverse(Ta[None])[0] @ Tb
-        ob.setTransform(fcl_transform(M))
+    def measure_T(Ta: np.ndarray, Tb: np.ndarray) -> float:
+        ob.setTransform(fcl_transform(rigid_inverse(Ta[None])[0] @ Tb))
         return q.distance(oa, ob)
 
-    def lower(x: float) -> float:
-        Ta, Tb = transforms(x)
-        lbx = lower_bounds(place(A, Ta[None]), A.sphere_radius, place(B, Tb[None]), B.sphere_radius)
-        return float(lbx["lb"][0])
+    def lower_T(Ta: np.ndarray, Tb: np.ndarray) -> np.ndarray:
+        return lower_bounds(place(A, Ta), A.sphere_radius, place(B, Tb), B.sphere_radius)["lb"]
 
-    cert = certify_pair(motion, A, B, s, rep.distance[idx], ~fail[idx], period, thr, measure, lower,
+    cert = certify_pair(motion, A, B, s, rep.distance[idx], ~fail[idx], period, thr, measure_T, lower_T,
                         D=D if D is not None and len(idx) == len(poses) else None)
     # the least distance, measured: at the worst pose, half a step either side, the midpoints
     ex = rep.distance_exact
@@ -419,10 +406,12 @@ def _between(rep: PairReport, motion: Motion, A: Body, B: Body, pair: Pair, pose
     best, best_s = float(rep.distance[i]), float(s_all[i])
     step = np.diff(s).min() if len(s) > 1 else 0.0
     static = D is not None and not np.any(D > 0)   # the relative pose never changes
-    for x in ((s_all[i] - step / 2, s_all[i] + step / 2) if step > 0 and not static else ()):
-        lo_ok = period is not None or (s[0] <= x <= s[-1])
-        if lo_ok:
-            dx = measure(float(x))
+    xs = [x for x in ((s_all[i] - step / 2, s_all[i] + step / 2) if step > 0 and not static else ())
+          if period is not None or (s[0] <= x <= s[-1])]
+    if xs:
+        T = motion.at([pair.a, pair.b], np.array(xs))
+        for j, x in enumerate(xs):
+            dx = measure_T(T[pair.a][j], T[pair.b][j])
             if dx < best:
                 best, best_s = dx, float(x)
     for x, dx in cert.measured.items():
