@@ -449,3 +449,18 @@ def test_multi_design_junit_has_an_error_case_for_a_bad_input(out, tmp_path, cap
     assert len(bad) == 1 and bad[0].find("testcase").find("error") is not None
     assert "missing.toml" in bad[0].get("name")
     assert len(good) == 1 and int(good[0].get("tests")) > 50     # the good design was checked
+
+
+def test_designed_small_backlash_passes_at_default_mesh_settings(out):
+    """0.03 mm of designed backlash: the involute geometry gives 0.03 -+ 2 x 0.02 tan 20 deg
+    = 0.015..0.045 mm over the centre-distance tolerance, above min_backlash 0.01 mm; on the
+    meshes (t = 0.01 mm, u_b = 0.021 mm) it could not be proved, and the mesh reading agrees
+    with the involute figure within u_b."""
+    d = load_design(ROOT / "designs" / "cardan.toml", {"gears.backlash": 0.03})
+    rep = check_design(d, out, poses=24)
+    v = rep.verdict("backlash", "ring|planet")
+    m = rep.verdict("backlash_mesh", "ring|planet")
+    assert v.passed and v.value == pytest.approx(0.03 - 0.04 * math.tan(math.radians(20)), rel=0.02)
+    assert m.passed and abs(m.detail["min_mm"] - 0.03) <= m.detail["uncertainty_mm"]
+    assert m.detail["min_mm"] - m.detail["uncertainty_mm"] < d.checks.min_backlash  # meshes alone: fail
+    assert rep.verdict("interference", "ring|planet").passed
