@@ -79,7 +79,8 @@ def _summary(r, folder) -> str:
     if tb:
         st = tb["statistical"]
         lines.append(f"  tracer: straightness {tb['zone_mm']:.4g} mm + 2 x {tb['normal_max_mm']:.4g} mm "
-                     f"joint play (least material) = {tb['worst_case_mm']:.4g} mm worst case; "
+                     f"joint play (least material) = {tb['clearance_worst_case_mm']:.4g} mm, with the "
+                     f"centre-distance tolerance {tb['worst_case_mm']:.4g} mm worst case; "
                      f"statistical {st['three_sigma_mm']:.4g} mm (mean + 3 sigma), RSS "
                      f"{tb['rss_mm']:.4g} mm; over {tb['interval_deg'][0]:g}..{tb['interval_deg'][1]:g} deg")
     bl = r.info.get("backlash")
