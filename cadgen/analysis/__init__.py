@@ -1,6 +1,8 @@
 """The analysis stage: a design plus the kinematics give the typed kinematic report of
 ``cadgen analyze`` (pose geometry, straightness, classification, transmission angle, events,
-turning-circle curve). It knows designs (:mod:`cadgen.design`) and the kinematics, imports
+turning-circle curve), and the tracer's error budget and the involute gear backlash
+(:mod:`~.budget`, :mod:`~.gearing`: pure numbers, shared by ``cadgen check``, ``cadgen synth``
+and the report). It knows designs (:mod:`cadgen.design`) and the kinematics, imports
 those, the standards and the ground floor only, and never a CAD or mesh library; results are
 frozen dataclasses whose ``to_dict()`` is the command's JSON.
 """
