@@ -1,7 +1,8 @@
 """`cadgen` console script: a thin shell over the library API.
 
 User errors (bad design values, missing files) print one line naming the key and exit 2;
-failed verdicts exit 1; no traceback for either.
+file-system errors (a read-only or full disk, ``-o`` a file) one line naming the path, exit 2;
+failed verdicts exit 1; no traceback for any of them.
 """
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ import importlib
 import sys
 
 #: subcommand -> module under cadgen.commands (each light at import time)
-COMMANDS = ["analyze", "build", "check", "synth", "nomogram", "report", "sweep"]
+COMMANDS = ["analyze", "build", "check", "synth", "nomogram", "report", "sweep", "loads", "size"]
 
 
 class _Parser(argparse.ArgumentParser):
@@ -40,10 +41,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     from .api import parse_set_args
-    from .errors import CadgenError, CheckFailed
+    from .errors import CadgenError, CheckFailed, DesignError
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
+        if args.set and not getattr(args._module, "TAKES_SET", True):
+            raise DesignError("--set", f"{args.command} reads no design or spec: there is no key "
+                                       "to override")
         args.overrides = parse_set_args(args.set)
         return int(args._module.run(args) or 0)
     except CadgenError as exc:
@@ -54,6 +58,18 @@ def main(argv: list[str] | None = None) -> int:
         return exc.exit_code
     except BrokenPipeError:
         return 0
+    except OSError as exc:      # a file-system error is the user's to fix: one line, exit 2
+        return _os_error(args.command, exc)
+    except KeyboardInterrupt:   # Ctrl-C: outputs are whole or absent (atomic writes), no traceback
+        print(f"cadgen {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+def _os_error(command: str, exc: OSError) -> int:
+    """Print a file-system error on one line naming its path; exit code 2."""
+    from .errors import os_error_text
+    print(f"cadgen {command}: {os_error_text(exc)}", file=sys.stderr)
+    return 2
 
 
 if __name__ == "__main__":

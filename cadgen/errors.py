@@ -43,3 +43,20 @@ class CheckFailed(Exception):
     """A verdict, not an input error (exit 1): a check or search that did not succeed."""
 
     exit_code = 1
+
+
+def os_error_text(exc: OSError) -> str:
+    """A file-system error on one line naming the path: ``'out/x': Permission denied`` (for a
+    failed rename the destination, the path the user gave; cut like every message to
+    :data:`MAX_SHOWN`)."""
+    what = exc.strerror or str(exc) or type(exc).__name__
+    path = getattr(exc, "filename2", None) or exc.filename
+    return _one_line(f"{str(path)!r}: {what}" if path is not None else what)
+class RequirementFailed(CheckFailed):
+    """A synthesis that could not meet its requirements (exit 1). ``details`` says which
+    requirement binds and by how much, and what the best compromise found was (plain data, for
+    ``--json``)."""
+
+    def __init__(self, message: str, details: dict | None = None):
+        self.details = dict(details or {})
+        super().__init__(message)

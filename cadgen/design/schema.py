@@ -21,10 +21,11 @@ from typing import Any
 
 from ..errors import DesignError
 from ..kinematics import CardanPair, FourBar
-from ..limits import MAX_RING_TEETH, MAX_SAMPLES
+from ..limits import MAX_INPUT_BYTES, MAX_NESTING, MAX_RING_TEETH, MAX_SAMPLES, MIN_INTERVAL_DEG
 from .overrides import apply_overrides
-from .tables import TABLE_KEYS, Checks, Gears, Hardware, check_tables
-from .values import REQUIRED, fmt, integer, number, one_of, pair, positive, read_table, string
+from .tables import TABLE_KEYS, Checks, Gears, Hardware, Load, check_tables
+from .values import (REQUIRED, fmt, integer, number, one_of, pair, positive, read_table, string,
+                     unknown_key)
 
 SCHEMA = 1
 #: \A and \Z: "$" would also match before a trailing newline ("hoeken\n" is no slug)
@@ -127,6 +128,7 @@ class Design:
     hardware: Hardware = field(default_factory=Hardware)
     gears: Gears = field(default_factory=Gears)
     checks: Checks = field(default_factory=Checks)
+    load: Load = field(default_factory=Load)
     source: str | None = None
     data: dict = field(default_factory=dict, repr=False)   # the merged raw TOML data
 
@@ -151,7 +153,7 @@ def from_dict(data: dict, *, source: str | None = None) -> Design:
         raise DesignError("", "a design must be a TOML table")
     for k in data:
         if k not in TOP_KEYS and k not in EXTRA_TABLES:
-            raise DesignError(k, "unknown key")
+            raise DesignError(k, unknown_key(k, TOP_KEYS | set(EXTRA_TABLES)))
     if "schema" not in data:
         raise DesignError("schema", "is required (schema = 1)")
     schema = integer("schema", data["schema"])
@@ -191,6 +193,9 @@ def from_dict(data: dict, *, source: str | None = None) -> Design:
     if mo["end_deg"] <= mo["start_deg"]:
         raise DesignError("motion.end_deg", f"must be > motion.start_deg ({fmt(mo['start_deg'])}), "
                                             f"got {fmt(mo['end_deg'])}")
+    if mo["end_deg"] - mo["start_deg"] < MIN_INTERVAL_DEG:
+        raise DesignError("motion.end_deg", f"the interval {fmt(mo['start_deg'])}..{fmt(mo['end_deg'])} "
+                                            f"deg is shorter than {MIN_INTERVAL_DEG:g} deg")
     if mo["end_deg"] - mo["start_deg"] > 360.0 + 1e-9:
         raise DesignError("motion.end_deg", f"the interval spans more than 360 deg "
                                             f"({fmt(mo['start_deg'])}..{fmt(mo['end_deg'])})")
@@ -201,8 +206,10 @@ def from_dict(data: dict, *, source: str | None = None) -> Design:
     hw, gears, checks = (Hardware(**read_table(data, "hardware", TABLE_KEYS["hardware"])),
                          Gears(**read_table(data, "gears", TABLE_KEYS["gears"])),
                          Checks(**read_table(data, "checks", TABLE_KEYS["checks"])))
+    load = Load(**read_table(data, "load", TABLE_KEYS["load"]))
     design = Design(schema=schema, name=name, description=description, linkage=linkage,
-                    motion=motion, hardware=hw, gears=gears, checks=checks, source=source, data=data)
+                    motion=motion, hardware=hw, gears=gears, checks=checks, load=load,
+                    source=source, data=data)
     _check_motion(design)
     check_tables(kind, linkage, hw, gears, checks)
     return design
@@ -226,21 +233,49 @@ def read_toml(path: str | Path, key: str = "design") -> dict:
     """Read a TOML file; every failure is a :class:`DesignError` naming ``key`` (the file's role)."""
     p = Path(path)
     try:
-        raw = p.read_bytes()
+        with open(p, "rb") as fh:       # bounded: /dev/zero or a huge file is no design
+            raw = fh.read(MAX_INPUT_BYTES + 1)
     except FileNotFoundError:
         raise DesignError(key, f"no such file: {str(path)!r}") from None
     except IsADirectoryError:
         raise DesignError(key, f"is a directory, not a TOML file: {str(path)!r}") from None
     except OSError as exc:
         raise DesignError(key, f"cannot read {str(path)!r}: {exc.strerror}") from None
+    if len(raw) > MAX_INPUT_BYTES:
+        raise DesignError(key, f"{p.name}: larger than {MAX_INPUT_BYTES // 2**20} MiB: not a "
+                               f"{key} file")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
         raise DesignError(key, f"{p.name}: not UTF-8 text") from None
     try:
-        return tomllib.loads(text)
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise DesignError(key, f"{p.name}: invalid TOML: {exc}") from None
+    except ValueError as exc:     # an integer of more than sys.get_int_max_str_digits() digits
+        import sys
+        raise DesignError(key, f"{p.name}: cannot be read: a number has more than "
+                               f"{sys.get_int_max_str_digits()} digits ({type(exc).__name__})") from None
+    except RecursionError:
+        raise DesignError(key, f"{p.name}: tables or arrays nested too deeply "
+                               f"(more than {MAX_NESTING} levels)") from None
+    check_nesting(data, key)
+    return data
+
+
+def check_nesting(data, key: str = "design") -> None:
+    """A DesignError naming the first key path nested deeper than :data:`MAX_NESTING` (checked
+    without recursion, so that the checks after it, which recurse, are safe)."""
+    todo = [(data, "", 0)]
+    while todo:
+        node, where, depth = todo.pop()
+        if depth > MAX_NESTING:
+            raise DesignError(where or key, f"tables or arrays nested too deeply (more than "
+                                            f"{MAX_NESTING} levels)")
+        if isinstance(node, dict):
+            todo += [(v, f"{where}.{k}" if where else str(k), depth + 1) for k, v in node.items()]
+        elif isinstance(node, list):
+            todo += [(v, f"{where}[{i}]", depth + 1) for i, v in enumerate(node)]
 
 
 def load_design(path: str | Path, overrides: dict[str, Any] | None = None) -> Design:

@@ -1,4 +1,4 @@
-"""The optional design tables beyond [linkage] and [motion]: [hardware], [gears], [checks].
+"""The optional design tables beyond [linkage] and [motion]: [hardware], [gears], [checks], [load].
 
 Each table is a frozen, keyword-only dataclass (:class:`Hardware`, :class:`Gears`,
 :class:`Checks`) whose fields declare, once, their type, default and value check (the field's
@@ -81,6 +81,30 @@ def up_down(key: str, v: Any) -> str:
     return v
 
 
+def plate_size(key: str, v: Any) -> tuple[float, float]:
+    """[width, height] of the base plate (mm), or [0, 0]: sized around the pivots."""
+    w, h = pair(key, v)
+    if (w, h) != (0.0, 0.0) and (w <= 0 or h <= 0):
+        raise DesignError(key, f"must be [width, height] > 0 mm (or [0, 0]: sized to the "
+                               f"pivots), got [{w:g}, {h:g}]")
+    return (w, h)
+
+
+def keepout_boxes(key: str, v: Any) -> tuple:
+    """A list of [xmin, ymin, xmax, ymax] boxes (mm, plate frame)."""
+    if not isinstance(v, list):
+        raise DesignError(key, f"must be a list of [xmin, ymin, xmax, ymax] boxes, got {v!r}")
+    out = []
+    for i, b in enumerate(v):
+        if not isinstance(b, list) or len(b) != 4:
+            raise DesignError(f"{key}[{i}]", f"must be [xmin, ymin, xmax, ymax] (mm), got {b!r}")
+        x0, y0, x1, y1 = (number(f"{key}[{i}][{j}]", x) for j, x in enumerate(b))
+        if x1 <= x0 or y1 <= y0:
+            raise DesignError(f"{key}[{i}]", f"is an empty box: {b!r}")
+        out.append((x0, y0, x1, y1))
+    return tuple(out)
+
+
 # ----------------------------------------------------------------------------- the tables
 def key(check: Callable[[str, Any], Any], default: Any):
     """A table field: its value check and default, declared once."""
@@ -130,6 +154,10 @@ class Hardware(_Table):
     plate_screw_diameter: float = key(positive, 2.7)     # screws fixing the tracer plate (M2.5)
     layer_order: Any = key(layer_order, "auto")          # four-bar links bottom-up, or "auto"
     pin_extension: dict = key(pin_extension, {})         # {joint: mm} extra pin length at its top
+    plate_size: tuple[float, float] = key(plate_size, (0.0, 0.0))   # base plate W x H (0: auto)
+    plate_origin: tuple[float, float] = key(pair, (0.0, 0.0))       # A0 / O on the plate (mm)
+    plate_angle_deg: float = key(number, 0.0)            # linkage x axis on the plate (deg)
+    plate_keepout: tuple = key(keepout_boxes, ())        # plate-frame boxes no part may enter
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -163,10 +191,54 @@ class Checks(_Table):
     tolerance_basis: str = key(tolerance_basis, "worst_case")  # or "statistical" (3 sigma)
     mesh_linear: float = key(positive, 0.01)             # STL/3MF chordal tolerance (mm)
     mesh_angular_deg: float = key(positive, 5.0)         # STL/3MF angular tolerance (deg)
+    min_safety: float = key(nonneg, 0.0)                 # least static and fatigue safety (0: off)
+
+
+def window(key: str, v: Any):
+    """"motion" (the design's crank interval) or [start, end] crank angles (deg), start < end."""
+    if v == "motion":
+        return v
+    lo, hi = pair(key, v)
+    if not lo < hi <= lo + 360.0:
+        raise DesignError(key, f'must be "motion" or [start, end] deg with start < end <= start + 360, '
+                               f"got [{_f(lo)}, {_f(hi)}]")
+    return (lo, hi)
+
+
+def gravity(key: str, v: Any):
+    """"off", or the acceleration of gravity [gx, gy, gz] (m/s^2) in the design's world frame
+    (z up from the base plate)."""
+    if v == "off":
+        return v
+    if not isinstance(v, list) or len(v) != 3:
+        raise DesignError(key, f'must be "off" or [gx, gy, gz] in m/s^2, e.g. [0, 0, -9.81], got {v!r}')
+    return tuple(number(f"{key}[{i}]", x) for i, x in enumerate(v))
+
+
+def fraction(key: str, v: Any) -> float:
+    x = nonneg(key, v)
+    if x >= 1:
+        raise DesignError(key, f"must be in [0, 1), got {_f(x)}")
+    return x
+
+
+@dataclass(frozen=True, kw_only=True)
+class Load(_Table):
+    """The [load] table: speed, process force, gravity, friction, duty (docs/loads.md)."""
+
+    crank_speed_rpm: float = key(nonneg, 540.0)          # constant input speed (ISO 500: 540, 1000)
+    force: tuple[float, float] = key(pair, (0.0, 0.0))   # constant force on the tracer [Fx, Fy] (N)
+    work_force: float = key(nonneg, 0.0)                 # force against the tracer's velocity (N)
+    work_window_deg: Any = key(window, "motion")         # crank interval of the work stroke
+    gravity: Any = key(gravity, (0.0, 0.0, -9.81))       # [gx, gy, gz] m/s^2, or "off"
+    friction: float = key(fraction, 0.0)                 # joint friction coefficient (Coulomb)
+    duty_cycles: float = key(positive, 1e7)              # load cycles over the life (fatigue)
+    flywheel_coefficient: float = key(positive, 0.02)    # speed fluctuation (w_max - w_min) / w_mean
 
 
 #: table name -> its dataclass, in file order
-TABLE_TYPES: dict[str, type[_Table]] = {"hardware": Hardware, "gears": Gears, "checks": Checks}
+TABLE_TYPES: dict[str, type[_Table]] = {"hardware": Hardware, "gears": Gears, "checks": Checks,
+                                        "load": Load}
 #: table name -> {key: (check, default)}
 TABLE_KEYS: dict[str, dict[str, tuple[Callable, Any]]] = {n: t.keys() for n, t in TABLE_TYPES.items()}
 
@@ -372,8 +444,36 @@ def check_checks(kind: str, c: Checks, g: Gears) -> None:
         raise DesignError("checks.mesh_angular_deg", f"must be < 90, got {_f(c.mesh_angular_deg)}")
 
 
+def check_plate(kind: str, lk, hw: Hardware) -> None:
+    """A set plate (hardware.plate_size) must hold its corner radius and the fixed pivots."""
+    w, h = hw.plate_size
+    if (w, h) == (0.0, 0.0):
+        for name in ("plate_keepout", "plate_origin", "plate_angle_deg"):
+            if getattr(hw, name) != Hardware.keys()[name][1]:
+                raise DesignError(f"hardware.{name}", "needs hardware.plate_size (the plate it "
+                                                      "places the mechanism on)")
+        return
+    R = hw.base_margin
+    if 2 * R >= min(w, h):
+        raise DesignError("hardware.plate_size", f"[{_f(w)}, {_f(h)}] mm is too small for its "
+                                                 f"corner radius hardware.base_margin {_f(R)} mm")
+    ang = math.radians(hw.plate_angle_deg)
+    ox, oy = hw.plate_origin
+    pivots = [("A0" if kind == "fourbar" else "O", 0.0)]
+    if kind == "fourbar":
+        pivots.append(("B0", lk.ground))
+    r = max(hw.hub_diameter, hw.boss_diameter, hw.spacer_diameter) / 2
+    for name, x in pivots:
+        px, py = ox + x * math.cos(ang), oy + x * math.sin(ang)
+        if not (r <= px <= w - r and r <= py <= h - r):
+            raise DesignError("hardware.plate_origin",
+                              f"puts the fixed pivot {name} at ({_f(px)}, {_f(py)}) mm, off the "
+                              f"[{_f(w)}, {_f(h)}] mm plate (or within {_f(r)} mm of its edge)")
+
+
 def check_tables(kind: str, linkage, hw: Hardware, g: Gears, c: Checks) -> None:
     """The cross-table rules, in order: hardware, gears, checks (DesignError names the key)."""
     check_hardware(kind, linkage, hw)
+    check_plate(kind, linkage, hw)
     check_gears(kind, linkage, hw, g)
     check_checks(kind, c, g)

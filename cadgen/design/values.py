@@ -7,11 +7,12 @@ of ``key -> (check, default)`` is read (:func:`read_table`). Imports only the gr
 """
 from __future__ import annotations
 
+import difflib
 import math
-from typing import Any, Callable
+from typing import Any, Callable, Iterable
 
 from ..errors import DesignError
-from ..limits import MAX_POSES
+from ..limits import MAX_MAGNITUDE, MAX_POSES
 
 #: the default of a key that must be given
 REQUIRED = object()
@@ -24,11 +25,21 @@ def fmt(v: Any) -> str:
     return repr(v) if isinstance(v, str) else str(v)
 
 
+def _magnitude(key: str, v: int | float) -> None:
+    """A number beyond :data:`cadgen.limits.MAX_MAGNITUDE` (a huge TOML integer cannot even
+    become a float) is refused naming the key."""
+    if abs(v) > MAX_MAGNITUDE:
+        shown = f"{v:.3g}" if isinstance(v, float) else (str(v) if len(str(v)) <= 30 else
+                                                        f"an integer of {len(str(abs(v)))} digits")
+        raise DesignError(key, f"must be at most {MAX_MAGNITUDE:g} in magnitude, got {shown}")
+
+
 def number(key: str, v: Any) -> float:
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         raise DesignError(key, f"must be a number, got {v!r}")
-    if not math.isfinite(v):
+    if isinstance(v, float) and not math.isfinite(v):
         raise DesignError(key, f"must be finite, got {v!r}")
+    _magnitude(key, v)
     return float(v)
 
 
@@ -84,6 +95,8 @@ def int_range(lo: int, hi: int | None = None) -> Callable[[str, Any], int]:
     """An integer check: lo <= n (<= hi)."""
     def check(key: str, v: Any) -> int:
         n = integer(key, v)
+        if hi is None:
+            _magnitude(key, n)
         if n < lo or (hi is not None and n > hi):
             raise DesignError(key, f"must be >= {lo}, got {n}" if hi is None
                               else f"must be in {lo}..{hi}, got {n}")
@@ -96,6 +109,19 @@ pos_int = int_range(1)
 poses_count = int_range(1, MAX_POSES)
 
 
+def unknown_key(key: str, known: Iterable[str]) -> str:
+    """The message for an unknown key: "unknown key" and, when a known key is close to its last
+    part (difflib's ratio >= 0.6), "; did you mean 'crank'?" (up to three, closest first)."""
+    known = sorted({str(k) for k in known})
+    last = key.rsplit(".", 1)[-1]
+    close = difflib.get_close_matches(last, known, n=3, cutoff=0.6)
+    if not close:     # a differently cased key is still a near miss
+        close = [k for k in known if k.lower() == last.lower()]
+    if not close:
+        return "unknown key"
+    return "unknown key; did you mean " + " or ".join(repr(c) for c in close) + "?"
+
+
 def read_table(data: dict, name: str, keys: dict, *, allowed_extra: set[str] = frozenset()) -> dict:
     """The checked values of table ``name`` of ``data`` for ``keys`` (key -> (check, default)):
     unknown keys and missing required keys are errors; an absent key takes its default."""
@@ -104,7 +130,7 @@ def read_table(data: dict, name: str, keys: dict, *, allowed_extra: set[str] = f
         raise DesignError(name, f"must be a table, got {raw!r}")
     for k in raw:
         if k not in keys and k not in allowed_extra:
-            raise DesignError(f"{name}.{k}", "unknown key")
+            raise DesignError(f"{name}.{k}", unknown_key(k, set(keys) | set(allowed_extra)))
     out = {}
     for k, (check, default) in keys.items():
         if k in raw:

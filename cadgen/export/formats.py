@@ -6,6 +6,7 @@ Knows: the STEP writer's fixed timestamp, OCCT placements from 4x4 matrices and 
 """
 from __future__ import annotations
 
+import errno
 import io
 import os
 import zipfile
@@ -40,8 +41,16 @@ def write_step(path: Path, shape, label: str) -> None:
     from build123d import export_step
     shape.label = label
     tmp = tmp_name(path)
-    export_step(shape, str(tmp), timestamp=STEP_TIMESTAMP)
-    os.replace(tmp, path)
+    try:
+        if export_step(shape, str(tmp), timestamp=STEP_TIMESTAMP) is False:
+            raise OSError(errno.EIO, "OpenCascade could not write the STEP file", str(tmp))
+        os.replace(tmp, path)
+    except BaseException:   # a full disk leaves no temporary behind
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
 
 
 def write_assembly_step(path: Path, name: str, parts) -> None:

@@ -12,16 +12,24 @@ Layout of ``OUT/<name>/sweep/``::
 
     parts/*.jsonl        one JSON record per finished variant, in part files written atomically
                          (one per batch); reloaded on start: this is what makes a sweep resumable
-    sweep.csv            the table of the current plan, one row per variant, plan order
+    plans/<plan id>/     each plan's own table (sweep.csv, sweep.parquet, summary.md) and
+                         plan.json (its --vary, sampling, steps, counts): a sweep with another
+                         plan keeps the others' tables (:func:`plan_id`)
+    sweep.csv            the table of the latest run's plan, one row per variant, plan order
     sweep.parquet        the same table (pyarrow)
-    summary.md           counts and the best passing variants by straightness and by stroke
+    summary.md           counts, the best passing variants by straightness and by stroke, the
+                         Pareto front (straighter, longer, smaller) with pass / fail columns,
+                         then every plan kept under plans/
+    plots/               merits.svg|png (figures of merit against the varied keys) and
+                         pareto.svg|png (straightness vs stroke vs size), of the latest plan
+    summary.html         the plots, the Pareto front and every variant on one page
     variants/<key>/      build and check outputs of a variant (only with those steps); its
                          .cache is a link to OUT/.cache, so parts are shared across variants and
                          with ``cadgen build``
 
 The stage's modules: :mod:`.plan` (the input), :mod:`.batch` (the work of a batch, vectorised
-analyze), :mod:`.records` (part files), :mod:`.table` (CSV, Parquet, summary), :mod:`.execute`
-(in-process, local pool, Dask). Units: mm and degrees in the table (column names say so),
+analyze), :mod:`.records` (part files), :mod:`.table` (CSV, Parquet, summary), :mod:`.plots` (the
+pictures and the page), :mod:`.execute` (in-process, local pool, Dask). Units: mm and degrees in the table (column names say so),
 radians inside.
 
 Imports: the sweep's modules, cadgen.design (schema), the ground floor (errors, fileio); tqdm
@@ -29,6 +37,8 @@ for the progress bar.
 """
 from __future__ import annotations
 
+import hashlib
+import json
 import math
 import os
 import sys
@@ -37,16 +47,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable
 
-from ..design import SLUG, apply_overrides, from_dict
+from ..design import SLUG, apply_overrides, from_dict, read_toml
 from ..errors import CadgenError, DesignError
-from ..fileio import atomic_write
+from ..fileio import atomic_write, design_folder, refuse_symlink, remove_stale
 from .execute import check_address, run_tasks
 from .plan import (Vary, base_digest, make_plan, parse_steps, parse_vary, resolve_vary,
                    variant_key, variant_overrides)
 from .records import covers, empty_result, error_text, read_records, write_records
 from .table import summary_text, table_rows, write_table
 
-__all__ = ["run_sweep", "SweepResult", "load_raw"]
+__all__ = ["run_sweep", "SweepResult", "load_raw", "plan_id"]
 
 
 @dataclass
@@ -78,24 +88,79 @@ def _batches(todo: list, size: int) -> list[list]:
 def load_raw(path: str | Path, overrides: dict | None) -> dict:
     """The design file's data with --set overrides applied (not yet validated: a variant may
     repair what the base lacks, and every variant is validated on its own)."""
-    import tomllib
-
-    p = Path(path)
-    try:
-        text = p.read_bytes().decode("utf-8")
-    except FileNotFoundError:
-        raise DesignError("design", f"no such file: {str(path)!r}") from None
-    except IsADirectoryError:
-        raise DesignError("design", f"is a directory, not a design file: {str(path)!r}") from None
-    except OSError as exc:
-        raise DesignError("design", f"cannot read {str(path)!r}: {exc.strerror}") from None
-    except UnicodeDecodeError:
-        raise DesignError("design", f"{p.name}: not UTF-8 text") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise DesignError("design", f"{p.name}: invalid TOML: {exc}") from None
+    data = read_toml(path, "design")
     return apply_overrides(data, overrides)
+
+
+def plan_id(digest: str, varies: list[Vary], sample: str, samples: int | None, seed: int) -> str:
+    """12 hex digits naming a plan: the base design's digest and what makes the variants (the
+    swept keys with their ranges and counts, the sampling, its size and seed). The steps are
+    not part of it: the same variants run with more steps are the same plan, their table more
+    complete."""
+    blob = json.dumps({"design": digest, "sample": sample,
+                       "samples": samples if sample == "lhs" else None,
+                       "seed": seed if sample == "lhs" else None,
+                       "vary": [[v.key, repr(v.lo), repr(v.hi), v.n] for v in varies]},
+                      sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(blob.encode()).hexdigest()[:12]
+
+
+def _plan_info(digest, varies, sample, samples, seed, steps) -> dict:
+    return {"id": plan_id(digest, varies, sample, samples, seed), "base_digest": digest,
+            "vary": [f"{v.key}={v.lo!r}:{v.hi!r}" + (f":{v.n}" if v.n is not None else "")
+                     for v in varies],
+            "sample": sample, "samples": samples if sample == "lhs" else None,
+            "seed": seed if sample == "lhs" else None, "steps": list(steps)}
+
+
+def _plans_listing(plans_dir: Path) -> list[dict]:
+    """The plan.json of every plan kept under ``plans_dir``, by id (unreadable ones skipped)."""
+    found = []
+    if not plans_dir.is_dir():
+        return found
+    for p in sorted(plans_dir.glob("*/plan.json")):
+        try:
+            info = json.loads(p.read_text())
+        except (OSError, ValueError):
+            continue
+        if isinstance(info, dict) and info.get("id") == p.parent.name:
+            found.append(info)
+    return found
+
+
+def _write_outputs(sweep_dir: Path, name: str, rows: list, varies: list, steps, top: int,
+                   info: dict) -> tuple[dict, str]:
+    """Each plan's table under ``plans/<plan id>/`` (sweep.csv, sweep.parquet, summary.md,
+    plan.json: other plans' tables are kept), the latest one also as ``sweep.csv``,
+    ``sweep.parquet`` and ``summary.md`` at the top, that summary listing every plan kept."""
+    pdir = sweep_dir / "plans" / info["id"]
+    pdir.mkdir(parents=True, exist_ok=True)
+    counts = {s: sum(1 for r in rows if r["status"] == s) for s in ("ok", "fail", "error", "pending")}
+    info = dict(info, variants=len(rows), counts=counts)
+    write_table(pdir, rows, varies)
+    atomic_write(pdir / "summary.md", summary_text(name, rows, varies, steps, top))
+    atomic_write(pdir / "plan.json", json.dumps(info, indent=1, sort_keys=True) + "\n")
+    files = write_table(sweep_dir, rows, varies)
+    summary = summary_text(name, rows, varies, steps, top) + _plans_text(
+        _plans_listing(sweep_dir / "plans"), info["id"])
+    atomic_write(sweep_dir / "summary.md", summary)
+    files.update(summary=sweep_dir / "summary.md", plan=pdir, plan_csv=pdir / "sweep.csv")
+    return files, summary
+
+
+def _plans_text(plans: list[dict], current: str) -> str:
+    lines = ["", "## Plans kept in this folder (plans/<id>/: sweep.csv, sweep.parquet, summary.md)", ""]
+    lines.append("| plan | vary | sample | steps | variants | pass | fail | error | pending |")
+    lines.append("|---|---|---|---|---:|---:|---:|---:|---:|")
+    for p in plans:
+        c = p.get("counts") or {}
+        samp = p.get("sample", "?") + (f" {p.get('samples')} seed {p.get('seed')}"
+                                       if p.get("sample") == "lhs" else "")
+        mark = " (this run)" if p.get("id") == current else ""
+        lines.append(f"| {p.get('id')}{mark} | {', '.join(p.get('vary') or [])} | {samp} | "
+                     f"{','.join(p.get('steps') or [])} | {p.get('variants')} | {c.get('ok')} | "
+                     f"{c.get('fail')} | {c.get('error')} | {c.get('pending')} |")
+    return "\n".join(lines) + "\n"
 
 
 def run_sweep(design_path: str | Path, vary: Iterable[str | Vary], *, sample: str = "grid",
@@ -128,9 +193,11 @@ def run_sweep(design_path: str | Path, vary: Iterable[str | Vary], *, sample: st
     jobs = int(jobs or os.cpu_count() or 1)
     if jobs < 1:
         raise DesignError("--jobs", f"must be >= 1, got {jobs}")
-    out = Path(out).resolve()
-    sweep_dir = out / name / "sweep"
+    out = design_folder(out, name).parent.resolve()   # out/<name>: no link, no file
+    sweep_dir = refuse_symlink(out / name / "sweep")     # nothing written through a link
     parts_dir = sweep_dir / "parts"
+    for d in (sweep_dir, parts_dir):
+        remove_stale(d, prefixes=())   # temporaries of killed runs (dead owners only)
     digest = base_digest(raw)
     ovs = [variant_overrides(values, varies, raw) for values in plan]
     keys = [variant_key(digest, ov) for ov in ovs]
@@ -159,10 +226,18 @@ def run_sweep(design_path: str | Path, vary: Iterable[str | Vary], *, sample: st
         check_address(scheduler)      # bad input: refused before anything is written
 
     bar = None
-    if progress:
+    lines = progress and not sys.stderr.isatty()   # a log: one line per tenth, not a bar
+    if lines:
+        print(f"sweep {name}: {len(seen) - reused} variants to run ({reused} reused)",
+              file=sys.stderr, flush=True)
+    elif progress:
+        import shutil
+
         from tqdm import tqdm
+        size = shutil.get_terminal_size((80, 24))   # a pty of unknown size (0 x 0) hid the bar
         bar = tqdm(total=len(seen), initial=reused, unit="variant", file=sys.stderr,
-                   desc=f"sweep {name}", dynamic_ncols=True, smoothing=0.1)
+                   desc=f"sweep {name}", ncols=size.columns or 80, nrows=size.lines or 24,
+                   smoothing=0.1)
     ran = 0
 
     def on_done(task, res):
@@ -178,9 +253,13 @@ def run_sweep(design_path: str | Path, vary: Iterable[str | Vary], *, sample: st
             write_records(parts_dir, res)
             for r in res:
                 records[r["key"]] = r
+        before = ran
         ran += len(task["variants"])
         if bar is not None:
             bar.update(len(task["variants"]))
+        todo = max(len(seen) - reused, 1)
+        if lines and (10 * ran) // todo > (10 * before) // todo:
+            print(f"sweep {name}: {ran}/{todo} variants run", file=sys.stderr, flush=True)
 
     refused = False
     try:
@@ -193,12 +272,14 @@ def run_sweep(design_path: str | Path, vary: Iterable[str | Vary], *, sample: st
         if bar is not None:
             bar.close()
         if not refused:        # after any run, even an interrupted one, the table is written
-            sweep_dir.mkdir(parents=True, exist_ok=True)
             rows = table_rows(plan, keys, records, varies)
-            files = write_table(sweep_dir, rows, varies)
-            summary = summary_text(name, rows, varies, steps, top)
-            atomic_write(sweep_dir / "summary.md", summary)
-            files["summary"] = sweep_dir / "summary.md"
+            info = _plan_info(digest, varies, sample, samples, seed, steps)
+            files, summary = _write_outputs(sweep_dir, name, rows, varies, steps, top, info)
+            from .plots import add_to_sweep     # plots/, summary.html; summary.md links them
+            linked = add_to_sweep(sweep_dir, name, rows, varies, steps, top, files)
+            if linked is not None:             # the summary with its plot links, then the plans
+                summary = linked + _plans_text(_plans_listing(sweep_dir / "plans"), info["id"])
+                atomic_write(sweep_dir / "summary.md", summary)
     counts = {s: sum(1 for r in rows if r["status"] == s) for s in ("ok", "fail", "error", "pending")}
     return SweepResult(name=name, sweep_dir=sweep_dir, rows=rows, files=files, counts=counts,
                        ran=ran, reused=reused, seconds=time.perf_counter() - t_start,

@@ -9,7 +9,7 @@ level (:mod:`~.assembly`, :mod:`~.motion`, :mod:`~.verdicts`, :mod:`~.outputs`,
 :mod:`~.design_check`) wires a design to it: part meshes from the export stage's cache,
 transforms from the hardware layout, thresholds from ``[checks]``, the fits at both extremes, the
 tracer's error budget and the involute backlash (:mod:`cadgen.analysis.budget`,
-:mod:`cadgen.analysis.gearing`); it
+:mod:`cadgen.analysis.gearing`), the plate (:mod:`~.plate`); it
 may import export, hardware, analysis, design, kinematics, standards and the ground floor.
 Nothing below the commands, report and sweep stages imports validation.
 """

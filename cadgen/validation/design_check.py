@@ -22,11 +22,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..design.joints import interfaces
-from .assembly import Assembly, assemble, poses_of
 from ..analysis.budget import tracer_budget
 from ..analysis.gearing import backlash_range
+from ..design.joints import interfaces
+from .assembly import Assembly, assemble, assembly_transforms, poses_of
 from .motion import backlash_sweep, run_motion
+from .strength import strength_verdicts
 from .verdicts import (CheckReport, backlash_verdicts, budget_verdicts, fit_verdicts, least_free_clearance,
                        mesh_info, pair_verdicts, pin_fit_verdicts, scalars, tracer_path_verdicts,
                        transmission_verdicts, watertight_verdicts)
@@ -35,16 +36,23 @@ __all__ = ["check_design"]
 
 
 def check_design(design, out: str | Path = "out", *, poses: int | None = None, asm: Assembly | None = None,
-                 cache: bool = True) -> CheckReport:
-    """Every check of ``design`` over ``poses`` sampled crank angles (default checks.samples)."""
+                 cache: bool = True, progress=None) -> CheckReport:
+    """Every check of ``design`` over ``poses`` sampled crank angles (default checks.samples).
+    ``progress(stage, done, total)``: told of the stages ("meshes", "motion" with its poses,
+    "verdicts")."""
+    report = progress or (lambda *a: None)
     t0 = time.perf_counter()
+    report("meshes", 0, 0)
     asm = assemble(design, out, cache=cache) if asm is None else asm
     chk = design.checks
     theta = poses_of(design, poses)
     pdeg = np.degrees(theta)
     t1 = time.perf_counter()
+    report("motion", 0, len(theta))
     rep, T = run_motion(asm, theta)
+    report("motion", len(theta), len(theta))
     t2 = time.perf_counter()
+    report("verdicts", 0, 0)
     V = pair_verdicts(rep) + pin_fit_verdicts(asm, rep, pdeg)
     series = {"min_clearance_free": least_free_clearance(rep)}
     info = mesh_info(asm, rep)
@@ -64,9 +72,16 @@ def check_design(design, out: str | Path = "out", *, poses: int | None = None, a
         V += transmission_verdicts(mu, chk.transmission_angle, pdeg)
         series["transmission_angle_deg"] = mu
     V += watertight_verdicts(asm)
+    from .plate import PLATE_POSES, plate_verdicts
+    th_p = theta if len(theta) >= PLATE_POSES else poses_of(design, PLATE_POSES)
+    V += plate_verdicts(design, asm.meshes, assembly_transforms(asm, th_p), np.degrees(th_p))
     tb = tracer_budget(design)
     info["tracer_budget"] = scalars(tb)
     V += budget_verdicts(tb, chk.tracer_tolerance, chk.tolerance_basis)
+    sv, sinfo = strength_verdicts(design, out)          # checks.min_safety > 0 only
+    V += sv
+    if sinfo:
+        info["strength"] = sinfo
     t3 = time.perf_counter()
     timings = {**asm.timings, "motion_s": t2 - t1, "checks_s": t3 - t2, "total_s": t3 - t0}
     info["stats"] = {k: float(v) for k, v in rep.stats.items()}

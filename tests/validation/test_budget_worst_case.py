@@ -152,15 +152,15 @@ def test_involute_backlash_against_the_textbook():
 
 
 def test_synthesised_design_carries_its_tolerance_and_is_held_to_line_plus_play():
-    """The spec's straightness tolerance goes into the design's [checks] with its basis; the
-    synthesis refuses a design whose line deviation + joint play (the check's model) exceeds it
-    although its straightness alone is within it, and the check fails the same design with the
-    tolerance it carries."""
+    """With ``basis = "path+play"`` the spec's tolerance goes into the design's [checks]; the
+    synthesis's requirement uses the check's own budget (one function), so a design whose
+    straightness alone is within the tolerance but not with its play is refused by synthesis and
+    failed by the check at the tolerance it carries, by the same figure."""
     from cadgen.analysis.budget import tracer_budget as tb_of
     from cadgen.design import from_dict
-    from cadgen.errors import CheckFailed
     from cadgen.synthesis import spec_from_dict
-    from cadgen.synthesis.output import design_data, verify_design
+    from cadgen.synthesis.output import Outcome, design_data
+    from cadgen.synthesis.requirements import _assess, play_budget
 
     hk = load_design(ROOT / "designs" / "hoeken.toml")
     fb = hk.mechanism()
@@ -168,24 +168,25 @@ def test_synthesised_design_carries_its_tolerance_and_is_held_to_line_plus_play(
     def spec(tol):
         return spec_from_dict({"schema": 1, "name": "hk", "synthesis": {
             "method": "optimize", "family": "hoeken",
-            "line": {"stroke": 80.0, "window_deg": 180.0, "tolerance": tol}}})
+            "line": {"stroke": 80.0, "window_deg": 180.0, "tolerance": tol, "basis": "path+play"}}})
 
-    def data(sp):
-        return design_data(sp, ground=fb.ground, crank=fb.crank, coupler=fb.coupler,
+    def outcome(sp):
+        data = design_data(sp, ground=fb.ground, crank=fb.crank, coupler=fb.coupler,
                            walker=fb.walker, branch=fb.branch, tracer=fb.tracer,
                            start_deg=90.0, end_deg=270.0, description="")
+        return Outcome(data=data, figures={}, header=[])
 
     tight = spec(0.4)                       # straightness 0.195 mm < 0.4 mm, with play 0.59 mm
-    dt = data(tight)
-    assert dt["checks"] == {"tracer_tolerance": 0.4, "tolerance_basis": "worst_case"}
-    with pytest.raises(CheckFailed, match="joint play"):
-        verify_design(tight, dt)
-    d = from_dict(dt)
-    assert d.checks.tracer_tolerance == 0.4
-    v = budget_verdicts(tb_of(d, samples=100, mc_samples=100), d.checks.tracer_tolerance,
-                        d.checks.tolerance_basis)[-1]
-    assert not v.passed and v.value > 0.4 > tb_of(d, samples=100, mc_samples=100)["zone_mm"]
+    data, unmet, _ = _assess(tight, outcome(tight))
+    assert data["checks"]["tracer_tolerance"] == 0.4
+    assert data["checks"]["tolerance_basis"] == "worst_case"
+    assert unmet and "path+play" in unmet[0]["requirement"]
+    d = from_dict(data)
+    tb = tb_of(d, samples=100, mc_samples=100)
+    v = budget_verdicts(tb, d.checks.tracer_tolerance, d.checks.tolerance_basis)[-1]
+    assert not v.passed and v.value > 0.4 > tb["zone_mm"]
+    assert unmet[0]["got_mm"] == pytest.approx(v.value, rel=1e-9)
+    assert play_budget(d)["budget_mm"] == pytest.approx(v.value, rel=1e-9)
     loose = spec(0.7)
-    fig = verify_design(loose, data(loose))
-    assert fig["tolerance"]["value_mm"] == pytest.approx(v.value, rel=1e-3)
-    assert fig["tolerance"]["value_mm"] <= 0.7
+    _, unmet, _ = _assess(loose, outcome(loose))
+    assert not unmet
