@@ -180,10 +180,19 @@ def check_inputs(design, *, poses: int | None = None) -> None:
     layout(design)
 
 
-def write_junit(reports, path: str | Path) -> None:
-    """JUnit XML of check reports (one test case per check per pair), for CI."""
+def write_junit(reports, path: str | Path, *, errors=()) -> None:
+    """JUnit XML of check reports (one test case per check per pair), for CI; ``errors``
+    (input, message) pairs become error test cases (a design that could not be read)."""
     from .validation import write_junit as _write_junit
-    _write_junit(list(reports), Path(path))
+    _write_junit(list(reports), Path(path), errors=list(errors))
+
+
+def tracer_budget(design, *, samples: int = 2000, seed: int = 0, mc_samples: int = 500) -> dict:
+    """The tracer's error budget (mm): worst case (clearances at least material, dimensions at
+    their tolerance corners) and statistical (RSS, seeded Monte Carlo); no meshes. See
+    docs/check.md."""
+    from .analysis.budget import tracer_budget as _tb
+    return _tb(design, samples=samples, seed=seed, mc_samples=mc_samples)
 
 
 def report(design, out: str | Path = "out", *, at_deg: float | None = None,
@@ -280,5 +289,5 @@ def to_cadquery(design):
 
 __all__ = ["parse_set_args", "load_design", "analyze", "envelope", "design_warnings", "load_spec",
            "synthesize", "synthesize_from_nomogram", "design_text", "build", "check", "check_poses",
-           "check_inputs", "write_junit", "parse_formats", "parse_steps", "nomogram", "report",
-           "sweep", "to_cadquery", "FORMATS", "analyze_loads", "size", "gear_data"]
+           "check_inputs", "write_junit", "tracer_budget", "parse_formats", "parse_steps", "nomogram",
+           "report", "sweep", "to_cadquery", "FORMATS", "analyze_loads", "size", "gear_data"]

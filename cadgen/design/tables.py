@@ -97,6 +97,8 @@ def metric_size(key: str, v: Any) -> str:
 
 def auto_or_positive(key: str, v: Any):
     return v if v == "auto" else positive(key, v)
+
+
 def iso2768_class(key: str, v: Any) -> str:
     """An ISO 2768-1 general tolerance class for lengths: "f", "m", "c" or "v"."""
     if v not in ("f", "m", "c", "v"):
@@ -110,6 +112,13 @@ def sheet(key: str, v: Any) -> tuple[float, float]:
     if w <= 0 or h <= 0:
         raise DesignError(key, f"must be [width, height] > 0 mm, got {v!r}")
     return (w, h)
+
+
+def tolerance_basis(key: str, v: Any) -> str:
+    """What checks.tracer_tolerance is held to: the worst case or the statistical (3 sigma) figure."""
+    if v not in ("worst_case", "statistical"):
+        raise DesignError(key, f'must be "worst_case" or "statistical", got {v!r}')
+    return v
 
 
 def up_down(key: str, v: Any) -> str:
@@ -242,6 +251,7 @@ class Checks(_Table):
     max_interference_volume: float = key(nonneg, 0.0)    # allowed overlap of two parts (mm^3)
     transmission_angle: tuple[float, float] = key(pair, (0.0, 180.0))  # [min, max] (deg)
     tracer_tolerance: float = key(nonneg, 0.0)           # straightness + joint play budget (mm)
+    tolerance_basis: str = key(tolerance_basis, "worst_case")  # or "statistical" (3 sigma)
     mesh_linear: float = key(positive, 0.01)             # STL/3MF chordal tolerance (mm)
     mesh_angular_deg: float = key(positive, 5.0)         # STL/3MF angular tolerance (deg)
     min_safety: float = key(nonneg, 0.0)                 # least static and fatigue safety (0: off)

@@ -7,10 +7,12 @@ keeps every verified design, ranks them by straightness (zone / stroke; largest 
 the target points for a path through points), and returns the best that meets the
 requirements:
 
-- ``[synthesis.line] basis = "path+play"``: the minimum zone plus twice the linearised
-  worst-case joint-play displacement normal to the line, with every joint's clearance at least
-  material (:func:`cadgen.design.joints.joint_play`), must be within the tolerance; the design
-  gets ``checks.tracer_tolerance`` so that ``cadgen check`` verifies the same budget.
+- ``[synthesis.line] basis = "path+play"``: the tracer's worst-case error budget
+  (:func:`cadgen.analysis.budget.tracer_budget`: the path over the centre-distance tolerance
+  plus twice the exact loop's worst-case joint-play displacement normal to the line, every
+  clearance at least material), must be within the tolerance; the design gets
+  ``checks.tracer_tolerance`` (and ``tolerance_basis = "worst_case"``) so that ``cadgen check``
+  verifies the same budget by the same function.
 - ``[synthesis.plate]``: the parts' swept envelope (:mod:`cadgen.analysis.envelope`) placed on
   the plate (orientation and position searched, :func:`~cadgen.analysis.envelope.place`); the
   design gets ``hardware.plate_size``, ``plate_origin``, ``plate_angle_deg``, ``plate_keepout``.
@@ -78,29 +80,16 @@ def _quality(o: Outcome) -> float:
 
 # ----------------------------------------------------------------------------- requirements
 def play_budget(design) -> dict:
-    """Straightness with joint play (mm): the minimum zone + 2 x the linearised worst-case
+    """Straightness with joint play (mm) by the model ``cadgen check`` holds
+    ``checks.tracer_tolerance`` to (:func:`cadgen.analysis.budget.tracer_budget`, worst case):
+    the widest path over the centre-distance tolerance corners + 2 x the exact loop's worst-case
     displacement normal to the zone line, every clearance at least material."""
-    from ..design.joints import joint_play
-    from ..kinematics import joint_play as jp
-    from ..kinematics.straightness import minimum_zone
-    th = np.linspace(design.motion.start, design.motion.end, 361)
-    mech = design.mechanism()
-    path = mech.motion(th).tracer.position
-    zone = minimum_zone(np.stack([path.real, path.imag], axis=1))
-    play = joint_play(design, "least_material")
-    if design.kind == "fourbar":
-        deltas = {j: play.get(j, 0.0) for j in ("A0", "B0", "A", "B", "T")}
-        tracer = jp.fourbar_tracer_fn(mech, th)
-    else:
-        deltas = {"O": play.get("O", 0.0), "A": play.get("A", 0.0), "T": play.get("T", 0.0),
-                  "phi": design.gears.backlash / 2}
-        tracer = jp.cardan_tracer_fn(th, planet_radius=design.linkage.ring_radius / 2,
-                                     tracer=complex(*design.linkage.tracer))
-    J = jp.jacobian(tracer, list(deltas))
-    normal = float(np.nanmax(jp.worst_case(J, deltas, complex(*zone.normal))))
-    return {"zone_mm": zone.width, "play_normal_max_mm": normal,
-            "budget_mm": zone.width + 2 * normal, "basis": "least_material",
-            "joint_play_mm": deltas}
+    from ..analysis.budget import tracer_budget
+    tb = tracer_budget(design, samples=200, mc_samples=200)
+    return {"zone_mm": tb["zone_mm"], "play_normal_max_mm": tb["normal_max_mm"],
+            "budget_mm": tb["worst_case_mm"], "clearance_budget_mm": tb["clearance_worst_case_mm"],
+            "basis": "least_material", "joint_play_mm": tb["play_mm"],
+            "statistical_three_sigma_mm": tb["statistical"]["three_sigma_mm"]}
 
 
 def _angles(spec, design) -> list[float]:
@@ -163,13 +152,15 @@ def _assess(spec, o: Outcome) -> tuple[dict, list[dict]]:
     if ln is not None and ln.get("basis") == "path+play":
         b = play_budget(design)
         req["straightness"] = {**b, "tolerance_mm": ln["tolerance"]}
-        data.setdefault("checks", {})["tracer_tolerance"] = ln["tolerance"]
+        data.setdefault("checks", {}).update(tracer_tolerance=ln["tolerance"],
+                                             tolerance_basis="worst_case")
         if b["budget_mm"] > ln["tolerance"]:
             unmet.append({"requirement": "synthesis.line.tolerance (basis path+play)",
                           "wanted_mm": ln["tolerance"], "got_mm": b["budget_mm"],
                           "by_mm": b["budget_mm"] - ln["tolerance"],
                           "text": f"straightness with joint play {b['zone_mm']:.4g} + 2 x "
-                                  f"{b['play_normal_max_mm']:.4g} mm = {b['budget_mm']:.4g} mm "
+                                  f"{b['play_normal_max_mm']:.4g} mm = {b['clearance_budget_mm']:.4g} mm, "
+                                  f"{b['budget_mm']:.4g} mm with the centre-distance tolerance, "
                                   f"exceeds {ln['tolerance']:g} mm by "
                                   f"{b['budget_mm'] - ln['tolerance']:.4g} mm"})
     if spec.plate is not None:
@@ -335,6 +326,7 @@ def meet(spec, run_one, *, progress: bool = False) -> Outcome:
     if "straightness" in req:
         b = req["straightness"]
         header.append(f"Straightness with joint play (least material): {b['zone_mm']:.4g} + 2 x "
-                      f"{b['play_normal_max_mm']:.4g} = {b['budget_mm']:.4g} mm <= "
-                      f"{b['tolerance_mm']:g} mm.")
+                      f"{b['play_normal_max_mm']:.4g} = {b.get('clearance_budget_mm', b['budget_mm']):.4g} "
+                      f"mm; with the centre-distance tolerance {b['budget_mm']:.4g} mm <= "
+                      f"{b['tolerance_mm']:g} mm (written to [checks]).")
     return Outcome(data=data, figures=fig, header=header)

@@ -3,12 +3,13 @@
 It assembles the built parts (:mod:`cadgen.validation.assembly`), moves them through the
 engine with the exact speed-ups of :mod:`cadgen.validation.motion`, and collects the verdicts of
 :mod:`cadgen.validation.verdicts` into a :class:`~cadgen.validation.verdicts.CheckReport`:
-interference and clearance of every pair at every pose; the radial clearance of every pin in its
-bore (the fit, and the meshes); the gear mesh of the Cardan pair (interference and
-circumferential backlash, measured on the meshes over one tooth pitch of carrier rotation: the
-mesh repeats); the tracer-pin centre against the kinematic path; the transmission angle;
-watertight meshes; the tracer's error budget (:mod:`cadgen.validation.budget`) against
-``checks.tracer_tolerance``. See docs/check.md.
+interference and clearance of every pair at every pose, with measured least distances and a
+certificate between the poses; the radial clearance of every pin in its bore (the fit, and the
+meshes); every fitted interface at maximum material; the gear mesh of the Cardan pair
+(interference, the involute backlash over the centre-distance tolerance, cross-checked on the
+meshes); the tracer-pin centre against the kinematic path; the transmission angle; watertight
+meshes; the tracer's error budget (:mod:`cadgen.analysis.budget`, worst case and statistical)
+against ``checks.tracer_tolerance`` at ``checks.tolerance_basis``. See docs/check.md.
 
 Knows designs (their [checks] and [gears] tables and mechanism). May import the modules of
 :mod:`cadgen.validation` (and through them export, hardware, design, kinematics). Units: mm,
@@ -21,13 +22,15 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.budget import tracer_budget
+from ..analysis.gearing import backlash_range
+from ..design.joints import interfaces
 from .assembly import Assembly, assemble, assembly_transforms, poses_of
-from .budget import tracer_budget
 from .elements import drive_verdicts
 from .motion import backlash_sweep, run_motion
 from .strength import strength_verdicts
-from .verdicts import (CheckReport, backlash_verdicts, budget_verdicts, least_free_clearance, mesh_info,
-                       pair_verdicts, pin_fit_verdicts, scalars, tracer_path_verdicts,
+from .verdicts import (CheckReport, backlash_verdicts, budget_verdicts, fit_verdicts, least_free_clearance,
+                       mesh_info, pair_verdicts, pin_fit_verdicts, scalars, tracer_path_verdicts,
                        transmission_verdicts, watertight_verdicts)
 
 __all__ = ["check_design"]
@@ -54,12 +57,15 @@ def check_design(design, out: str | Path = "out", *, poses: int | None = None, a
     V = pair_verdicts(rep) + pin_fit_verdicts(asm, rep, pdeg)
     series = {"min_clearance_free": least_free_clearance(rep)}
     info = mesh_info(asm, rep)
-    bl = backlash_sweep(asm, theta)
-    if bl is not None:
-        V += backlash_verdicts(bl, (chk.min_backlash, chk.max_backlash), pdeg,
+    V += fit_verdicts(interfaces(design))
+    if design.kind == "cardan":
+        inv = backlash_range(design)
+        bl = backlash_sweep(asm, theta)
+        V += backlash_verdicts(inv, bl, (chk.min_backlash, chk.max_backlash), pdeg,
                                designed_mm=design.gears.backlash)
-        series["backlash_mm"] = bl["total_mm"]
-        info["backlash"] = scalars(bl)
+        info["backlash"] = {"involute": inv, **({"mesh": scalars(bl)} if bl is not None else {})}
+        # the involute backlash is the same at every carrier angle (contact ratio >= 1)
+        series["backlash_mm"] = np.full(len(pdeg), inv["nominal_mm"])
     mo = design.mechanism().motion(theta)
     V += tracer_path_verdicts(asm.lay, T, mo.tracer.position, pdeg)
     if design.kind == "fourbar":
@@ -73,7 +79,7 @@ def check_design(design, out: str | Path = "out", *, poses: int | None = None, a
     V += drive_verdicts(design, asm.lay)
     tb = tracer_budget(design)
     info["tracer_budget"] = scalars(tb)
-    V += budget_verdicts(tb, chk.tracer_tolerance)
+    V += budget_verdicts(tb, chk.tracer_tolerance, chk.tolerance_basis)
     sv, sinfo = strength_verdicts(design, out)          # checks.min_safety > 0 only
     V += sv
     if sinfo:

@@ -257,7 +257,7 @@ def test_requirement_driven_spec_fits_its_plate_and_passes_check(tmp_path):
     out = synthesize(load_spec(SPECS / "plate.toml"))
     d = from_dict(out.data)
     hw = d.hardware
-    assert hw.plate_size == (200.0, 200.0) and d.checks.tracer_tolerance == 0.3
+    assert hw.plate_size == (200.0, 200.0) and d.checks.tracer_tolerance == 0.4
     e = envelope(d)
     assert e["plate"]["fits"], e["plate"]
     assert all(k["clearance_mm"] > 0 for k in e["plate"]["keepouts"])
@@ -309,7 +309,7 @@ def test_plate_keys_need_a_plate_and_hold_the_pivots():
 
 def test_unmet_straightness_with_play_names_it_and_by_how_much(tmp_path):
     p = tmp_path / "s.toml"
-    p.write_text((SPECS / "plate.toml").read_text().replace("tolerance = 0.3", "tolerance = 0.1")
+    p.write_text((SPECS / "plate.toml").read_text().replace("tolerance = 0.4", "tolerance = 0.1")
                  .replace("starts = 3", "starts = 1"))
     with pytest.raises(RequirementFailed) as ei:
         synthesize(load_spec(p))
