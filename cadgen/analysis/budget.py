@@ -102,11 +102,15 @@ def worst_case_play(design) -> dict[str, float]:
 
 
 def _sample_play(design, rng: np.random.Generator, n: int) -> dict[str, np.ndarray]:
-    """{joint: (n,) offsets (mm)}: each interface's hole and pin uniform within their zones."""
+    """{joint: (n,) offsets (mm)}: each interface's hole and pin uniform within their zones (an
+    interface without an ISO 286 pair, e.g. a ball bearing: its clearance uniform between its
+    least and largest value)."""
     out: dict[str, np.ndarray] = {}
     for itf in interfaces(design):
         if itf.fit == "clearance":
             c = np.full(n, itf.max_clearance)
+        elif "/" not in itf.fit:   # not an ISO 286 pair (a ball bearing's internal clearance)
+            c = rng.uniform(itf.min_clearance, itf.max_clearance, n)
         else:
             f = fits.fit(itf.fit, itf.nominal)
             hole = rng.uniform(f.hole.min, f.hole.max, n)
