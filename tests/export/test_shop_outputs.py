@@ -205,6 +205,9 @@ def test_two_builds_give_identical_bytes(tmp_path):
     changed = {k for k in a if a[k] != c[k]}
     assert "assembly.step" in changed and "assembly.3mf" in changed
     assert "bom.csv" not in changed and "layout.json" not in changed
+    pdfs = [k for k in a if k.endswith(".pdf")]
+    assert pdfs and all(b"/CreationDate (D:20000101000000" in a[k] for k in pdfs)
+    assert all(b"/CreationDate (D:20231114221320" in c[k] for k in pdfs)
 
 
 @pytest.mark.parametrize("stem", ["hoeken", "cardan"])
