@@ -80,8 +80,11 @@ def test_worst_case_budget_equals_brute_force_displaced_loop(stem):
 
 def test_mean_play_is_not_the_worst_case():
     """The issue's numbers: the Hoeken budget at mid-zone fits was 2 x 0.091 mm; at least
-    material it is 2 x 0.156 mm (ISO 286 H7/g6 on 4 and 6 mm)."""
-    d = load_design(ROOT / "designs" / "hoeken.toml")
+    material it is 2 x 0.156 mm (ISO 286 H7/g6 on 4 and 6 mm). That was the model of the issue:
+    every bore on hardware.fit (hardware.joint = "plain", the shaft in a plain bore); the machine
+    elements press the ground pin into the base and run the shaft in a ball bearing."""
+    d = load_design(ROOT / "designs" / "hoeken.toml",
+                    {"hardware.joint": "plain", "hardware.shaft_support": "plain"})
     tb = tracer_budget(d, samples=100, mc_samples=50)
     assert tb["normal_max_mm"] == pytest.approx(0.156, abs=5e-4)
     v = budget_verdicts(tb, 0.4)
@@ -112,7 +115,10 @@ def test_transition_fit_on_turning_joints_fails_at_maximum_material():
     V = {v.subject: v for v in fit_verdicts(interfaces(d))}
     assert not V["A|crank"].passed and V["A|crank"].value == pytest.approx(-0.009, abs=1e-9)
     assert "joint A" in V["A|crank"].message and "crank" in V["A|crank"].message
-    assert not V["B0|base"].passed and not V["A0|crank"].passed
+    assert not V["B0|walker"].passed
+    # held, not turning: the ground pin pressed into the base (hardware.fixed_fit) and the keyed
+    # hub (hardware.hub_fit) keep their own fits; the shaft runs in the bearing
+    assert V["B0|base"].passed and V["A0|crank"].passed and V["A0|base"].passed
     assert V["T|coupler"].passed                    # the stylus is held, not turning
     ok = {v.subject: v for v in fit_verdicts(interfaces(load_design(ROOT / "designs" / "hoeken.toml")))}
     assert all(v.passed for v in ok.values())

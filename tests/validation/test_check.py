@@ -342,8 +342,9 @@ def test_tracer_budget_linear_against_sampling():
     # the worst case adds the dimensions' corners (a wider path) to the clearances' play
     assert tb["budget_mm"] >= tb["clearance_worst_case_mm"]
     # zero play: zero displacement
-    d0 = load_design(ROOT / "designs" / "hoeken.toml", {"hardware.fit": "clearance",
-                                                        "hardware.hole_clearance": 0.0})
+    d0 = load_design(ROOT / "designs" / "hoeken.toml", {
+        "hardware.fit": "clearance", "hardware.fixed_fit": "clearance", "hardware.hub_fit": "clearance",
+        "hardware.hole_clearance": 0.0, "hardware.shaft_support": "plain"})
     assert tracer_budget(d0, samples=100)["normal_max_mm"] == pytest.approx(0.0, abs=1e-9)
 
 
