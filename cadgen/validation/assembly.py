@@ -31,8 +31,17 @@ from .bodies import Body, Pair
 __all__ = ["Assembly", "assemble", "assembly_transforms", "part_meshes", "mesh_tolerance", "alias_body",
            "poses_of", "motion_pairs", "pin_bores", "coaxial_hole", "REVOLVED"]
 
-#: part specs that are surfaces of revolution about their own z axis (pins, shafts, spacers)
+#: part specs that are surfaces of revolution about their own z axis (pins, shafts, spacers),
+#: unless a machined feature breaks the symmetry (:func:`is_revolved`)
 REVOLVED = (PinSpec, SpacerSpec)
+
+
+def is_revolved(spec) -> bool:
+    """True for a surface of revolution about its own z axis: spacers, and pins without a keyseat
+    or a flat (ring grooves are turned, so they keep the symmetry)."""
+    if isinstance(spec, PinSpec):
+        return not (spec.keyseat or spec.flat)
+    return isinstance(spec, REVOLVED)
 
 
 @dataclass
@@ -53,7 +62,7 @@ class Assembly:
 
     @property
     def revolved(self) -> set[str]:
-        return {n for n, p in self.lay.parts.items() if isinstance(p.spec, REVOLVED)}
+        return {n for n, p in self.lay.parts.items() if is_revolved(p.spec)}
 
 
 def mesh_tolerance(design) -> float:
