@@ -34,12 +34,15 @@ MIN_POSES = 1441
 class Body:
     """One part's plan shape over the poses: the convex hull of circles around ``centres``
     (P poses x k centres, complex, linkage frame), of ``radius`` (one for all, or one per
-    centre). ``moving`` False: a fixed part."""
+    centre). ``moving`` False: a fixed part. ``fixing``: a part of the base's own fixing (its
+    mounting screws at the plate's corners), placed by the plate, not by the linkage: it counts
+    for the keep-outs, not for the plate the linkage needs."""
 
     name: str
     centres: np.ndarray
     radius: float | tuple
     moving: bool = True
+    fixing: bool = False
 
     @property
     def radii(self) -> np.ndarray:
@@ -50,9 +53,66 @@ class Body:
         return float(np.max(self.radii))
 
 
-def fourbar_bodies(fb, th: np.ndarray, hw) -> list[Body]:
-    """The four-bar's parts (crank, walker, coupler; the fixed pivots' bosses) at crank angles
-    ``th`` (rad) with the radii of the hardware table ``hw``."""
+def _stack_radius(design, joint: str) -> float:
+    """Plan radius (mm) of everything revolved about a joint's axis besides the links: its
+    spacers and washers (``max(hardware.spacer_diameter, bore + 2 min_wall)``), its DIN 471
+    rings (the diameter d4 a fitted ring sweeps), at the input also the hub collar, the shaft's
+    ring under the base and the ball bearing in the base (outside diameter D)."""
+    from ..design.tables import fitted
+    from ..standards import elements as el
+    hw = design.hardware
+    inp = joint in ("A0", "O")
+    nominal = hw.shaft_diameter if inp else hw.pin_diameter
+    bore_d, pin_d = fitted(hw, nominal)
+    r = max(pin_d / 2, max(hw.spacer_diameter, bore_d + 2 * hw.min_wall) / 2)
+    if inp or hw.joint == "pin_ring":
+        r = max(r, el.ring_groove(nominal).d4 / 2)
+    if inp:
+        r = max(r, hw.hub_diameter / 2)
+        if hw.shaft_support == "bearing":
+            r = max(r, el.ball_bearing(hw.shaft_diameter, hw.base_thickness).D / 2)
+    return r
+
+
+def mount_points(design) -> list[complex]:
+    """The base's mounting holes (linkage frame), as the layout puts them: the corner centres of
+    the set plate (inset by ``hardware.base_margin``), else of the base around the pivots."""
+    hw = design.hardware
+    R = hw.base_margin
+    if hw.plate_size[0] > 0:
+        w, h = hw.plate_size
+        back = _rot(-math.radians(hw.plate_angle_deg))
+        o = complex(*hw.plate_origin)
+        return [back * (complex(x, y) - o) for x, y in ((R, R), (w - R, R), (w - R, h - R), (R, h - R))]
+    if design.kind == "fourbar":
+        m = max(hw.hub_diameter, hw.boss_diameter, hw.spacer_diameter) / 2 + R
+        x0, y0, x1, y1 = -m, -m, design.linkage.ground + m, m
+    else:
+        m = _flange_radius(design)
+        x0, y0, x1, y1 = -m, -m, m, m
+    return [complex(x0, y0), complex(x1, y0), complex(x1, y1), complex(x0, y1)]
+
+
+def _flange_radius(design) -> float:
+    from ..design import gear_pair
+    g = design.gears
+    return gear_pair(design.linkage, g).ring.root_radius + g.rim_thickness + g.flange_width
+
+
+def fixing_bodies(design) -> list[Body]:
+    """The base's mounting screws (ISO 4762 heads, ``hardware.mount_screw``, on the base's top
+    face at its corner holes): placed by the plate, not by the linkage."""
+    from ..standards import elements as el
+    hw = design.hardware
+    dk = el.screw_head(hw.mount_screw, "hardware.mount_screw").dk
+    return [Body(f"mount_screw_{i + 1}", np.array([[z]], complex), dk / 2, moving=False, fixing=True)
+            for i, z in enumerate(mount_points(design))]
+
+
+def fourbar_bodies(fb, th: np.ndarray, hw, design=None) -> list[Body]:
+    """The four-bar's parts (crank, walker, coupler; the pin stacks at the joints) at crank
+    angles ``th`` (rad) with the radii of the hardware table ``hw`` (the stacks' spacers, rings,
+    hub and bearing from ``design`` when given, else the spacer, hub and boss radii)."""
     m = fb.motion(th)
     A, B, T = m.A, m.B, m.tracer.position
     Rb, Rh = hw.boss_diameter / 2, hw.hub_diameter / 2
@@ -60,17 +120,27 @@ def fourbar_bodies(fb, th: np.ndarray, hw) -> list[Body]:
     A0 = np.zeros_like(A)
     B0 = np.full_like(A, complex(fb.ground, 0.0))
     cpl = [A, B] + ([T] if fb.tracer not in ((0.0, 0.0), (fb.coupler, 0.0)) else [])
-    return [Body("crank", np.stack([A0, A], axis=1), (Rh, Rb)),
-            Body("walker", np.stack([B0, B], axis=1), Rb),
-            Body("coupler", np.stack(cpl, axis=1), Rb),
-            Body("pivots", np.stack([A0[:1], B0[:1]], axis=1), max(Rh, Rb, Rs), moving=False)]
+    rj = ({j: _stack_radius(design, j) for j in ("A0", "B0", "A", "B")} if design is not None
+          else {"A0": max(Rh, Rs), "B0": max(Rb, Rs), "A": Rs, "B": Rs})
+    out = [Body("crank", np.stack([A0, A], axis=1), (Rh, Rb)),
+           Body("walker", np.stack([B0, B], axis=1), Rb),
+           Body("coupler", np.stack(cpl, axis=1), Rb),
+           Body("pivots", np.stack([A0[:1], B0[:1]], axis=1), (max(Rh, rj["A0"]), max(Rb, rj["B0"])),
+                moving=False),
+           Body("stack_A", A[:, None], rj["A"]), Body("stack_B", B[:, None], rj["B"])]
+    return out
 
 
 def cardan_bodies(design, th: np.ndarray) -> list[Body]:
     """The Cardan pair's parts: carrier (hub at O, boss at the planet centre), planet (tip
-    circle) and tracer plate (planet centre to tracer); the ring as a fixed disc out to its
-    flange (root radius + rim + flange width, the layout's R_fl)."""
+    circle), tracer plate (planet centre to tracer; its hub as the layout sizes it, the plate
+    screws clear of the planet pin's ring) and the plate screws' heads (a circle about the
+    planet centre through their far side); the pin stacks at O and at the planet pin; the ring
+    as a fixed disc out to its flange (root radius + rim + flange width, the layout's R_fl);
+    the flange bolts with their washers, nuts and spacers on the bolt circle."""
     from ..design import gear_pair
+    from ..design.tables import fitted
+    from ..standards import elements as el
     lk, hw, g = design.linkage, design.hardware, design.gears
     cp = design.mechanism()
     pair = gear_pair(lk, g)
@@ -78,18 +148,41 @@ def cardan_bodies(design, th: np.ndarray) -> list[Body]:
     T = np.asarray(cp.tracer_path(th))
     T = T if np.iscomplexobj(T) else T[..., 0] + 1j * T[..., 1]
     tip = pair.planet.tip_radius
-    R_fl = pair.ring.root_radius + g.rim_thickness + g.flange_width
+    R_fl = _flange_radius(design)
     Rb, Rh = hw.boss_diameter / 2, hw.hub_diameter / 2
-    out = [Body("carrier", np.stack([np.zeros_like(C), C], axis=1), (Rh, Rb)),
+    O = np.zeros_like(C)
+    out = [Body("carrier", np.stack([O, C], axis=1), (Rh, Rb)),
            Body("planet", C[:, None], tip)]
-    # the tracer plate's hub around the planet pin carries the two plate screws (as the layout)
-    from ..design import bore
-    rs = bore(hw) / 2 + hw.min_wall + hw.plate_screw_diameter / 2
-    R_hub = max(rs + hw.plate_screw_diameter / 2 + hw.min_wall, Rb)
+    # the tracer plate's hub around the planet pin carries the two plate screws, as the layout
+    # places them: clear of the planet pin's retaining ring (or spacer) by their heads
+    bore_d = fitted(hw, hw.pin_diameter)[0]
+    screw = hw.plate_screw_diameter
+    head = el.screw_head(hw.plate_screw, "hardware.plate_screw")
+    rs = bore_d / 2 + hw.min_wall + screw / 2
+    r_ring = (el.ring_groove(hw.pin_diameter).d4 / 2 if hw.joint == "pin_ring"
+              else hw.spacer_diameter / 2)
+    rs = max(rs, r_ring + head.dk / 2 + design.checks.min_clearance + 2 * design.checks.mesh_linear)
+    R_hub = max(rs + screw / 2 + hw.min_wall, Rb)
     out.append(Body("tracer_plate", np.stack([C, T], axis=1), (R_hub, Rb)))
+    out.append(Body("plate_screws", C[:, None], rs + head.dk / 2))
+    out.append(Body("stack_A", C[:, None], _stack_radius(design, "A")))
+    out.append(Body("stack_O", np.zeros((1, 1), complex), _stack_radius(design, "O"), moving=False))
     out.append(Body("ring", np.zeros((1, 1), complex), R_fl, moving=False))
+    # the flange bolts: head (ISO 4762), washer (ISO 7089 d2) and nut (ISO 4032, across
+    # corners s / cos 30 deg) under the base, the spacer between base and flange
+    nb = g.bolt_count
+    if nb > 0:
+        r_bc = pair.ring.root_radius + g.rim_thickness + g.flange_width / 2
+        ph = math.radians(180.0 / nb)
+        bc = [r_bc * np.exp(1j * (ph + 2 * math.pi * i / nb)) for i in range(nb)]
+        _, s_nut = el.nut(hw.ring_bolt, "hardware.ring_bolt")
+        r_b = max(el.screw_head(hw.ring_bolt, "hardware.ring_bolt").dk / 2,
+                  el.washer(hw.ring_bolt, "hardware.ring_bolt")[1] / 2,
+                  s_nut / math.cos(math.pi / 6) / 2,
+                  (g.bolt_hole_diameter + 2 * hw.min_wall) / 2)
+        out += [Body(f"ring_bolt_{i + 1}", np.array([[z]], complex), r_b, moving=False)
+                for i, z in enumerate(bc)]
     return out
-
 
 def bodies(design, samples: int | None = None) -> tuple[list[Body], float]:
     """The design's parts over the motion they make and the between-samples bound (mm): the
@@ -102,10 +195,10 @@ def bodies(design, samples: int | None = None) -> tuple[list[Body], float]:
         hi = lo + 2 * math.pi
     th = np.linspace(lo, hi, n)
     if design.kind == "fourbar":
-        bs = fourbar_bodies(design.mechanism(), th, design.hardware)
+        bs = fourbar_bodies(design.mechanism(), th, design.hardware, design)
     else:
         bs = cardan_bodies(design, th)
-    return bs, step_bound(bs)
+    return bs + fixing_bodies(design), step_bound(bs)
 
 
 def step_bound(bs: list[Body]) -> float:
@@ -210,7 +303,7 @@ def plate_fit(bs: list[Body], pad: float, plate) -> dict:
     clearances (after the bound). ``fits`` when every slack and clearance is >= 0."""
     ang = math.radians(plate["angle_deg"])
     o = complex(*plate["origin"])
-    x0, y0, x1, y1 = union_box(box_of(b, ang, o) for b in bs)
+    x0, y0, x1, y1 = union_box(box_of(b, ang, o) for b in bs if not b.fixing)
     m = plate["margin"] + pad
     slack = {"left": x0 - m, "bottom": y0 - m, "right": plate["width"] - m - x1,
              "top": plate["height"] - m - y1}
@@ -227,14 +320,15 @@ def envelope(design, samples: int | None = None) -> dict:
     (``hardware.plate_size``) how they sit on it. Plain data (mm)."""
     hw = design.hardware
     bs, pad = bodies(design, samples)
-    parts = {b.name: {"box_mm": list(box_of(b)), "moving": b.moving} for b in bs}
+    parts = {b.name: {"box_mm": list(box_of(b)), "moving": b.moving, "fixing": b.fixing}
+             for b in bs}
     ang = math.radians(hw.plate_angle_deg)
-    ub = union_box(box_of(b, ang) for b in bs)
+    ub = union_box(box_of(b, ang) for b in bs if not b.fixing)
     m = hw.base_margin + pad
     need = {"width_mm": ub[2] - ub[0] + 2 * m, "height_mm": ub[3] - ub[1] + 2 * m,
             "angle_deg": hw.plate_angle_deg, "margin_mm": hw.base_margin,
             "origin_mm": [m - ub[0], m - ub[1]]}
-    out = {"parts": parts, "union_box_mm": list(union_box(box_of(b) for b in bs)),
+    out = {"parts": parts, "union_box_mm": list(union_box(box_of(b) for b in bs if not b.fixing)),
            "between_samples_mm": pad, "poses": int(bs[0].centres.shape[0]), "plate_needed": need}
     if hw.plate_size[0] > 0:
         plate = {"width": hw.plate_size[0], "height": hw.plate_size[1],
@@ -254,11 +348,13 @@ def place(bs: list[Body], pad: float, *, width: float, height: float, margin: fl
     free translations form a box (every part at least ``margin`` + the bound from each edge);
     with keep-outs a 25 x 25 grid of it is searched for the largest least keep-out clearance.
     Score: the least of the edge slack and the keep-out clearance; the best angle wins (the
-    first on ties). Returns {"fits", "angle_deg", "origin_mm", "score_mm", "needed_mm"
+    first on ties). The base's fixings (``Body.fixing``, its corner screws) do not move with the
+    placement and are left out (synthesis checks the keep-outs against them). Returns {"fits", "angle_deg", "origin_mm", "score_mm", "needed_mm"
     (width, height of the least plate at that angle), "short_mm" (how much wider / higher the
     plate must be; 0 when it fits)}."""
     best = None
     m = margin + pad
+    bs = [b for b in bs if not b.fixing]      # the base's fixings sit where the plate puts them
     for a_deg in angles_deg:
         ang = math.radians(a_deg)
         x0, y0, x1, y1 = union_box(box_of(b, ang) for b in bs)

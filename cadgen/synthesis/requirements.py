@@ -117,6 +117,27 @@ def _angles(spec, design) -> list[float]:
     return first, ([] if o != "any" else [float(a) for a in range(360)])
 
 
+def _corner_screws_clear(spec, design, margin: float) -> None:
+    """The base's mounting screws sit at the plate's corners (inset by the corner radius, the
+    margin) wherever the linkage goes: a keep-out over one of their heads cannot be met by any
+    placement, so it is refused naming the keep-out."""
+    from ..standards import elements as el
+    pl = spec.plate
+    w, h = pl["width"], pl["height"]
+    dk = el.screw_head(design.hardware.mount_screw, "hardware.mount_screw").dk
+    for i, (x0, y0, x1, y1) in enumerate(pl["keepout"]):
+        for cx, cy in ((margin, margin), (w - margin, margin), (w - margin, h - margin),
+                       (margin, h - margin)):
+            gap = math.hypot(max(x0 - cx, 0.0, cx - x1), max(y0 - cy, 0.0, cy - y1)) - dk / 2
+            if gap < 0:
+                raise DesignError(f"synthesis.plate.keepout[{i}]",
+                                  f"{[x0, y0, x1, y1]} covers the base's mounting screw at the "
+                                  f"plate corner ({cx:g}, {cy:g}) mm (hardware.mount_screw "
+                                  f"{design.hardware.mount_screw}, head {dk:g} mm, corner inset "
+                                  f"{margin:g} mm) by {-gap:.3g} mm: keep the keep-out off the "
+                                  f"corner screws")
+
+
 def place_on_plate(spec, design) -> dict:
     """The best placement of the design on the spec's plate (see
     :func:`cadgen.analysis.envelope.place`)."""
@@ -126,6 +147,7 @@ def place_on_plate(spec, design) -> dict:
     if margin <= 0:
         raise DesignError("synthesis.plate.margin", "must be > 0 mm (it is the plate's corner "
                                                     "radius, hardware.base_margin)")
+    _corner_screws_clear(spec, design, margin)
     bs, pad = bodies(design)
     coarse = [dataclasses.replace(b, centres=b.centres[::max(1, len(b.centres) // 180)])
               if b.moving else b for b in bs]
@@ -214,6 +236,7 @@ def _plate_starts(spec, best: Outcome, run_one, progress):
     design = from_dict(_with_tables(spec, best.data))
     margin = design.hardware.base_margin if pl["margin"] is None else pl["margin"]
     bs, pad = bodies(design)
+    bs = [b for b in bs if not b.fixing]    # the corner screws do not move with the linkage
     r = max(b.rmax for b in bs)
     inset = margin + r + pad + 0.5          # 0.5 mm: the footprint sees sampled joints only
     out = []

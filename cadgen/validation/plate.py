@@ -6,9 +6,12 @@ Independent of :mod:`cadgen.analysis.envelope` (which bounds the same from the j
 boss radii): here each part's mesh vertices are projected onto the plane, their 2D convex hull
 (a part's plan is inside it, so clearances from it are lower bounds) is moved by the layout's
 transforms over the check's range of poses (at least :data:`PLATE_POSES` of them) and taken
-into the plate frame. The largest step of any hull
-vertex between two neighbouring poses is taken off every slack and clearance (a between-poses
-bound). Verdict ``plate``: the least of the edge slacks and keep-out clearances >= 0.
+into the plate frame. The largest step of any of a part's hull vertices between two
+neighbouring poses is taken off that part's slacks and clearances (a between-poses bound; 0 for
+a fixed part). Every part but the base is held to the keep-outs; the edges hold every part but
+the base and its mounting screws (:data:`FIXING`: at the plate's corners, inset by the corner
+radius, whatever the placement). Verdict ``plate``: the least of the edge slacks and keep-out
+clearances >= 0.
 
 May import :mod:`cadgen.analysis` (the box-distance kernel), :mod:`.verdicts`, numpy and the
 ground floor; meshes arrive as objects with ``vertices``.
@@ -21,6 +24,10 @@ import numpy as np
 
 from ..analysis.envelope import hull_box_distance
 from .verdicts import Verdict
+
+#: the parts of the base's own fixing (its mounting screws at the plate's corners): held to the
+#: keep-outs, not to the edges (they sit inside the corner radius by construction)
+FIXING = ("mount_screw_",)
 
 #: poses the plate check samples at least (over the check's range): a cheap sweep of hulls,
 #: dense so that the between-poses bound stays small whatever ``--poses`` is
@@ -63,6 +70,7 @@ def plate_verdicts(design, meshes: dict, T: dict, poses_deg: np.ndarray) -> list
     for name, m in meshes.items():
         if name == "base" or name not in T:
             continue
+        fixing = name.startswith(FIXING)
         hull = _hull2d(np.asarray(m.vertices)[:, :2])
         Tn = np.asarray(T[name])                           # (P, 4, 4)
         ok = np.all(np.isfinite(Tn.reshape(len(Tn), -1)), axis=1)
@@ -70,19 +78,18 @@ def plate_verdicts(design, meshes: dict, T: dict, poses_deg: np.ndarray) -> list
         c = (Tn[:, 0, 0, None] * hull.real + Tn[:, 0, 1, None] * hull.imag + Tn[:, 0, 3, None]) + \
             1j * (Tn[:, 1, 0, None] * hull.real + Tn[:, 1, 1, None] * hull.imag + Tn[:, 1, 3, None])
         q = o + rot * c                                    # plate frame, (P, k)
-        if len(q) > 1:
-            pad = max(pad, float(np.max(np.abs(np.diff(q, axis=0)))))
-        for side, v in (("left", q.real.min()), ("bottom", q.imag.min()),
-                        ("right", W - q.real.max()), ("top", H - q.imag.max())):
-            if v < worst[side]:
-                worst[side], where[side] = float(v), name
+        step = float(np.max(np.abs(np.diff(q, axis=0)))) if len(q) > 1 else 0.0
+        pad = max(pad, step)
+        if not fixing:
+            for side, v in (("left", q.real.min()), ("bottom", q.imag.min()),
+                            ("right", W - q.real.max()), ("top", H - q.imag.max())):
+                if v - step < worst[side]:
+                    worst[side], where[side] = float(v - step), name
         for k in keep:
-            d = float(np.min(hull_box_distance(q, tuple(k["keepout"]))))
+            d = float(np.min(hull_box_distance(q, tuple(k["keepout"])))) - step
             if d < k["clearance_mm"]:
                 k["clearance_mm"], k["part"] = d, name
-    slack = {s: v - pad for s, v in worst.items()}
-    for k in keep:
-        k["clearance_mm"] -= pad
+    slack = dict(worst)
     least = min([*slack.values(), *(k["clearance_mm"] for k in keep)])
     ok = least >= 0
     side = min(slack, key=slack.get)

@@ -72,7 +72,7 @@ def test_synth_json_on_failure_names_the_binding_requirement(capsys, tmp_path):
     spec = tmp_path / "s.toml"
     spec.write_text((SPECS / "plate.toml").read_text()
                     .replace("width = 200.0", "width = 100.0").replace("starts = 3", "starts = 1")
-                    .replace("keepout = [[160.0, 0.0, 200.0, 30.0]]", "keepout = []"))
+                    .replace("keepout = [[150.0, 0.0, 180.0, 30.0]]", "keepout = []"))
     rc, out, err = run(capsys, "synth", str(spec), "--json", "--no-progress")
     assert rc == 1 and "synthesis.plate binds" in err
     j = json.loads(out)
