@@ -443,6 +443,33 @@ def test_envelope_against_the_built_meshes(name, tmp_path):
             outer = b <= m + pad if k < 2 else b >= m - pad
             assert outer, (part, k, b, m)
             assert b == pytest.approx(m, abs=pad + 0.05), (part, k, b, m)
+    # every other part's mesh (pins, spacers, rings, hub, bearing, bolts, nuts, washers, screws)
+    # lies inside its own envelope body (mounting and ring bolts by name) or the union of them
+    from cadgen.analysis.envelope import union_box
+    ub = union_box(tuple(p["box_mm"]) for p in e["parts"].values())
+    for part, mesh in asm.meshes.items():
+        if part == "base" or part not in T:
+            continue
+        v = np.c_[np.asarray(mesh.vertices), np.ones(len(mesh.vertices))]
+        xy = np.einsum("pij,vj->pvi", T[part], v)[..., :2]
+        box = e["parts"].get(part, {}).get("box_mm", ub)
+        assert box[0] <= xy[..., 0].min() + pad and box[1] <= xy[..., 1].min() + pad, part
+        assert box[2] >= xy[..., 0].max() - pad and box[3] >= xy[..., 1].max() - pad, part
+
+
+def test_keepout_over_a_corner_mounting_screw_is_refused(tmp_path):
+    """The base's M5 mounting screws sit at the plate's corners inset by the corner radius
+    (12 mm): a box over the corner (188, 12) cannot be cleared by any placement."""
+    from cadgen.standards import elements as el
+    p = tmp_path / "s.toml"
+    p.write_text((SPECS / "plate.toml").read_text()
+                 .replace("keepout = [[150.0, 0.0, 180.0, 30.0]]",
+                          "keepout = [[150.0, 0.0, 185.0, 30.0]]").replace("starts = 3", "starts = 1"))
+    # the head (ISO 4762 M5, dk 8.72 mm) reaches x = 188 - 4.36 = 183.64 < 185
+    assert 200 - 12 - el.screw_head("M5").dk / 2 < 185
+    with pytest.raises(DesignError, match=r"synthesis.plate.keepout\[0\]: .* covers the base's "
+                                          r"mounting screw at the plate corner \(188, 12\) mm"):
+        synthesize(load_spec(p))
 
 
 @pytest.mark.parametrize("extra, where", [
