@@ -12,12 +12,20 @@ largest step of any centre between two neighbouring samples is added to every fi
 between-samples bound (the path between two samples stays within its length, about that step,
 of a sample), so the plate needed and the clearances reported are bounds, not samples.
 
+The machine elements are bodies too, each a circle holding its built mesh (sizes from the
+standards' tables, as the layout takes them): the pin stacks (spacers, DIN 471 rings by the
+diameter d4 they sweep, at the input the hub collar and the bearing's outside diameter), the
+Cardan plate screws' heads, the ring's flange bolts with washer, nut and spacer, and the base's
+mounting screws (``Body.fixing``: at the plate's corners whatever the placement, so held to the
+keep-outs but not counted in the plate the linkage needs or its edge slack).
+
 The plate frame: origin at the plate's lower left corner, x along its width. A linkage point p
 (the linkage frame: crank pivot A0 or gear centre O at 0) sits on the plate at
 ``origin + rot(angle) p`` (``hardware.plate_origin``, ``hardware.plate_angle_deg``).
 
 Knows designs (their hardware radii) and the kinematics; pure numpy. May import
-:mod:`cadgen.design`, :mod:`cadgen.kinematics` and the ground floor; no CAD, no hardware layout.
+:mod:`cadgen.design`, :mod:`cadgen.kinematics`, :mod:`cadgen.standards` (element tables, read
+without bd_warehouse) and the ground floor; no CAD, no hardware layout.
 """
 from __future__ import annotations
 
