@@ -36,7 +36,10 @@ SHAFTS = (6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0, 14.0, 16.0, 19.0, 20.0, 22.0, 24
 #: ISO 54 / DIN 780 series I modules (mm)
 MODULES = (0.5, 0.6, 0.8, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0)
 
-SERIES = {"hardware.pin_diameter": PIN_DIAMETERS, "hardware.link_thickness": THICKNESSES,
+#: hub lengths (mm) that hold each DIN 6885-1 preferred key length with 0.5 mm to either face
+HUB_LENGTHS = tuple(float(x + 1) for x in (6, 8, 10, 12, 14, 16, 18, 20, 22, 25, 28, 32, 36, 40, 45, 50))
+
+SERIES = {"hardware.pin_diameter": PIN_DIAMETERS, "hardware.hub_length": HUB_LENGTHS, "hardware.link_thickness": THICKNESSES,
           "hardware.link_width": WIDTHS, "hardware.shaft_diameter": SHAFTS,
           "linkage.module": MODULES}
 
@@ -44,9 +47,12 @@ SERIES = {"hardware.pin_diameter": PIN_DIAMETERS, "hardware.link_thickness": THI
 def key_of(rating, design) -> str | None:
     """The design key that an element's rating depends on first (None: not sizable here)."""
     e, mode = rating.element, rating.mode
-    if e == "drive connection":
-        return "hardware.shaft_diameter" if rating.limit else None
-    if e == "input shaft":
+    if e in ("drive connection", "drive key"):
+        if not rating.limit:
+            return None
+        # a keyed hub: a longer hub takes a longer key; a D-flat: a bigger shaft
+        return "hardware.hub_length" if design.hardware.drive == "key" else "hardware.shaft_diameter"
+    if e == "input shaft" or e.startswith("bearing "):
         return "hardware.shaft_diameter"
     if e.startswith("pin "):
         if mode in ("shear", "bending"):
@@ -76,7 +82,7 @@ def _set(data, key, v):
 def candidate(base_data: dict, sizes: dict):
     """The design with ``sizes`` (key -> value) and the sizes that follow from them."""
     from ..design.schema import from_dict
-    from ..design.tables import Hardware, fits
+    from ..design.tables import Hardware
     data = copy.deepcopy(base_data)
     for k, v in sizes.items():
         if k == "linkage.module":
@@ -87,17 +93,62 @@ def candidate(base_data: dict, sizes: dict):
                       if k in Hardware.keys()})
     wall = hw0.min_wall
 
-    def bore(d):
-        return d + hw0.hole_clearance if hw0.fit == "clearance" else fits.fit(hw0.fit, d).hole.upper
     try:
-        b, sb = bore(hw0.pin_diameter), bore(hw0.shaft_diameter)
+        b, sb = _bore(hw0, hw0.pin_diameter), _bore(hw0, hw0.shaft_diameter)
     except ValueError as exc:
         raise DesignError("hardware.fit", str(exc)) from None
     boss = max(hw0.boss_diameter, _half_up(b + 2 * wall), hw0.link_width)
     _set(data, "hardware.boss_diameter", boss)
-    _set(data, "hardware.hub_diameter", max(hw0.hub_diameter, _half_up(sb + 2 * wall)))
+    _set(data, "hardware.hub_diameter", max(hw0.hub_diameter, _half_up(sb + 2 * wall),
+                                            _hub_for_drive(base_data, hw0, sb)))
+    _set(data, "hardware.hub_length", max(hw0.hub_length, _hub_length_for_key(hw0)))
     _set(data, "hardware.spacer_diameter", max(hw0.spacer_diameter, _half_up(b + 2 * 0.5)))
     return from_dict(data)
+
+
+def _screw_wall(hw, sb: float) -> float:
+    """The hub's wall (mm) over the set screw's point: from the keyway's roof (key drive) or
+    the flat (D-flat) to the hub's outside (the set screw's length must fit it)."""
+    from ..hardware.drive import FLAT_SHARE, hub_keyway
+    R = hw.hub_diameter / 2
+    if hw.drive == "key":
+        return R - (sb / 2 + hub_keyway(hw)[1])
+    return R - (hw.shaft_diameter / 2 - round(FLAT_SHARE * hw.shaft_diameter, 1))
+
+
+def _hub_for_drive(base_data: dict, hw, sb: float) -> float:
+    """The least hub diameter that keeps the given design's wall over the set screw (so the
+    same ISO 4026 screw length still fits) around the candidate's larger shaft and keyway."""
+    from ..design.tables import Hardware
+    from ..errors import ParameterError
+    hw_base = Hardware(**{k: v for k, v in base_data.get("hardware", {}).items() if k in Hardware.keys()})
+    try:
+        sb0 = _bore(hw_base, hw_base.shaft_diameter)
+        wall0 = _screw_wall(hw_base, sb0)
+        need = hw.hub_diameter + 2 * max(wall0 - _screw_wall(hw, sb), 0.0)
+    except (ParameterError, ValueError):
+        return hw.hub_diameter        # no key for this shaft: the layout names the key
+    return _half_up(need - 1e-6)
+
+
+def _hub_length_for_key(hw) -> float:
+    """The least hub length that holds the shortest DIN 6885 key of the shaft with the
+    layout's margin at each end (key drive), else the given length."""
+    from ..errors import ParameterError
+    from ..hardware.drive import KEY_MARGIN
+    from ..standards import elements as el
+    if hw.drive != "key":
+        return hw.hub_length
+    try:
+        k = el.parallel_key(hw.shaft_diameter, "hardware.shaft_diameter")
+    except ParameterError:
+        return hw.hub_length
+    return float(el.key_lengths(k.b)[0]) + 2 * KEY_MARGIN
+
+
+def _bore(hw, d):
+    from ..design.tables import fitted
+    return fitted(hw, d)[0]
 
 
 @dataclass(frozen=True)
@@ -144,11 +195,15 @@ def size_design(design, safety: float, *, max_rounds: int = 200) -> SizingResult
     from .result import analyze_loads
     if not (math.isfinite(safety) and safety > 0):
         raise DesignError("--safety", f"must be a number > 0, got {safety}")
-    keys = [k for k in SERIES if not (k == "linkage.module" and design.kind != "cardan")]
+    keys = [k for k in SERIES if not (k == "linkage.module" and design.kind != "cardan")
+            and not (k == "hardware.hub_length" and design.hardware.drive != "key")]
     base = copy.deepcopy(design.data)
     original = {k: _get(base, k) if _get(base, k) is not None else
                 getattr(getattr(design, k.split(".")[0]), k.split(".")[1]) for k in keys}
     idx = {k: 0 for k in keys}
+    if "hardware.hub_length" in idx:     # the hub is never shortened below the design's own
+        idx["hardware.hub_length"] = next((i for i, x in enumerate(HUB_LENGTHS)
+                                           if x >= design.hardware.hub_length - 1e-9), len(HUB_LENGTHS) - 1)
     if design.kind == "cardan":   # modules that keep the pitch radius with an even tooth count
         R2 = design.linkage.module * design.linkage.ring_teeth
         mods = tuple(m for m in MODULES if abs(R2 / m - round(R2 / m)) < 1e-9 and round(R2 / m) % 2 == 0)

@@ -17,12 +17,10 @@ peak and where, and the static and the fatigue safety against the materials tabl
   Materials fig. A18-5: sigma = 6 M D / ((D^3 - d^3) t), K_t = 1 for d/D < 0.5); Euler
   buckling of two-joint links in compression (pinned-pinned, the least second moment);
 - gear teeth (Cardan): root bending and contact (:mod:`.teeth`);
-- the input shaft: torsion and bending at the base plate's top face (the bearing taken as a
-  clamp there: a bound), von Mises for the static safety, Goodman for fatigue with rotating
-  bending (fully reversed) and the torque's own mean and amplitude;
-- the drive connection: the torque capacity ``drive.torque_capacity_Nm`` of the layout (the
-  machine-element work writes it), else 0: a plain shaft in a fitted bore transmits no torque
-  we can rate, and the verdict says so.
+- the input shaft, the key, set screw, ball bearing and DIN 471 rings: :mod:`.machine`;
+- a pin's DIN 471 groove inside its bending span (between the two members' mid-planes) makes
+  the bending section the groove's (least diameter, K_t 5.0 for fatigue); grooves outside it
+  carry no moment (the note says which).
 
 Fatigue safety with the load direction turning relative to the part (pins, lugs) is taken
 fully reversed at the peak (a bound); steels' endurance limit gets the Marin surface
@@ -140,11 +138,24 @@ def pin_ratings(cx: Context, joint: str, pin: str, force, members: tuple[str, st
         (z1, t1), (z2, t2) = cx.z_mid(members[0]), cx.z_mid(members[1])
         arm = abs(z1 - z2)
     M = F * arm
-    sig = 32 * M / (math.pi * d ** 3)
+    # a DIN 471 groove inside the bending span (between the members' mid-planes) is the pin's
+    # critical section: its least diameter and the groove's K_t 5.0 (Shigley table 7-1)
+    notch, d_b, kt = "", d, 1.0
+    p_pin = cx.lay.parts.get(pin)
+    if p_pin is not None and len(members) == 2 and getattr(p_pin.spec, "grooves", ()):
+        lo, hi = sorted((cx.z_mid(members[0])[0], cx.z_mid(members[1])[0]))
+        inside = [g for g in p_pin.spec.grooves if lo < p_pin.z + g[0] + g[1] / 2 < hi]
+        if inside:
+            from ..standards.elements import ring_groove
+            g = ring_groove(d, "hardware.pin_diameter")
+            notch, d_b, kt = f"; at the ring groove (d {g.d2 + g.d2_lo:.4g} mm, K_t 5)", g.d2 + g.d2_lo, 5.0
+        else:
+            notch = "; its ring grooves lie outside the bending span (no moment there)"
+    sig = 32 * M / (math.pi * d_b ** 3)
     out.append(Rating(element=f"pin {joint}", part=pin, mode="bending", value=sig, unit="MPa", at_deg=at,
                       limit=pm.yield_MPa, static_safety=_safe(pm.yield_MPa, sig),
-                      fatigue_safety=_safe(pm.fatigue_MPa * marin(pm, d), sig),
-                      note=f"M = F x {arm:.3g} mm (cantilever bound)"))
+                      fatigue_safety=_safe(pm.fatigue_MPa * marin(pm, d), kt * sig),
+                      note=f"M = F x {arm:.3g} mm (cantilever bound){notch}"))
     w_rel = np.abs(cx.ks.relative_rates.get(joint, np.zeros_like(th)))
     for mem in members:
         t = cx.lay.parts[mem].height
@@ -210,43 +221,6 @@ def plate_bending(cx: Context, part: str, at_name: str, M, D: float, d: float, t
                   note=f"net section of the {D:.3g} mm boss at the {d:.3g} mm bore")
 
 
-def shaft_ratings(cx: Context, F_shaft, torque, arm: float, d: float) -> list[Rating]:
-    pm = cx.pin
-    drive = cx.lay.extra.get("drive", {}) if isinstance(cx.lay.extra.get("drive"), dict) else {}
-    kt_b, kt_t = float(drive.get("kt_bending", 1.0)), float(drive.get("kt_torsion", 1.0))
-    T = np.asarray(torque, float) * 1000.0            # N mm
-    M = np.abs(F_shaft) * arm
-    sig = 32 * M / (math.pi * d ** 3)
-    tau = 16 * T / (math.pi * d ** 3)
-    vm = np.sqrt(sig ** 2 + 3 * tau ** 2)
-    s, at = _peak(cx.th, vm)
-    sa = kt_b * np.nanmax(sig)
-    ta = kt_t * (np.nanmax(tau) - np.nanmin(tau)) / 2
-    tm = kt_t * abs(np.nanmax(tau) + np.nanmin(tau)) / 2
-    Se = pm.fatigue_MPa * marin(pm, d)
-    amp = math.sqrt(sa ** 2 + 3 * ta ** 2)
-    mean = math.sqrt(3) * tm
-    inv = amp / Se + mean / pm.tensile_MPa
-    out = [Rating(element="input shaft", part="shaft", mode="torsion + bending", value=s, unit="MPa",
-                  at_deg=at, limit=pm.yield_MPa, static_safety=_safe(pm.yield_MPa, s),
-                  fatigue_safety=math.inf if inv <= 0 else 1 / inv, series=vm,
-                  note=f"bending arm {arm:.3g} mm from the base plate's top face; K_t {kt_b:g} / {kt_t:g}"
-                       + ("" if drive else " (plain shaft)"))]
-    cap = drive.get("torque_capacity_Nm")
-    Tk, at_t = _peak(cx.th, torque)
-    if cap is None:
-        out.append(Rating(element="drive connection", part="shaft", mode="torque capacity", value=Tk,
-                          unit="N m", at_deg=at_t, limit=0.0, static_safety=0.0 if Tk > 0 else math.inf,
-                          fatigue_safety=None,
-                          note="a plain shaft in a fitted bore: a fit alone transmits no torque that "
-                               "can be rated (needs a key, set screw or cross pin)"))
-    else:
-        out.append(Rating(element="drive connection", part="shaft", mode="torque capacity", value=Tk,
-                          unit="N m", at_deg=at_t, limit=float(cap), static_safety=_safe(float(cap), Tk),
-                          fatigue_safety=None, note=str(drive.get("kind", ""))))
-    return out
-
-
 def gear_ratings(cx: Context) -> list[Rating]:
     from ..design.tables import gear_pair
     d, ks = cx.design, cx.ks
@@ -291,6 +265,7 @@ def gear_ratings(cx: Context) -> list[Rating]:
 
 def ratings(design, ks) -> list[Rating]:
     """Every element's rating for the loads ``ks`` of ``design``."""
+    from .machine import element_ratings
     cx = Context(design, ks)
     hw, lay = design.hardware, cx.lay
     from ..design.tables import fitted
@@ -328,8 +303,7 @@ def ratings(design, ks) -> list[Rating]:
         MB = np.maximum(np.abs(cross(P["A"] - P["B"], J["A"])), np.abs(cross(T - P["B"], Ftr)))
         out.append(plate_bending(cx, "coupler", "A", MA, Db, bore, t))
         out.append(plate_bending(cx, "coupler", "B", MB, Db, bore, t))
-        z_mid, _ = cx.z_mid("crank")
-        out += shaft_ratings(cx, J["A0"], ks.torque, z_mid, d_shaft)
+        out += element_ratings(cx, "A0", "crank", J["A0"], ks.torque)
     else:
         lk = design.linkage
         out += pin_ratings(cx, "A", "pin_A", J["A"], ("carrier", "planet"), d_pin)
@@ -348,6 +322,5 @@ def ratings(design, ks) -> list[Rating]:
         A = ks.points["A"]
         out += web_ratings(cx, "carrier", 0j, A, -J["A"], r, Dh / 2, w, t)
         out += gear_ratings(cx)
-        z_mid, _ = cx.z_mid("carrier")
-        out += shaft_ratings(cx, J["O"], ks.torque, z_mid, d_shaft)
+        out += element_ratings(cx, "O", "carrier", J["O"], ks.torque)
     return out

@@ -24,11 +24,13 @@ def test_check_carries_strength_verdicts_only_when_asked():
     res = analyze_loads(d, cached_props(d, out))
     assert len(sv) == len(res.verdicts) > 10
     bad = [v for v in sv if not v.passed]
-    # the plain shaft's drive connection is rated 0: it fails, naming part, angle and value
+    # the key's torque capacity (0.96 N m) is short of 1.5 x the 40 N work's torque: it fails,
+    # naming part, angle and value
     assert any(v.subject.startswith("drive connection torque capacity (shaft") for v in bad)
     assert all("at crank" in v.message and v.worst_pose_deg is not None for v in sv)
     assert not rep.passed
-    assert rep.info["strength"]["governs"] == "drive connection torque capacity"
+    least = min(res.ratings, key=lambda r: r.least)
+    assert rep.info["strength"]["governs"] == f"{least.element} {least.mode}"
     # the masses came from the built solids
     assert set(res.mass_source.values()) == {"solid"}
 
@@ -64,8 +66,9 @@ def test_size_reruns_the_geometric_check(tmp_path):
     assert res.check.passed, [f.message for f in res.check.failures()]
     again = load_design(tmp_path / "sized.toml")
     assert again.hardware.pin_diameter == res.sizes["hardware.pin_diameter"]
-    assert not res.passed            # the plain shaft's drive connection is not sized here
-    assert res.unsizable and res.unsizable[0].startswith("drive connection")
+    # the keyed drive is sized too (by the hub length): nothing is left unsized
+    assert res.passed and not res.unsizable
+    assert again.hardware.hub_length == res.sizes["hardware.hub_length"]
 
 
 def test_loads_json_is_byte_identical(capsys, tmp_path):

@@ -56,13 +56,51 @@ def test_pin_and_lug_stresses_by_hand():
 
 
 def test_shaft_torsion_by_hand():
+    """Hoeken at rest, 30 N on the tracer at 180 deg: T = 0.8 N m, |F_A0| = 40 N at the crank's
+    mid-plane, which the 8 mm hub collar lifts to z = layer_gap + collar + t / 2 = 12 mm over
+    the 626 bearing's top face (z = 0, flush with the base's top face: the support)."""
     d = load_design(HOEKEN)
+    hw = d.hardware
     ks = kinetostatics(d, [math.pi], load=LoadCase(speed=0.0, force=complex(30, 0)))
-    sh = _rating(ratings(d, ks), "input shaft", "torsion + bending")
-    tau = 16 * 800 / (math.pi * 6 ** 3)           # T = 0.8 N m
-    z = d.hardware.layer_gap + d.hardware.link_thickness / 2     # crank mid-plane above the base
-    sig = 32 * 40 * z / (math.pi * 6 ** 3)        # |F_A0| = 40 N
+    rs = ratings(d, ks)
+    tau = 16 * 800 / (math.pi * 6 ** 3)
+    z = hw.layer_gap + (hw.hub_length - hw.link_thickness) + hw.link_thickness / 2
+    assert z == 12.0
+    sig = 32 * 40 * z / (math.pi * 6 ** 3)
+    sh = _rating(rs, "input shaft", "torsion + bending")
     assert sh.value == pytest.approx(math.hypot(sig, math.sqrt(3) * tau), rel=1e-12)
+    # the keyseat: DIN 6885 2x2x10 centred in the 12 mm hub, its lower end 1 mm above the hub's
+    # bottom face (z = 2 + 1 = 3): arm 9 mm; fatigue with K_t 2.14 / K_ts 3.0 (Shigley table 7-1)
+    ks_ = _rating(rs, "input shaft", "keyseat")
+    sig_k = 32 * 40 * 9 / (math.pi * 6 ** 3)
+    assert ks_.value == pytest.approx(math.hypot(sig_k, math.sqrt(3) * tau), rel=1e-12)
+    pm = material(hw.pin_material, "k")
+    from cadgen.loads.strength import marin
+    Se = pm.fatigue_MPa * marin(pm, 6.0)
+    # one pose: tau has no amplitude, its mean is tau; the bending is fully reversed
+    inv = 2.14 * sig_k / Se + math.sqrt(3) * 3.0 * tau / pm.tensile_MPa
+    assert ks_.fatigue_safety == pytest.approx(1 / inv, rel=1e-12)
+    # the DIN 471 6x0.7 groove under the base, beyond the support: torsion only, at the least
+    # groove diameter d2 + d2_lo = 5.7 - 0.048 (DIN 471 table)
+    gr = _rating(rs, "input shaft", "ring groove")
+    dg = 5.7 - 0.048
+    assert gr.value == pytest.approx(math.sqrt(3) * 16 * 800 / (math.pi * dg ** 3), rel=1e-12)
+    # the key in shear: F = 2 T / d on b (l - b) = 2 x 8 mm^2
+    key = _rating(rs, "drive key", "shear")
+    assert key.value == pytest.approx(2 * 800 / 6 / (2 * 8), rel=1e-12)
+    # the key's flank: T_cap = p (h - t1) (l - b) d / 2 = 50 x (2 - 1.2) x 8 x 3 N mm
+    cap = _rating(rs, "drive connection", "torque capacity")
+    assert cap.limit == pytest.approx(50 * 0.8 * 8 * 3 / 1000, rel=1e-9)
+    assert cap.static_safety == pytest.approx(cap.limit / 0.8, rel=1e-12)
+    # 626 bearing: C 2.34 kN, C0 0.95 kN (SKF); P = 40 N at one pose
+    b0 = _rating(rs, "bearing A0", "static load")
+    assert b0.static_safety == pytest.approx(950 / 40, rel=1e-12)
+    life = _rating(rs, "bearing A0", "L10 life")
+    rev = (2340 / 40) ** 3 * 1e6
+    assert life.value == pytest.approx(rev / (60 * d.load.crank_speed_rpm), rel=1e-12)
+    assert life.fatigue_safety == pytest.approx((rev / d.load.duty_cycles) ** (1 / 3), rel=1e-12)
+    # pin A's grooves sit outside crank and coupler: no notch at its bending section
+    assert "outside the bending span" in _rating(rs, "pin A", "bending").note
 
 
 def test_fillet_radius_equals_the_builder():
@@ -167,10 +205,14 @@ def test_loads_json_and_no_cad_import():
 
 
 def test_min_safety_fails_naming_part_angle_and_value(capsys, tmp_path):
-    rc = main(["loads", str(HOEKEN), "--min-safety", "1.5", "-o", str(tmp_path)])
+    # the keyed drive (DIN 6885 2x2x10, p = 50 N/mm^2 on the hub flank) holds
+    # T = 50 (2 - 1.2) (10 - 2) 6 / 2 = 960 N mm; a 40 N work force asks more than 0.96 / 1.5
+    rc = main(["loads", str(HOEKEN), "--min-safety", "1.5", "--set", "load.work_force=40",
+               "-o", str(tmp_path)])
     out, err = capsys.readouterr()
     assert rc == 1
-    assert "FAIL drive connection torque capacity (shaft): static safety 0 < 1.5 at crank" in out
+    line = [x for x in out.splitlines() if "FAIL drive connection torque capacity (shaft): static safety" in x]
+    assert line and "< 1.5 at crank" in line[0] and "limit 0.96)" in line[0]
 
 
 def test_size_command_writes_a_loadable_design(tmp_path, capsys):
@@ -178,9 +220,10 @@ def test_size_command_writes_a_loadable_design(tmp_path, capsys):
     rc = main(["size", str(HOEKEN), "--safety", "2", "-o", str(new), "--no-check",
                "--set", "load.work_force=40"])
     out = capsys.readouterr().out
-    assert rc == 1                         # the plain shaft's drive cannot be sized here
-    assert "not sized here: drive connection" in out and "governs:" in out
+    assert rc == 0, out                    # the keyed drive is sized by the hub (key) length
+    assert "not sized here" not in out and "governs:" in out
     d = load_design(new)
+    assert d.hardware.hub_length in SERIES["hardware.hub_length"]
     assert d.hardware.pin_diameter in SERIES["hardware.pin_diameter"]
     assert d.load.work_force == 40.0
     assert new.read_text().startswith("# sized by cadgen size for a least safety 2")
