@@ -25,7 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..hardware.specs import GearSpec, PinSpec, PlateSpec, SpacerSpec, outline_polygon
+from ..hardware.specs import (GearSpec, HubSpec, KeySpec, PinSpec, PlateSpec, SpacerSpec, StandardSpec,
+                             outline_polygon)
 
 #: which body a part at a joint rides on, per linkage kind (None: fixed)
 JOINT_BODY = {"fourbar": {"A0": "crank", "A": "crank", "B": "walker", "T": "coupler", "B0": None},
@@ -94,6 +95,12 @@ def estimate(spec, density: float) -> PartMass | None:
         for h in spec.holes:
             a, sx, sy, j = _disc(h.x, h.y, h.d)
             A, Sx, Sy, J0 = A - a, Sx - sx, Sy - sy, J0 - j
+        for (x, y, d, w, t) in spec.keyways:      # the keyway beyond the bore circle, on +x
+            x_in = math.sqrt(max((d / 2) ** 2 - (w / 2) ** 2, 0.0))
+            ln = d / 2 + t - x_in
+            a, xc = w * ln, x + x_in + ln / 2
+            A, Sx, Sy = A - a, Sx - a * xc, Sy - a * y
+            J0 -= a * ((w * w + ln * ln) / 12 + xc * xc + y * y)
         return _from_area(rho * spec.thickness, A, Sx, Sy, J0)
     if isinstance(spec, PinSpec):
         m = rho * math.pi * spec.diameter ** 2 / 4 * spec.length
@@ -116,6 +123,45 @@ def estimate(spec, density: float) -> PartMass | None:
             a, sx, sy, j = _disc(*h)
             A, Sx, Sy, J0 = A - a, Sx - sx, Sy - sy, J0 - j
         return _from_area(rho * k["face_width"], A, Sx, Sy, J0)
+    if isinstance(spec, KeySpec):                # h radially from x0, b wide, form A ends
+        area = spec.b * (spec.length - spec.b) + math.pi * spec.b ** 2 / 4
+        m = rho * spec.h * area
+        return PartMass(m, spec.x0 + spec.h / 2, 0.0, m * (spec.h ** 2 + spec.b ** 2) / 12)
+    if isinstance(spec, HubSpec):                # tube minus the keyway and the tapped hole
+        ro, ri = spec.outer_diameter / 2, spec.bore / 2
+        A, Sx, Sy, J0 = (math.pi * (ro * ro - ri * ri), 0.0, 0.0, math.pi * (ro ** 4 - ri ** 4) / 2)
+        cuts = []
+        if spec.keyway:
+            w, t = spec.keyway
+            cuts.append((w * t, ri + t / 2, w, t))
+        if spec.tap_d:       # the radial tapped hole over the wall, as a slot of its width
+            wall = ro - ri - (spec.keyway[1] if spec.keyway else 0.0)
+            cuts.append((math.pi * spec.tap_d ** 2 / 4 * wall / spec.length, ro - wall / 2, spec.tap_d, wall))
+        for a, x, w, t in cuts:
+            A, Sx, J0 = A - a, Sx - a * x, J0 - a * ((w * w + t * t) / 12 + x * x)
+        return _from_area(rho * spec.length, A, Sx, Sy, J0)
+    if isinstance(spec, StandardSpec):
+        return _standard(spec, rho)
+    return None
+
+
+def _standard(spec, rho) -> PartMass | None:
+    """Standard parts from their standard's dimensions: the set screw a rod at its minor
+    diameter (bd_warehouse's simple screws), the bearing's inner ring a tube from the bore to
+    its shoulder d1. DIN 471 rings (their lugs and taper: an annulus estimate was 60 % off the
+    built solid) are left out, as are the fixed screws, nuts and washers."""
+    from ..standards import elements as el
+    k = spec.kind
+    if k == "iso4026":
+        D1 = el.thread_minor(spec.size)
+        m = rho * math.pi * D1 ** 2 / 4 * spec.length
+        return PartMass(m, spec.x0 + spec.length / 2, 0.0, m * (spec.length ** 2 / 12 + D1 ** 2 / 16))
+    if k in ("bearing_inner", "bearing_outer"):
+        t = el.table("single_row_deep_groove_ball_bearing_parameters.csv")[spec.size]
+        d, D, B = float(t["SKT:d"]), float(t["SKT:D"]), float(t["SKT:B"])
+        ri, ro = ((d / 2, float(t["SKT:d1"]) / 2) if k == "bearing_inner" else (float(t["SKT:D1"]) / 2, D / 2))
+        m = rho * math.pi * (ro * ro - ri * ri) * B
+        return PartMass(m, 0.0, 0.0, m * (ro * ro + ri * ri) / 2)
     return None
 
 
