@@ -96,15 +96,14 @@ def estimate(spec, density: float) -> PartMass | None:
             a, sx, sy, j = _disc(h.x, h.y, h.d)
             A, Sx, Sy, J0 = A - a, Sx - sx, Sy - sy, J0 - j
         for (x, y, d, w, t) in spec.keyways:      # the keyway beyond the bore circle, on +x
-            x_in = math.sqrt(max((d / 2) ** 2 - (w / 2) ** 2, 0.0))
-            ln = d / 2 + t - x_in
-            a, xc = w * ln, x + x_in + ln / 2
-            A, Sx, Sy = A - a, Sx - a * xc, Sy - a * y
-            J0 -= a * ((w * w + ln * ln) / 12 + xc * xc + y * y)
+            r = d / 2
+            a, sx, sy, j = _strip(lambda v: _circ(r, v), lambda v: np.full_like(v, r + t), w / 2)
+            # moved from the bore's centre to (x, y): Sx += a x, J0 += 2 (x sx + y sy) + a (x^2 + y^2)
+            A, Sx, Sy = A - a, Sx - (sx + a * x), Sy - (sy + a * y)
+            J0 -= j + 2 * (x * sx + y * sy) + a * (x * x + y * y)
         return _from_area(rho * spec.thickness, A, Sx, Sy, J0)
     if isinstance(spec, PinSpec):
-        m = rho * math.pi * spec.diameter ** 2 / 4 * spec.length
-        return PartMass(m, 0.0, 0.0, m * spec.diameter ** 2 / 8)
+        return _pin(spec, rho)
     if isinstance(spec, SpacerSpec):
         ro, ri = spec.outer_diameter / 2, spec.inner_diameter / 2
         m = rho * math.pi * (ro * ro - ri * ri) * spec.length
@@ -124,25 +123,76 @@ def estimate(spec, density: float) -> PartMass | None:
             A, Sx, Sy, J0 = A - a, Sx - sx, Sy - sy, J0 - j
         return _from_area(rho * k["face_width"], A, Sx, Sy, J0)
     if isinstance(spec, KeySpec):                # h radially from x0, b wide, form A ends
-        area = spec.b * (spec.length - spec.b) + math.pi * spec.b ** 2 / 4
+        b, L = spec.b, spec.length
+        area = b * (L - b) + math.pi * b ** 2 / 4          # the plan (y, z): straight part + 2 half discs
+        iyy = (L - b) * b ** 3 / 12 + math.pi * (b / 2) ** 4 / 4   # integral y^2 over the plan
         m = rho * spec.h * area
-        return PartMass(m, spec.x0 + spec.h / 2, 0.0, m * (spec.h ** 2 + spec.b ** 2) / 12)
+        return PartMass(m, spec.x0 + spec.h / 2, 0.0, rho * spec.h * (area * spec.h ** 2 / 12 + iyy))
     if isinstance(spec, HubSpec):                # tube minus the keyway and the tapped hole
         ro, ri = spec.outer_diameter / 2, spec.bore / 2
         A, Sx, Sy, J0 = (math.pi * (ro * ro - ri * ri), 0.0, 0.0, math.pi * (ro ** 4 - ri ** 4) / 2)
-        cuts = []
-        if spec.keyway:
-            w, t = spec.keyway
-            cuts.append((w * t, ri + t / 2, w, t))
-        if spec.tap_d:       # the radial tapped hole over the wall, as a slot of its width
-            wall = ro - ri - (spec.keyway[1] if spec.keyway else 0.0)
-            cuts.append((math.pi * spec.tap_d ** 2 / 4 * wall / spec.length, ro - wall / 2, spec.tap_d, wall))
-        for a, x, w, t in cuts:
-            A, Sx, J0 = A - a, Sx - a * x, J0 - a * ((w * w + t * t) / 12 + x * x)
+        w, t = spec.keyway if spec.keyway else (0.0, 0.0)
+        if spec.keyway:                           # through the length, beyond the bore circle
+            a, sx, _, j = _strip(lambda v: _circ(ri, v), lambda v: np.minimum(ri + t, _circ(ro, v)), w / 2)
+            A, Sx, J0 = A - a, Sx - sx, J0 - j
+        if spec.tap_d:       # the radial tapped hole (radius rt, along +x at screw_z): its chord
+            rt = spec.tap_d / 2                   # 2 sqrt(rt^2 - y^2) in z at each y, per hub length
+            a, sx, _, j = _strip(lambda v: np.where(np.abs(v) < w / 2, ri + t, _circ(ri, v)),
+                                 lambda v: _circ(ro, v), rt,
+                                 weight=lambda v: 2 * np.sqrt(np.maximum(rt * rt - v * v, 0)) / spec.length)
+            A, Sx, J0 = A - a, Sx - sx, J0 - j
         return _from_area(rho * spec.length, A, Sx, Sy, J0)
     if isinstance(spec, StandardSpec):
         return _standard(spec, rho)
     return None
+
+
+def _circ(r, y):
+    """x of the circle of radius r (centre 0) at height y (0 beyond it)."""
+    return np.sqrt(np.maximum(r * r - np.asarray(y) ** 2, 0.0))
+
+
+def _strip(x1, x2, half, weight=None, n=20001):
+    """(A, Sx, Sy, J0) of the region x1(y) <= x <= x2(y), |y| <= half (each y's length times
+    ``weight(y)``), by the trapezoid rule in y (exact in x)."""
+    y = np.linspace(-half, half, n)
+    a, b = x1(y), x2(y)
+    b = np.maximum(a, b)
+    wt = np.ones_like(y) if weight is None else weight(y)
+    L = (b - a) * wt
+    f = [L, (b * b - a * a) / 2 * wt, y * L, ((b ** 3 - a ** 3) / 3) * wt + y * y * L]
+    return tuple(float(np.trapezoid(v, y)) for v in f)
+
+
+def _pin(spec, rho) -> PartMass:
+    """A turned pin or shaft: the cylinder minus its end chamfers (a c x c cone ring each, as
+    the builder cuts: c = min(chamfer, r / 4, length / 4)), its DIN 471 grooves (annuli), its
+    keyseat (form A: at each y across the width b the slot is l - b + 2 sqrt((b/2)^2 - y^2)
+    long, from r - t1 to the surface) or its D-flat; centroid and Izz in the pin's frame."""
+    r, Lp = spec.diameter / 2, spec.length
+    V = math.pi * r * r * Lp
+    Sx = 0.0
+    J = V * r * r / 2                               # integral (x^2 + y^2) dV
+    c = min(spec.chamfer, 0.25 * r, 0.25 * Lp)
+    if c > 0:                                       # Pappus: the triangle's centroid at r - c/3
+        vc = 2 * (2 * math.pi * (r - c / 3) * c * c / 2)
+        V, J = V - vc, J - vc * (r - c / 3) ** 2    # (its own spread over the c-wide band neglected)
+    for _z0, w, d in spec.grooves:
+        rg = d / 2
+        V, J = V - math.pi * (r * r - rg * rg) * w, J - math.pi * (r ** 4 - rg ** 4) / 2 * w
+    if spec.keyseat:
+        z0, z1, b, t1 = spec.keyseat
+        Lk = z1 - z0
+        a, sx, _, j = _strip(lambda v: np.full_like(v, r - t1), lambda v: _circ(r, v), b / 2,
+                             weight=lambda v: (Lk - b) + 2 * np.sqrt(np.maximum(b * b / 4 - v * v, 0)))
+        V, Sx, J = V - a, Sx - sx, J - j
+    if spec.flat:
+        z0, z1, depth = spec.flat
+        a, sx, _, j = _strip(lambda v: np.full_like(v, r - depth), lambda v: _circ(r, v), r)
+        V, Sx, J = V - a * (z1 - z0), Sx - sx * (z1 - z0), J - j * (z1 - z0)
+    m = rho * V
+    cx = Sx / V
+    return PartMass(m, cx, 0.0, rho * (J - V * cx * cx))
 
 
 def _standard(spec, rho) -> PartMass | None:
@@ -153,9 +203,21 @@ def _standard(spec, rho) -> PartMass | None:
     from ..standards import elements as el
     k = spec.kind
     if k == "iso4026":
-        D1 = el.thread_minor(spec.size)
-        m = rho * math.pi * D1 ** 2 / 4 * spec.length
-        return PartMass(m, spec.x0 + spec.length / 2, 0.0, m * (spec.length ** 2 / 12 + D1 ** 2 / 16))
+        # the core at the minor diameter D1, minus the hexagon socket (across flats s, depth t,
+        # ISO 4026); laid radially: its axis along +x from x0. The socket is where the built
+        # part has it: at x0 (hardware.parts.elements turns the screw's socket end to x0, the
+        # keyway's roof, though its docstring says the point goes there: reported upstream;
+        # the centroid moves 0.38 mm on an M3x3, negligible for the loads)
+        r, L = el.thread_minor(spec.size) / 2, spec.length
+        sk, t = el.set_screw(spec.size)
+        a = sk / math.sqrt(3)                                   # the hexagon's side
+        parts = [(math.pi * r * r * L, spec.x0 + L / 2, L, math.pi * r ** 4 / 4 * L),
+                 (-1.5 * math.sqrt(3) * a * a * t, spec.x0 + t / 2, t, -5 * math.sqrt(3) / 16 * a ** 4 * t)]
+        V = sum(p[0] for p in parts)
+        cx = sum(p[0] * p[1] for p in parts) / V
+        # integral ((x - cx)^2 + y^2) dV: each prism's own length term, its shift, its section
+        J = sum(v * (ln * ln / 12 + (xc - cx) ** 2) + iy for v, xc, ln, iy in parts)
+        return PartMass(rho * V, cx, 0.0, rho * J)
     if k in ("bearing_inner", "bearing_outer"):
         t = el.table("single_row_deep_groove_ball_bearing_parameters.csv")[spec.size]
         d, D, B = float(t["SKT:d"]), float(t["SKT:D"]), float(t["SKT:B"])
@@ -177,9 +239,10 @@ def from_props(props: dict, density: float) -> PartMass | None:
 
 
 def part_density(design, spec) -> float:
-    """The density (g/cm^3) the BOM uses for a part: pins and shafts ``pin_density``, else ``density``."""
+    """The density (g/cm^3) the BOM uses for a part (:func:`cadgen.export.bom.material_of`):
+    pins, shafts, keys and standard parts ``pin_density``, else ``density``."""
     hw = design.hardware
-    return hw.pin_density if isinstance(spec, PinSpec) else hw.density
+    return hw.pin_density if isinstance(spec, (PinSpec, KeySpec, StandardSpec)) else hw.density
 
 
 def moving_parts(design) -> dict[str, tuple[str, complex]]:

@@ -26,7 +26,9 @@ def test_recorded_inertia_of_a_box_by_hand():
                                        ("cardan", {"plate": 2e-4, "pin": 0.03, "spacer": 1e-3,
                                                    "planet_gear": 0.03})])
 def test_estimate_against_the_built_solids(stem, tol):
-    tol = {**tol, "key": 0.05, "hub": 0.05, "standard": 0.6}
+    # key, hub collar, keyed plates and the pins' keyseat / grooves / chamfers: exact to the
+    # trapezoid rule; bearing rings (bd_warehouse's raceway and corner radii not modelled) 1 %
+    tol = {**tol, "pin": 1e-4, "key": 1e-6, "hub": 1e-5, "standard": 0.01}
     d, res, out = built(stem)
     props = cached_props(d, out)
     est = part_masses(d)
@@ -37,8 +39,7 @@ def test_estimate_against_the_built_solids(stem, tol):
         spec = lay.parts[name].spec
         solid = from_props(props[name], part_density(d, spec))
         assert solid is not None and solid.source == "solid"
-        # a keyed plate (the crank / carrier): the keyway is estimated as a rectangle
-        t = max(tol[spec.family], 1e-3) if getattr(spec, "keyways", ()) else tol[spec.family]
+        t = tol[spec.family]
         seen.add(spec.family)
         assert pm.mass == pytest.approx(solid.mass, rel=t), name
         scale = math.sqrt(solid.izz / solid.mass)          # radius of gyration
