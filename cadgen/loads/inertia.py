@@ -198,8 +198,10 @@ def _pin(spec, rho) -> PartMass:
 def _standard(spec, rho) -> PartMass | None:
     """Standard parts from their standard's dimensions: the set screw a rod at its minor
     diameter (bd_warehouse's simple screws), the bearing's inner ring a tube from the bore to
-    its shoulder d1. DIN 471 rings (their lugs and taper: an annulus estimate was 60 % off the
-    built solid) are left out, as are the fixed screws, nuts and washers."""
+    its shoulder d1 (outer ring: from its shoulder D1 to D), a DIN 471 ring the standard's
+    tabulated weight W (bd_warehouse's ring is an illustrative plan, 1.5 to 1.7 times heavier).
+    ISO 4762 screws (head less socket, shank), ISO 4032 nuts (hexagon less the bore at d) and
+    ISO 7089 washers (annulus) from their tables."""
     from ..standards import elements as el
     k = spec.kind
     if k == "iso4026":
@@ -223,6 +225,39 @@ def _standard(spec, rho) -> PartMass | None:
         d, D, B = float(t["SKT:d"]), float(t["SKT:D"]), float(t["SKT:B"])
         ri, ro = ((d / 2, float(t["SKT:d1"]) / 2) if k == "bearing_inner" else (float(t["SKT:D1"]) / 2, D / 2))
         m = rho * math.pi * (ro * ro - ri * ri) * B
+        return PartMass(m, 0.0, 0.0, m * (ro * ro + ri * ri) / 2)
+    if k == "iso4762":
+        # ISO 4762: the head a cylinder dk x k less its hexagon socket (s, t); the shank at the
+        # thread's minor diameter D1 over the thread length b = min(l, 2 d + 12) (bd_warehouse's
+        # simple screw: the core at D1), the rest at d; about the screw's own axis at ``at``
+        row = el.table("socket_head_cap_parameters.csv")[el.thread_of(spec.size)]
+        dk, kk, sk, t = (float(row[c]) for c in ("iso4762:dk", "iso4762:k", "iso4762:s", "iso4762:t"))
+        d, D1, L = el.thread_major(spec.size), el.thread_minor(spec.size), spec.length
+        b = min(L, 2 * d + 12)
+        a = sk / math.sqrt(3)
+        hexA, hexJ = 1.5 * math.sqrt(3) * a * a, 5 * math.sqrt(3) / 8 * a ** 4
+        V = math.pi * (dk * dk * kk + D1 * D1 * b + d * d * (L - b)) / 4 - hexA * t
+        J = math.pi * (dk ** 4 * kk + D1 ** 4 * b + d ** 4 * (L - b)) / 32 - hexJ * t
+        return PartMass(rho * V, spec.at[0], spec.at[1], rho * J)
+    if k == "iso7089":
+        d1, d2, h = el.washer(spec.size)
+        m = rho * math.pi * (d2 * d2 - d1 * d1) / 4 * h
+        return PartMass(m, spec.at[0], spec.at[1], m * (d1 * d1 + d2 * d2) / 8)
+    if k == "iso4032":
+        # a hexagon prism (across flats s, height m) less the bore at the nominal d
+        # (bd_warehouse's simple nut is bored at d; its corner chamfers are not modelled)
+        mh, sk = el.nut(spec.size)
+        a, D1 = sk / math.sqrt(3), el.thread_major(spec.size)
+        V = (1.5 * math.sqrt(3) * a * a - math.pi * D1 * D1 / 4) * mh
+        J = (5 * math.sqrt(3) / 8 * a ** 4 - math.pi * D1 ** 4 / 32) * mh
+        return PartMass(rho * V, spec.at[0], spec.at[1], rho * J)
+    if k == "din471":
+        # the standard's weight W (kg per 1000 rings, spring steel 7.85 g/cm^3) at the part's
+        # density; its spread an annulus from the groove to the ring's back (width b)
+        row = el.table("din471.csv")[spec.size]
+        m = float(row["W"]) / 1000.0 * (rho * 1e6 / 7.85)
+        ri = (spec.groove_d or float(row["d2"])) / 2
+        ro = ri + float(row["b"])
         return PartMass(m, 0.0, 0.0, m * (ro * ro + ri * ri) / 2)
     return None
 

@@ -27,19 +27,35 @@ def test_recorded_inertia_of_a_box_by_hand():
                                                    "planet_gear": 0.03})])
 def test_estimate_against_the_built_solids(stem, tol):
     # key, hub collar, keyed plates and the pins' keyseat / grooves / chamfers: exact to the
-    # trapezoid rule; bearing rings (bd_warehouse's raceway and corner radii not modelled) 1 %
+    # trapezoid rule; bearing rings (bd_warehouse's raceway and corner radii not modelled),
+    # screws (head fillets), nuts (corner chamfers) 1 %
     tol = {**tol, "pin": 1e-4, "key": 1e-6, "hub": 1e-5, "standard": 0.01}
     d, res, out = built(stem)
     props = cached_props(d, out)
-    est = part_masses(d)
     from cadgen.hardware.layout import layout
+    from cadgen.loads.inertia import estimate
     lay = layout(d)
+    est = part_masses(d)
+    missing = []
+    part_masses(d, None, missing)
+    assert not missing                     # every moving part has a CAD-free estimate
+    # the fixed standard parts too (screws, nuts, washers, the bearing's outer ring)
+    for name, p in lay.parts.items():
+        if name not in est and name in props and estimate(p.spec, part_density(d, p.spec)) is not None:
+            est[name] = estimate(p.spec, part_density(d, p.spec))
     seen = set()
     for name, pm in est.items():
         spec = lay.parts[name].spec
         solid = from_props(props[name], part_density(d, spec))
         assert solid is not None and solid.source == "solid"
         t = tol[spec.family]
+        if getattr(spec, "kind", "") == "din471":
+            # the estimate is DIN 471's tabulated weight W; bd_warehouse's ring plan is drawn
+            # "illustrative" (its docstring) and 1.5-1.7 x heavier: compare the spread only
+            # (radius of gyration from the groove to the ring's back, lugs left out)
+            assert 0.5 < pm.mass / solid.mass < 1.0, name
+            assert pm.izz / pm.mass == pytest.approx(solid.izz / solid.mass, rel=0.15), name
+            continue
         seen.add(spec.family)
         assert pm.mass == pytest.approx(solid.mass, rel=t), name
         scale = math.sqrt(solid.izz / solid.mass)          # radius of gyration
