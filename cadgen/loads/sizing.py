@@ -11,7 +11,10 @@ bigger bores, spacer diameter) are raised with them, never lowered. A Cardan's m
 with its tooth count so that the ring's pitch radius (the stroke) stays. The search is greedy
 (one step per failing element per round): it finds sizes that meet the safety, the smallest
 along each key given the others, not a global optimum. The drive connection is rated by the
-machine-element work: without a rated drive in the layout it cannot be sized here, and the
+layout (``drive.torque_capacity_Nm``): a keyed drive is sized by the hub length (the DIN
+6885-1 key lengths plus 0.5 mm to each face, never below the design's own), a D-flat by the
+shaft; the hub diameter grows to keep the given design's wall over the set screw (so the same
+ISO 4026 length fits the larger shaft's keyway); a plain shaft cannot be sized here, and the
 result says so. Imports the design, the layout and the modules of this stage; no CAD (the
 geometric check of the result is the caller's: ``api.size``).
 """

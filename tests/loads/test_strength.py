@@ -261,3 +261,56 @@ def test_base_pitch_point_on_the_next_flank():
             best = p if best is None or abs(p - tip) < abs(best - tip) else best
     assert abs(best - tip) == pytest.approx(math.pi * 2.0 * math.cos(math.radians(20)), rel=1e-6)
     assert abs(best) == pytest.approx(base_pitch_below_tip(g), rel=1e-6)
+
+
+@pytest.mark.parametrize("shaft", [7.0, 8.0, 9.0, 10.0])
+def test_sizing_a_bigger_shaft_keeps_the_set_screw_wall(shaft):
+    """The sized hub keeps the given design's wall over the set screw: R - (bore / 2 + t2 + 0.05)
+    with DIN 6885-1's hub keyway depth t2 of the new shaft, so the same ISO 4026 M3 length fits
+    and the layout builds (before, the wall fell to 2.95 mm at 8 mm: no M3 length fitted)."""
+    from cadgen.design.tables import fitted
+    from cadgen.hardware.layout import layout
+    d = load_design(HOEKEN)
+    t2 = {6.0: 1.0, 7.0: 1.0, 8.0: 1.0, 9.0: 1.4, 10.0: 1.4}      # DIN 6885-1: 2x2 to d 8, 3x3 to 10
+
+    def wall(hw, sd):
+        return hw.hub_diameter / 2 - (fitted(hw, sd)[0] / 2 + t2[sd] + 0.05)
+    w0 = wall(d.hardware, 6.0)
+    cand = candidate(d.data, {"hardware.shaft_diameter": shaft})
+    assert wall(cand.hardware, shaft) >= w0 - 1e-9
+    assert wall(cand.hardware, shaft) < w0 + 0.5              # raised by the least half mm
+    lay = layout(cand)
+    assert lay.parts["set_screw_A0"].spec.length == lay0_screw_length()
+
+
+def lay0_screw_length():
+    from cadgen.hardware.layout import layout
+    return layout(load_design(HOEKEN)).parts["set_screw_A0"].spec.length
+
+
+def test_pin_groove_inside_the_bending_span_is_the_section():
+    """A DIN 471 groove moved between crank and coupler (mid-planes 12 and 24 mm) becomes pin A's
+    bending section: sigma = 32 F e / (pi d_g^3) at the least groove diameter 3.8 - 0.048 mm
+    (DIN 471, d1 = 4), fatigue with K_t 5; the pin's own grooves (outside) leave it at d."""
+    import dataclasses
+
+    from cadgen.loads.strength import Context, marin, pin_ratings
+    d = load_design(HOEKEN)
+    ks = kinetostatics(d, [math.pi], load=LoadCase(speed=0.0, force=complex(30, 0)))
+    cx = Context(d, ks)
+    F = abs(ks.joints["A"][0])
+    plain = [r for r in pin_ratings(cx, "A", "pin_A", ks.joints["A"], ("crank", "coupler"), 4.0)
+             if r.mode == "bending"][0]
+    assert plain.value == pytest.approx(32 * F * 12 / (math.pi * 4 ** 3), rel=1e-12)
+    p = cx.lay.parts["pin_A"]
+    z_local = 18.0 - p.z                                  # a groove centred at z = 18 (world)
+    spec = dataclasses.replace(p.spec, grooves=((z_local - 0.25, 0.5, 3.776),))
+    # a copy: the cached layout of the design stays as it is
+    cx.lay = dataclasses.replace(cx.lay, parts={**cx.lay.parts, "pin_A": dataclasses.replace(p, spec=spec)})
+    r = [r for r in pin_ratings(cx, "A", "pin_A", ks.joints["A"], ("crank", "coupler"), 4.0)
+         if r.mode == "bending"][0]
+    dg = 3.8 - 0.048
+    sig = 32 * F * 12 / (math.pi * dg ** 3)
+    assert r.value == pytest.approx(sig, rel=1e-12)
+    pm = cx.pin
+    assert r.fatigue_safety == pytest.approx(pm.fatigue_MPa * marin(pm, 4.0) / (5 * sig), rel=1e-12)
