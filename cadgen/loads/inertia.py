@@ -25,7 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..hardware.specs import GearSpec, PinSpec, PlateSpec, SpacerSpec, outline_polygon
+from ..hardware.specs import (GearSpec, HubSpec, KeySpec, PinSpec, PlateSpec, SpacerSpec, StandardSpec,
+                             outline_polygon)
 
 #: which body a part at a joint rides on, per linkage kind (None: fixed)
 JOINT_BODY = {"fourbar": {"A0": "crank", "A": "crank", "B": "walker", "T": "coupler", "B0": None},
@@ -94,10 +95,15 @@ def estimate(spec, density: float) -> PartMass | None:
         for h in spec.holes:
             a, sx, sy, j = _disc(h.x, h.y, h.d)
             A, Sx, Sy, J0 = A - a, Sx - sx, Sy - sy, J0 - j
+        for (x, y, d, w, t) in spec.keyways:      # the keyway beyond the bore circle, on +x
+            r = d / 2
+            a, sx, sy, j = _strip(lambda v: _circ(r, v), lambda v: np.full_like(v, r + t), w / 2)
+            # moved from the bore's centre to (x, y): Sx += a x, J0 += 2 (x sx + y sy) + a (x^2 + y^2)
+            A, Sx, Sy = A - a, Sx - (sx + a * x), Sy - (sy + a * y)
+            J0 -= j + 2 * (x * sx + y * sy) + a * (x * x + y * y)
         return _from_area(rho * spec.thickness, A, Sx, Sy, J0)
     if isinstance(spec, PinSpec):
-        m = rho * math.pi * spec.diameter ** 2 / 4 * spec.length
-        return PartMass(m, 0.0, 0.0, m * spec.diameter ** 2 / 8)
+        return _pin(spec, rho)
     if isinstance(spec, SpacerSpec):
         ro, ri = spec.outer_diameter / 2, spec.inner_diameter / 2
         m = rho * math.pi * (ro * ro - ri * ri) * spec.length
@@ -116,6 +122,143 @@ def estimate(spec, density: float) -> PartMass | None:
             a, sx, sy, j = _disc(*h)
             A, Sx, Sy, J0 = A - a, Sx - sx, Sy - sy, J0 - j
         return _from_area(rho * k["face_width"], A, Sx, Sy, J0)
+    if isinstance(spec, KeySpec):                # h radially from x0, b wide, form A ends
+        b, L = spec.b, spec.length
+        area = b * (L - b) + math.pi * b ** 2 / 4          # the plan (y, z): straight part + 2 half discs
+        iyy = (L - b) * b ** 3 / 12 + math.pi * (b / 2) ** 4 / 4   # integral y^2 over the plan
+        m = rho * spec.h * area
+        return PartMass(m, spec.x0 + spec.h / 2, 0.0, rho * spec.h * (area * spec.h ** 2 / 12 + iyy))
+    if isinstance(spec, HubSpec):                # tube minus the keyway and the tapped hole
+        ro, ri = spec.outer_diameter / 2, spec.bore / 2
+        A, Sx, Sy, J0 = (math.pi * (ro * ro - ri * ri), 0.0, 0.0, math.pi * (ro ** 4 - ri ** 4) / 2)
+        w, t = spec.keyway if spec.keyway else (0.0, 0.0)
+        if spec.keyway:                           # through the length, beyond the bore circle
+            a, sx, _, j = _strip(lambda v: _circ(ri, v), lambda v: np.minimum(ri + t, _circ(ro, v)), w / 2)
+            A, Sx, J0 = A - a, Sx - sx, J0 - j
+        if spec.tap_d:       # the radial tapped hole (radius rt, along +x at screw_z): its chord
+            rt = spec.tap_d / 2                   # 2 sqrt(rt^2 - y^2) in z at each y, per hub length
+            a, sx, _, j = _strip(lambda v: np.where(np.abs(v) < w / 2, ri + t, _circ(ri, v)),
+                                 lambda v: _circ(ro, v), rt,
+                                 weight=lambda v: 2 * np.sqrt(np.maximum(rt * rt - v * v, 0)) / spec.length)
+            A, Sx, J0 = A - a, Sx - sx, J0 - j
+        return _from_area(rho * spec.length, A, Sx, Sy, J0)
+    if isinstance(spec, StandardSpec):
+        return _standard(spec, rho)
+    return None
+
+
+def _circ(r, y):
+    """x of the circle of radius r (centre 0) at height y (0 beyond it)."""
+    return np.sqrt(np.maximum(r * r - np.asarray(y) ** 2, 0.0))
+
+
+def _strip(x1, x2, half, weight=None, n=20001):
+    """(A, Sx, Sy, J0) of the region x1(y) <= x <= x2(y), |y| <= half (each y's length times
+    ``weight(y)``), by the trapezoid rule in y (exact in x)."""
+    y = np.linspace(-half, half, n)
+    a, b = x1(y), x2(y)
+    b = np.maximum(a, b)
+    wt = np.ones_like(y) if weight is None else weight(y)
+    L = (b - a) * wt
+    f = [L, (b * b - a * a) / 2 * wt, y * L, ((b ** 3 - a ** 3) / 3) * wt + y * y * L]
+    return tuple(float(np.trapezoid(v, y)) for v in f)
+
+
+def _pin(spec, rho) -> PartMass:
+    """A turned pin or shaft: the cylinder minus its end chamfers (a c x c cone ring each, as
+    the builder cuts: c = min(chamfer, r / 4, length / 4)), its DIN 471 grooves (annuli), its
+    keyseat (form A: at each y across the width b the slot is l - b + 2 sqrt((b/2)^2 - y^2)
+    long, from r - t1 to the surface) or its D-flat; centroid and Izz in the pin's frame."""
+    r, Lp = spec.diameter / 2, spec.length
+    V = math.pi * r * r * Lp
+    Sx = 0.0
+    J = V * r * r / 2                               # integral (x^2 + y^2) dV
+    c = min(spec.chamfer, 0.25 * r, 0.25 * Lp)
+    if c > 0:                                       # Pappus: the triangle's centroid at r - c/3
+        vc = 2 * (2 * math.pi * (r - c / 3) * c * c / 2)
+        V, J = V - vc, J - vc * (r - c / 3) ** 2    # (its own spread over the c-wide band neglected)
+    for _z0, w, d in spec.grooves:
+        rg = d / 2
+        V, J = V - math.pi * (r * r - rg * rg) * w, J - math.pi * (r ** 4 - rg ** 4) / 2 * w
+    if spec.keyseat:
+        z0, z1, b, t1 = spec.keyseat
+        Lk = z1 - z0
+        a, sx, _, j = _strip(lambda v: np.full_like(v, r - t1), lambda v: _circ(r, v), b / 2,
+                             weight=lambda v: (Lk - b) + 2 * np.sqrt(np.maximum(b * b / 4 - v * v, 0)))
+        V, Sx, J = V - a, Sx - sx, J - j
+    if spec.flat:
+        z0, z1, depth = spec.flat
+        a, sx, _, j = _strip(lambda v: np.full_like(v, r - depth), lambda v: _circ(r, v), r)
+        V, Sx, J = V - a * (z1 - z0), Sx - sx * (z1 - z0), J - j * (z1 - z0)
+    m = rho * V
+    cx = Sx / V
+    return PartMass(m, cx, 0.0, rho * (J - V * cx * cx))
+
+
+def _standard(spec, rho) -> PartMass | None:
+    """Standard parts from their standard's dimensions: the set screw a rod at its minor
+    diameter (bd_warehouse's simple screws), the bearing's inner ring a tube from the bore to
+    its shoulder d1 (outer ring: from its shoulder D1 to D), a DIN 471 ring the standard's
+    tabulated weight W (bd_warehouse's ring is an illustrative plan, 1.5 to 1.7 times heavier).
+    ISO 4762 screws (head less socket, shank), ISO 4032 nuts (hexagon less the bore at d) and
+    ISO 7089 washers (annulus) from their tables."""
+    from ..standards import elements as el
+    k = spec.kind
+    if k == "iso4026":
+        # the core at the minor diameter D1, minus the hexagon socket (across flats s, depth t,
+        # ISO 4026); laid radially: its axis along +x from x0. The socket is where the built
+        # part has it: at x0 (hardware.parts.elements turns the screw's socket end to x0, the
+        # keyway's roof, though its docstring says the point goes there: reported upstream;
+        # the centroid moves 0.38 mm on an M3x3, negligible for the loads)
+        r, L = el.thread_minor(spec.size) / 2, spec.length
+        sk, t = el.set_screw(spec.size)
+        a = sk / math.sqrt(3)                                   # the hexagon's side
+        parts = [(math.pi * r * r * L, spec.x0 + L / 2, L, math.pi * r ** 4 / 4 * L),
+                 (-1.5 * math.sqrt(3) * a * a * t, spec.x0 + t / 2, t, -5 * math.sqrt(3) / 16 * a ** 4 * t)]
+        V = sum(p[0] for p in parts)
+        cx = sum(p[0] * p[1] for p in parts) / V
+        # integral ((x - cx)^2 + y^2) dV: each prism's own length term, its shift, its section
+        J = sum(v * (ln * ln / 12 + (xc - cx) ** 2) + iy for v, xc, ln, iy in parts)
+        return PartMass(rho * V, cx, 0.0, rho * J)
+    if k in ("bearing_inner", "bearing_outer"):
+        t = el.table("single_row_deep_groove_ball_bearing_parameters.csv")[spec.size]
+        d, D, B = float(t["SKT:d"]), float(t["SKT:D"]), float(t["SKT:B"])
+        ri, ro = ((d / 2, float(t["SKT:d1"]) / 2) if k == "bearing_inner" else (float(t["SKT:D1"]) / 2, D / 2))
+        m = rho * math.pi * (ro * ro - ri * ri) * B
+        return PartMass(m, 0.0, 0.0, m * (ro * ro + ri * ri) / 2)
+    if k == "iso4762":
+        # ISO 4762: the head a cylinder dk x k less its hexagon socket (s, t); the shank at the
+        # thread's minor diameter D1 over the thread length b = min(l, 2 d + 12) (bd_warehouse's
+        # simple screw: the core at D1), the rest at d; about the screw's own axis at ``at``
+        row = el.table("socket_head_cap_parameters.csv")[el.thread_of(spec.size)]
+        dk, kk, sk, t = (float(row[c]) for c in ("iso4762:dk", "iso4762:k", "iso4762:s", "iso4762:t"))
+        d, D1, L = el.thread_major(spec.size), el.thread_minor(spec.size), spec.length
+        b = min(L, 2 * d + 12)
+        a = sk / math.sqrt(3)
+        hexA, hexJ = 1.5 * math.sqrt(3) * a * a, 5 * math.sqrt(3) / 8 * a ** 4
+        V = math.pi * (dk * dk * kk + D1 * D1 * b + d * d * (L - b)) / 4 - hexA * t
+        J = math.pi * (dk ** 4 * kk + D1 ** 4 * b + d ** 4 * (L - b)) / 32 - hexJ * t
+        return PartMass(rho * V, spec.at[0], spec.at[1], rho * J)
+    if k == "iso7089":
+        d1, d2, h = el.washer(spec.size)
+        m = rho * math.pi * (d2 * d2 - d1 * d1) / 4 * h
+        return PartMass(m, spec.at[0], spec.at[1], m * (d1 * d1 + d2 * d2) / 8)
+    if k == "iso4032":
+        # a hexagon prism (across flats s, height m) less the bore at the nominal d
+        # (bd_warehouse's simple nut is bored at d; its corner chamfers are not modelled)
+        mh, sk = el.nut(spec.size)
+        a, D1 = sk / math.sqrt(3), el.thread_major(spec.size)
+        V = (1.5 * math.sqrt(3) * a * a - math.pi * D1 * D1 / 4) * mh
+        J = (5 * math.sqrt(3) / 8 * a ** 4 - math.pi * D1 ** 4 / 32) * mh
+        return PartMass(rho * V, spec.at[0], spec.at[1], rho * J)
+    if k == "din471":
+        # the standard's weight W (kg per 1000 rings, spring steel 7.85 g/cm^3) at the part's
+        # density; its spread an annulus from the groove to the ring's back (width b)
+        row = el.table("din471.csv")[spec.size]
+        m = float(row["W"]) / 1000.0 * (rho * 1e6 / 7.85)
+        ri = (spec.groove_d or float(row["d2"])) / 2
+        ro = ri + float(row["b"])
+        return PartMass(m, 0.0, 0.0, m * (ro * ro + ri * ri) / 2)
     return None
 
 
@@ -131,9 +274,10 @@ def from_props(props: dict, density: float) -> PartMass | None:
 
 
 def part_density(design, spec) -> float:
-    """The density (g/cm^3) the BOM uses for a part: pins and shafts ``pin_density``, else ``density``."""
+    """The density (g/cm^3) the BOM uses for a part (:func:`cadgen.export.bom.material_of`):
+    pins, shafts, keys and standard parts ``pin_density``, else ``density``."""
     hw = design.hardware
-    return hw.pin_density if isinstance(spec, PinSpec) else hw.density
+    return hw.pin_density if isinstance(spec, (PinSpec, KeySpec, StandardSpec)) else hw.density
 
 
 def moving_parts(design) -> dict[str, tuple[str, complex]]:
