@@ -155,7 +155,7 @@ def cardan_layout(design) -> Layout:
                                  shaft_r=shaft_d / 2, hub_bore=hub_d)
     seat = ("base", -tb, 0.0)
     if hw.shaft_support == "bearing":
-        seat = add_bearing(B_, design, joint="O")
+        seat = add_bearing(B_, design, joint="O", link="carrier")
     o_members = [seat, ("hub_O", z_car - collar_length(hw), z_car),
                  ("carrier", z_car, z_car + t)]
     f_o = {k_: (v_[0] - o_bottom, v_[1] - o_bottom, *v_[2:]) for k_, v_ in feat.items()}

@@ -142,13 +142,14 @@ def add_shaft_ring(B_, design, *, joint: str, base_bottom: float, bears_on: str 
     return name, (g0, g.m, g.groove_mean)
 
 
-def add_bearing(B_, design, *, joint: str):
+def add_bearing(B_, design, *, joint: str, link: str):
     """The deep groove ball bearing of the shaft, seated in the base flush with its bottom face
     (``hardware.shaft_support = "bearing"``): its outer ring fixed in the base's H7 seat, its inner
     ring on the shaft (rolling elements and cage are not modelled: they stay inside the rings'
-    annulus). The inner ring turns with the shaft; it is a solid of revolution, so the layout
-    places it at the joint without turning it (the check then measures it against the fixed
-    parts once, not at every pose). Returns (the inner ring's part name, z0, z1)."""
+    annulus). The inner ring turns with the shaft, so it rides on the input ``link`` like the
+    shaft: shaft and inner ring keep one relative pose (the keyed shaft is no surface of
+    revolution, so placing the ring at the joint without turning it would make the check
+    certify a 0.2 um seat gap between poses). Returns (the inner ring's part name, z0, z1)."""
     hw = design.hardware
     try:
         b = el.ball_bearing(hw.shaft_diameter, hw.base_thickness, "hardware.shaft_diameter")
@@ -160,7 +161,7 @@ def add_bearing(B_, design, *, joint: str):
     B_.add(outer, "bearing", StandardSpec(kind="bearing_outer", size=b.size, designation=desig),
            -tb, b.B, Placement.fixed(), False, f"ball bearing {b.designation} of the shaft at {joint}: outer ring")
     B_.add(inner, "bearing", StandardSpec(kind="bearing_inner", size=b.size, designation=desig),
-           -tb, b.B, Placement.point(joint), False,
+           -tb, b.B, Placement.on(link), False,
            f"ball bearing {b.designation} of the shaft at {joint}: inner ring")
     B_.join(outer, "base", f"bearing {joint}")
     B_.join(inner, outer, f"bearing {joint}")

@@ -250,7 +250,7 @@ def fourbar_layout(design) -> Layout:
                                   shaft_r=shaft_d / 2, hub_bore=hub_d)
     seat = ("base", -tb, 0.0)
     if hw.shaft_support == "bearing":
-        seat = add_bearing(B_, design, joint="A0")
+        seat = add_bearing(B_, design, joint="A0", link="crank")
     members["A0"] = [seat, ("hub_A0", z_of["crank"] - lift, z_of["crank"]),
                      ("crank", z_of["crank"], z_of["crank"] + t)]
     ring_end = "ring" if rings is not None else "protrusion"
