@@ -160,7 +160,6 @@ def test_a_full_disk_while_caching_leaves_no_temporary(out, monkeypatch, capsys)
     temporary when the rename into place fails, and the error is one line naming the path."""
     import errno
 
-    import cadgen.export.formats as formats
     import cadgen.fileio as fileio
     d, res, shared = built("hoeken")
     it, entry = _entry(out)
@@ -168,11 +167,10 @@ def test_a_full_disk_while_caching_leaves_no_temporary(out, monkeypatch, capsys)
 
     def full(src, dst):
         raise OSError(errno.ENOSPC, "No space left on device", str(dst))
-    monkeypatch.setattr(formats.os, "replace", full)
+    monkeypatch.setattr(fileio.os, "replace", full)     # the STEP writer renames through atomic_write
     assert main(["build", str(HOEKEN), "-o", str(out), "--format", "step", "-q"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "part.step" in err and "No space left" in err, err
-    monkeypatch.setattr(fileio.os, "replace", full)
     os.unlink(entry / "props.json")
     assert main(["build", str(HOEKEN), "-o", str(out), "--format", "stl", "-q"]) == 2
     assert "props.json" in capsys.readouterr().err

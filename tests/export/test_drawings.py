@@ -13,6 +13,8 @@ pytest.importorskip("build123d")
 
 from _builds import BY_NAME, built
 
+from cadgen.export.pipeline import BOUGHT
+
 STEMS = sorted(BY_NAME)
 
 
@@ -43,7 +45,9 @@ def test_every_hole_dimensioned_with_its_callout(stem):
     d, res, out = built(stem)
     folder = out / d.name / "drawings"
     hw = d.hardware
-    for it in res.items:
+    made = [it for it in res.items if not isinstance(it.spec, BOUGHT)]
+    assert {p.stem for p in folder.glob("*.svg")} == {it.name for it in made}  # bought: none
+    for it in made:
         text = (folder / f"{it.name}.svg").read_text(encoding="utf-8")
         meta = _desc(text)
         assert meta["part"] == it.name
@@ -95,13 +99,14 @@ def test_pdf_opens_renders_and_carries_callouts(stem, tmp_path):
     both = folder / "drawings.pdf"
     subprocess.run(["pdftoppm", "-png", "-r", "30", str(both), str(tmp_path / "p")], check=True)
     pngs = sorted(tmp_path.glob("p-*.png"))
-    assert len(pngs) == len(res.items)
+    made = [it for it in res.items if not isinstance(it.spec, BOUGHT)]
+    assert len(pngs) == len(made)
     import matplotlib.image as mpimg
     for p in pngs:
         img = mpimg.imread(p)
         dark = (img[..., :3].mean(axis=2) < 0.5).mean()
         assert 0.001 < dark < 0.5, p       # lines on a white page
-    for it in res.items:
+    for it in made:
         txt = subprocess.run(["pdftotext", str(folder / f"{it.name}.pdf"), "-"], check=True,
                              capture_output=True, text=True).stdout
         meta = _desc((folder / f"{it.name}.svg").read_text(encoding="utf-8"))
