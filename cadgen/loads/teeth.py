@@ -28,19 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..standards.involute import ToothGeometry
+from ..standards.involute import ToothGeometry, root_fillet_radius
 
-
-def fillet_radius(g: ToothGeometry) -> float:
-    """The planet's usable root fillet radius (mm): ``root_fillet_coef`` modules, shrunk to fit
-    (the same rule as the planet builder; a test keeps them equal), 0 when none."""
-    rf, rb = g.root_radius, g.base_radius
-    if g.root_fillet_coef <= 0 or rf >= rb:
-        return 0.0
-    s = math.sin(math.pi / g.teeth - g.base_half_angle)
-    limit = min((rb * rb - rf * rf) / (2 * rf), rf * s / (1 - s))
-    rho = min(g.root_fillet_coef * g.module, 0.999 * limit)
-    return rho if rho > 1e-3 else 0.0
 
 
 @dataclass(frozen=True)
@@ -66,7 +55,7 @@ def _root_points(g: ToothGeometry, n: int = 4001):
     """The right flank of tooth 0 (centreline on +x) below the base circle: points (complex),
     unit tangents (pointing up the flank), local radius of curvature (inf on the line)."""
     rf, rb = g.root_radius, g.base_radius
-    rho = fillet_radius(g)
+    rho = root_fillet_radius(g)
     if rf >= rb:      # no radial part: the involute meets the root circle in a sharp corner
         b = float(g.lobe_half_angle(rf))
         P = rf * np.exp(-1j * b)

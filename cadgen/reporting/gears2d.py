@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from ..standards.involute import ToothGeometry, roll_angle_at
+from ..standards.involute import ToothGeometry, roll_angle_at, root_fillet_radius
 
 __all__ = ["tooth_geometry", "planet_outline", "ring_outline", "FLANK_POINTS", "ARC_STEP_DEG", "ARC_SAG_MM"]
 
@@ -58,16 +58,6 @@ def _polar(r: float, a: float) -> tuple:
     return (r * math.cos(a), r * math.sin(a))
 
 
-def _fillet_radius(g: ToothGeometry) -> float:
-    """The root fillet radius the solid builder uses (``gears._fillet_radius``)."""
-    rf, rb = g.root_radius, g.base_radius
-    if g.root_fillet_coef <= 0 or rf >= rb:
-        return 0.0
-    s = math.sin(math.pi / g.teeth - g.base_half_angle)
-    limit = min((rb * rb - rf * rf) / (2 * rf), rf * s / (1 - s))
-    rho = min(g.root_fillet_coef * g.module, 0.999 * limit)
-    return rho if rho > 1e-3 else 0.0
-
 
 def _fillet(p0: tuple, cc: tuple, p1: tuple) -> list:
     a0 = math.atan2(p0[1] - cc[1], p0[0] - cc[0])
@@ -83,7 +73,7 @@ def planet_outline(g: ToothGeometry) -> np.ndarray:
     rb, ra, rf = g.base_radius, g.tip_radius, g.root_radius
     psi_a = g.tip_half_angle
     below = rf < rb
-    rho = _fillet_radius(g)
+    rho = root_fillet_radius(g)
     psi_root = g.base_half_angle if below else float(g.lobe_half_angle(rf))
     if below and rho > 0:
         d = math.asin(rho / (rf + rho))

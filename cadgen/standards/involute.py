@@ -38,6 +38,7 @@ import numpy as np
 from ..errors import ParameterError
 
 __all__ = [
+    "root_fillet_radius",
     "inv",
     "inv_inverse",
     "pitch_radius",
@@ -436,3 +437,17 @@ def involute_string_points(r_b: float, t, start_angle: float = 0.0, sense: int =
     # unit tangent of the circle at b pointing backwards (towards the start of the string)
     dx, dy = sense * np.sin(b), -sense * np.cos(b)
     return np.column_stack([tx + r_b * t * dx, ty + r_b * t * dy])
+
+
+def root_fillet_radius(g: "ToothGeometry") -> float:
+    """The planet's usable root fillet radius (mm): ``root_fillet_coef`` modules, shrunk below
+    the largest fillet that fits between the root circle, the base circle and the next tooth
+    space, 0 when none (the planet solid, the report's 2D teeth and the tooth-root rating all
+    use this one rule)."""
+    rf, rb = g.root_radius, g.base_radius
+    if g.root_fillet_coef <= 0 or rf >= rb:
+        return 0.0
+    s = math.sin(math.pi / g.teeth - g.base_half_angle)
+    limit = min((rb * rb - rf * rf) / (2 * rf), rf * s / (1 - s))
+    rho = min(g.root_fillet_coef * g.module, 0.999 * limit)
+    return rho if rho > 1e-3 else 0.0

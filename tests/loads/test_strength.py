@@ -17,7 +17,8 @@ from cadgen.loads.kinetostatics import LoadCase, kinetostatics
 from cadgen.loads.materials import material
 from cadgen.loads.sizing import SERIES, candidate, key_of, size_design
 from cadgen.loads.strength import ratings
-from cadgen.loads.teeth import elasticity_factor, fillet_radius, root_section, zone_factor
+from cadgen.loads.teeth import elasticity_factor, root_section, zone_factor
+from cadgen.standards.involute import root_fillet_radius
 from cadgen.standards.involute import ToothGeometry
 from tests.conftest import ROOT
 
@@ -103,14 +104,6 @@ def test_shaft_torsion_by_hand():
     assert "outside the bending span" in _rating(rs, "pin A", "bending").note
 
 
-def test_fillet_radius_equals_the_builder():
-    from cadgen.hardware.parts.gears import _fillet_radius
-    for z, c, x in ((24, 0.2, 0.0), (17, 0.38, 0.0), (30, 0.3, 0.2), (60, 0.25, 0.0)):
-        g = ToothGeometry(module=2.0, teeth=z, pressure_angle=math.radians(20), root_fillet_coef=c,
-                          profile_shift=x)
-        assert fillet_radius(g) == _fillet_radius(g)
-
-
 def test_root_section_on_the_cad_profile():
     """The 30-degree tangent point found on the planet builder's own fillet edge (an OCC circle,
     searched with its tangent) gives the same chord s_Fn."""
@@ -120,7 +113,7 @@ def test_root_section_on_the_cad_profile():
     d = load_design(CARDAN)
     g = gear_pair(d.linkage, d.gears).planet
     rs = root_section(g)
-    rho = fillet_radius(g)
+    rho = root_fillet_radius(g)
     arcs = [e for e in planet_profile_edges(g)[:8]
             if e.geom_type.name == "CIRCLE" and abs(e.radius - rho) < 1e-9]
     found = []

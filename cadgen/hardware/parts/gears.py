@@ -28,7 +28,7 @@ from OCP.TColgp import TColgp_HArray1OfPnt
 from OCP.TColStd import TColStd_HArray1OfReal
 
 from ...standards.gear_pair import GearPairSpec
-from ...standards.involute import ToothGeometry, roll_angle_at, split_backlash
+from ...standards.involute import ToothGeometry, roll_angle_at, root_fillet_radius, split_backlash
 
 __all__ = ["PlanetGearSpec", "RingGearSpec", "gear_specs_from_pair", "make_planet_gear",
            "make_ring_gear", "planet_profile_edges", "planet_profile_face", "planet_profile_wire",
@@ -258,16 +258,6 @@ def _flank_edge(g: ToothGeometry, side: int, centre: float, r_from: float, r_to:
     return _spline(pts, par)
 
 
-def _fillet_radius(g: ToothGeometry) -> float:
-    """Largest usable root fillet radius (mm) <= root_fillet_coef * m, or 0."""
-    rf, rb = g.root_radius, g.base_radius
-    if g.root_fillet_coef <= 0 or rf >= rb:
-        return 0.0
-    s = math.sin(math.pi / g.teeth - g.base_half_angle)
-    limit = min((rb * rb - rf * rf) / (2 * rf), rf * s / (1 - s))
-    rho = min(g.root_fillet_coef * g.module, 0.999 * limit)
-    return rho if rho > 1e-3 else 0.0
-
 
 def planet_profile_edges(g: ToothGeometry) -> list[Edge]:
     """Closed CCW outline of an external gear in its own frame (tooth 0 on +x)."""
@@ -277,7 +267,7 @@ def planet_profile_edges(g: ToothGeometry) -> list[Edge]:
     rb, ra, rf = g.base_radius, g.tip_radius, g.root_radius
     psi_a = g.tip_half_angle
     below = rf < rb
-    rho = _fillet_radius(g)
+    rho = root_fillet_radius(g)
     psi_root = g.base_half_angle if below else float(g.lobe_half_angle(rf))
     if below and rho > 0:
         d = math.asin(rho / (rf + rho))
