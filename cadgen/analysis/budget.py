@@ -109,7 +109,7 @@ def _sample_play(design, rng: np.random.Generator, n: int) -> dict[str, np.ndarr
     for itf in interfaces(design):
         if itf.fit == "clearance":
             c = np.full(n, itf.max_clearance)
-        elif "/" not in itf.fit:   # not an ISO 286 pair (a ball bearing's internal clearance)
+        elif "/" not in itf.fit or itf.fit.startswith("ball bearing"):   # no ISO 286 pair ("ball bearing 618/6")
             c = rng.uniform(itf.min_clearance, itf.max_clearance, n)
         else:
             f = fits.fit(itf.fit, itf.nominal)

@@ -16,8 +16,17 @@ before the interfaces had names.
 
 This module is the one place that says which interfaces a joint has and which fit each gets;
 the layout (bore and pin sizes), the validation (fits at both extremes, the error budget) and
-the drawings read it. Knows the [hardware] table and the ISO 286 tables; imports
-:mod:`cadgen.standards.fits`, :mod:`cadgen.design.tables` and the ground floor.
+the drawings read it.
+
+``hardware.joint = "shoulder_screw"`` (four-bar A, B, B0): the pin is an ISO 7379 shoulder
+screw clamped by an ISO 10511 locknut to one member (:data:`SHOULDER_CLAMPED`: the crank at A,
+the walker at B, the base at B0); its thread passes that member's ISO 273 fine-series
+("Close") clearance hole (role "fixed", fit text :data:`THREAD_HOLE`, the hole minus the
+thread's major diameter as its clearance: the play of a clamped screw in its hole), and every
+other member turns on the f9 shoulder in a bore of the hole zone of ``hardware.fit``
+(H7/g6 -> "H7/f9"). Knows the [hardware] table, the ISO 286 tables and (lazily) the
+standards' element tables; imports :mod:`cadgen.standards`, :mod:`cadgen.design.tables` and
+the ground floor.
 """
 from __future__ import annotations
 
@@ -26,7 +35,8 @@ from dataclasses import dataclass
 from ..standards import fits
 from .tables import Hardware, fitted
 
-__all__ = ["Interface", "interfaces", "joint_play", "bore_sizes", "role_fit", "ROLES", "BASES"]
+__all__ = ["Interface", "interfaces", "joint_play", "bore_sizes", "role_fit", "ROLES", "BASES",
+           "SHOULDER_CLAMPED", "THREAD_HOLE", "shoulder_fit", "thread_hole"]
 
 ROLES = ("turning", "fixed")
 #: what a joint's play is taken at: least material (every clearance at its largest, the worst
@@ -92,6 +102,29 @@ FIXED = {"fourbar": {("A0", "crank"): "hub", ("B0", "base"): "pin", ("T", "coupl
          "cardan": {("O", "carrier"): "hub", ("A", "carrier"): "pin", ("T", "tracer_plate"): "pin"}}
 
 
+#: hardware.joint = "shoulder_screw": joint -> the member the screw is clamped to (its thread
+#: through that member's clearance hole, the locknut on its far face)
+SHOULDER_CLAMPED = {"A": "crank", "B": "walker", "B0": "base"}
+#: the fit text of a shoulder screw's thread in its clamped member's ISO 273 clearance hole
+THREAD_HOLE = "ISO 273 clearance hole"
+
+
+def shoulder_fit(hw: Hardware) -> str:
+    """The running fit of a member turning on an ISO 7379 shoulder (zone f9): the hole zone of
+    ``hardware.fit`` over f9, or "clearance" when hardware.fit is "clearance"."""
+    if hw.fit == "clearance":
+        return "clearance"
+    return f"{fits.parse_fit(hw.fit)[0]}/f9"
+
+
+def thread_hole(hw: Hardware) -> tuple[float, float, str]:
+    """(ISO 273 fine-series ("Close") clearance hole, thread major diameter, size "M6") of the
+    shoulder screw of ``hardware.pin_diameter`` (mm)."""
+    from ..standards import elements as el
+    size = el.shoulder_screw(hw.pin_diameter, "hardware.pin_diameter").size
+    return el.clearance_hole(size, "Close", "hardware.pin_diameter"), el.thread_major(size), size
+
+
 def role_fit(hw: Hardware, kind: str, joint: str, member: str) -> tuple[str, str]:
     """(role, fit) of the bore of ``member`` on ``joint``.
 
@@ -102,6 +135,10 @@ def role_fit(hw: Hardware, kind: str, joint: str, member: str) -> tuple[str, str
     """
     if hw.joint == "plain":
         return ("fixed" if joint == "T" else "turning"), hw.fit
+    if hw.joint == "shoulder_screw" and kind == "fourbar" and joint in SHOULDER_CLAMPED:
+        if SHOULDER_CLAMPED[joint] == member:
+            return "fixed", THREAD_HOLE
+        return "turning", shoulder_fit(hw)
     what = FIXED[kind].get((joint, member))
     if what is None:
         return "turning", hw.fit
@@ -121,6 +158,12 @@ def interfaces(design) -> list[Interface]:
                 out.append(bearing_interface(hw, joint))
                 continue
             role, fit_text_ = role_fit(hw, design.kind, joint, m)
+            if fit_text_ == THREAD_HOLE:
+                hole, d, _ = thread_hole(hw)
+                out.append(Interface(joint=joint, member=m, role=role, fit=fit_text_, nominal=d,
+                                     min_clearance=hole - d, max_clearance=hole - d,
+                                     mean_clearance=hole - d))
+                continue
             out.append(_interface(hw, joint, m, role, fit_text_, nominal))
     return out
 
@@ -146,6 +189,9 @@ def bore_sizes(design) -> dict[tuple[str, str], tuple[float, float]]:
             from ..standards.elements import ball_bearing
             b = ball_bearing(hw.shaft_diameter, hw.base_thickness)
             out[(itf.joint, itf.member)] = (fitted(hw, b.D, BEARING_SEAT + "/h6")[0], b.D)
+            continue
+        if itf.fit == THREAD_HOLE:
+            out[(itf.joint, itf.member)] = (itf.nominal + itf.max_clearance, itf.nominal)
             continue
         out[(itf.joint, itf.member)] = fitted(hw, itf.nominal, itf.fit)
     return out

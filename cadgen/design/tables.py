@@ -69,7 +69,7 @@ def pin_extension(key: str, v: Any) -> dict:
 
 
 #: the joint kinds (hardware.joint) and the input drives (hardware.drive)
-JOINT_KINDS = ("pin_ring", "plain")
+JOINT_KINDS = ("pin_ring", "plain", "shoulder_screw")
 DRIVE_KINDS = ("key", "dflat")
 SHAFT_SUPPORTS = ("bearing", "plain")
 
@@ -207,6 +207,7 @@ class Hardware(_Table):
     # ---- machine elements (docs/hardware.md, "Machine elements")
     joint: str = key(one_of(JOINT_KINDS), "pin_ring")    # pins held by DIN 471 rings, or plain pins
     fixed_fit: str = key(fit_text, "H7/p6")              # a pin held in its member (base, stylus)
+    shoulder_play: float = key(nonneg, 0.1)              # axial running play on a shoulder screw (mm)
     hub_fit: str = key(fit_text, "H7/k6")                # the input hub on its shaft
     drive: str = key(one_of(DRIVE_KINDS), "key")         # DIN 6885 key, or D-flat + set screw
     shaft_support: str = key(one_of(SHAFT_SUPPORTS), "bearing")   # ball bearing in the base, or its bore
@@ -385,6 +386,21 @@ def check_elements(kind: str, hw: Hardware) -> None:
                                                     f"torque (nearest: {el.nearest(hw.set_screw, el.SET_SCREW_TEST_TORQUE)})")
         if hw.joint == "pin_ring":
             el.ring_groove(hw.pin_diameter, "hardware.pin_diameter")
+        if hw.joint == "shoulder_screw":
+            if kind != "fourbar":
+                raise DesignError("hardware.joint", f'"shoulder_screw" is built for four-bar joints '
+                                                    f'only; a {kind} design uses "pin_ring" or "plain"')
+            sc = el.shoulder_screw(hw.pin_diameter, "hardware.pin_diameter")
+            try:
+                el.locknut(sc.size, "hardware.pin_diameter")
+            except ParameterError:
+                ok = [f"{x:g}" for x in sorted(float(r["iso7379:ds"]) for r in
+                                                  el.table("shoulder_screw.csv").values())
+                      if el.shoulder_screw(x).size in el.LOCKNUT_ISO10511]
+                raise DesignError("hardware.pin_diameter",
+                                  f"{hw.pin_diameter:g} mm: the ISO 7379 screw's thread {sc.size} has no "
+                                  f"ISO 10511 locknut tabulated (shoulder diameters with one: "
+                                  f"{', '.join(ok)} mm)") from None
         el.ring_groove(hw.shaft_diameter, "hardware.shaft_diameter")
         if hw.shaft_support == "bearing":
             el.ball_bearing(hw.shaft_diameter, hw.base_thickness, "hardware.shaft_diameter")

@@ -178,6 +178,12 @@ def revolved_clearance(B_: Builder, pts: dict, design, warnings: list) -> dict:
     rev = {}
     for name, p in B_.parts.items():
         ring = isinstance(p.spec, StandardSpec) and p.spec.kind == "din471"
+        if isinstance(p.spec, StandardSpec) and p.spec.kind in ("iso7379", "iso10511"):
+            # a shoulder screw (its shoulder, then its head) or its locknut, on the joint's axis
+            j = name.rsplit("_", 1)[-1]
+            for nm, r, z0, z1 in shoulder_revolved(p):
+                rev[nm] = (j, pts[j], r, z0, z1, False)
+            continue
         if not isinstance(p.spec, (PinSpec, SpacerSpec)) and not ring:
             continue
         if p.motion.body is Body.POINT:
@@ -264,6 +270,20 @@ def revolved_clearance(B_: Builder, pts: dict, design, warnings: list) -> dict:
             B_.parts[nm] = replace(p, spec=replace(sp, outer_diameter=round(od, 6)))
             reduced[nm] = od
     return {"spacer_diameters": reduced}
+
+
+def shoulder_revolved(p) -> list[tuple[str, float, float, float]]:
+    """[(name, radius, z0, z1)] of the revolved envelopes of a shoulder screw (shoulder and
+    thread at the shoulder's radius, the head at dk) or its locknut (the hexagon's corners)."""
+    sp = p.spec
+    if sp.kind == "iso10511":
+        return [(p.name, el.locknut(sp.size).s / math.sqrt(3), p.z, p.z + p.height)]
+    sc = el.shoulder_screw(next(float(r["iso7379:ds"]) for k, r in el.table("shoulder_screw.csv").items()
+                                if k == sp.size))
+    z0, z1 = p.z, p.z + p.height
+    if sp.orient == "up":
+        return [(p.name, sc.ds / 2, z0, z1 - sc.k), (p.name + "/head", sc.dk / 2, z1 - sc.k, z1)]
+    return [(p.name, sc.ds / 2, z0 + sc.k, z1), (p.name + "/head", sc.dk / 2, z0, z0 + sc.k)]
 
 
 def _f3(x: float) -> str:

@@ -15,12 +15,12 @@ import math
 
 import numpy as np
 
-from ..design.joints import bore_sizes
+from ..design.joints import SHOULDER_CLAMPED, bore_sizes
 from ..design.tables import FOURBAR_LINKS, fitted
 from ..standards import elements as el
 from .builder import Builder, base_plate, fit_info, revolved_clearance
 from .drive import add_bearing, add_drive, add_shaft_ring, collar_length, hub_keyway
-from .fasteners import add_mount_screws, bore_hole, pin_zones
+from .fasteners import add_mount_screws, add_shoulder_screw, bore_hole, pin_zones, shoulder_parts
 from .model import Layout, Placement
 from .specs import PlateSpec
 
@@ -80,6 +80,11 @@ def fourbar_layout(design) -> Layout:
     bs = bore_sizes(design)     # every bore from its own interface's fit
     lift = collar_length(hw)   # the input hub's collar below the crank
     rings = el.ring_groove(hw.pin_diameter, "hardware.pin_diameter") if hw.joint == "pin_ring" else None
+    # hardware.joint = "shoulder_screw": A, B, B0 are ISO 7379 screws with ISO 10511 locknuts
+    sh = shoulder_parts(hw) if hw.joint == "shoulder_screw" else None
+    SH = SHOULDER_CLAMPED if sh is not None else {}
+    if sh is not None:
+        sh["spacer_od"] = max(hw.spacer_diameter, bore_d + 2 * hw.min_wall)
     t, g = hw.link_thickness, hw.layer_gap
     Rb, Rh = hw.boss_diameter / 2, hw.hub_diameter / 2
     r_stack = max(hw.spacer_diameter, pin_d) / 2
@@ -132,10 +137,38 @@ def fourbar_layout(design) -> Layout:
     def z_range(n, z_of):
         return (-tb, 0.0) if n == "base" else (z_of[n], z_of[n] + t)
 
+    def screw_stack(j, z_of):
+        """A shoulder screw at j: {"up": head up?, "step": z of the shoulder's end face on the
+        clamped member, "stack": members + gaps on the shoulder, "length": standard shoulder
+        length, "head": (z0, z1), "nut": (z0, z1), "bottom", "top"} (mm)."""
+        sc, nut = sh["screw"], sh["nut"]
+        c0, c1 = z_range(SH[j], z_of)
+        others = [z_range(n, z_of) for n in joins[j] if n != SH[j]]
+        up = c0 <= min(o[0] for o in others)
+        outer = (max if up else min)((n for n in joins[j] if n != SH[j]),
+                                     key=lambda n: z_range(n, z_of)[0])
+        step = c1 if up else c0
+        stack = (max(o[1] for o in others) - step) if up else (step - min(o[0] for o in others))
+        L = sh["length"](stack + hw.shoulder_play, j)
+        sgn = 1.0 if up else -1.0
+        # a made spacer under the head takes up the shoulder beyond the stack but the play
+        play = L - stack
+        fill = play - hw.shoulder_play if play - hw.shoulder_play > 0.2 - 1e-9 else 0.0
+        # the head's envelope: from the outer member's face (through the spacer) to its end
+        head = sorted((step + sgn * stack, step + sgn * (L + sc.k)))
+        nut_z = sorted(((c0 if up else c1), (c0 - nut.h) if up else (c1 + nut.h)))
+        ends = sorted((step - sgn * sc.b, step + sgn * (L + sc.k)))
+        return {"up": up, "step": step, "stack": stack, "length": L, "head": tuple(head),
+                "play": play - fill, "head_spacer": fill, "outer": outer,
+                "nut": tuple(nut_z), "bottom": ends[0], "top": ends[1]}
+
     def pin_span(j, z_of):
         """(bottom, top, spacer zone lo, spacer zone hi) of the pin stack at joint j (mm)."""
         ms = sorted((z_range(n, z_of) for n in joins[j]), key=lambda r: r[0])
         lo, hi = ms[0], ms[-1]
+        if j in SH:
+            st = screw_stack(j, z_of)
+            return (st["bottom"], st["top"], lo[1], hi[0])
         if j == "T":
             zc0, zc1 = lo
             return ((zc0 - L_T, zc1 + pp, 0.0, 0.0) if down else (zc0 - pp, zc1 + L_T, 0.0, 0.0))
@@ -144,6 +177,20 @@ def fourbar_layout(design) -> Layout:
         bottom = -tb - hw.shaft_extension if j == "A0" else lo[0] - p_lo
         top = hi[1] + (p_hi if not ext.get(j) else pp) + ext.get(j, 0.0)
         return (bottom, top, lo[1], hi[0] - (lift if j == "A0" else 0.0))
+
+    # the heads of the base's mounting screws (ISO 4762 on the base's top face) under the path
+    # of a moving shoulder screw: their height is its floor there
+    mount_floor = {}
+    if SH:
+        m_holes = [h for h in base_plate(hw, [(0.0, 0.0), (d, 0.0)], [],
+                                         max(Rh, Rb, hw.spacer_diameter / 2) + hw.base_margin).holes
+                   if h.role == "mount"]
+        mh = el.screw_head(hw.mount_screw, "hardware.mount_screw")
+        r_end = max(sh["screw"].dk, sh["spacer_od"], 2 * sh["nut_r"]) / 2
+        for j in ("A", "B"):
+            near = any(float(np.min(np.abs(pts[j] - complex(h.x, h.y)))) < r_end + mh.dk / 2 + clear
+                       for h in m_holes)
+            mount_floor[j] = mh.k if near else 0.0
 
     def evaluate(levels):
         """(levels, worst clearance of a link to a pin stack crossing its layer, what, bare)."""
@@ -167,6 +214,13 @@ def fourbar_layout(design) -> Layout:
                 bare.add(j)
             if naked:
                 crossing.add(j)
+            if j in SH and j != "B0":
+                # a moving screw's lowest end (thread, nut or head) over the base's top face,
+                # or over the heads of the base's mounting screws where its path passes them
+                st = screw_stack(j, z_of)
+                low = min(st["bottom"], st["nut"][0], st["head"][0]) - mount_floor[j]
+                if low < worst:
+                    worst, worst_what = low, f"base vs shoulder screw {j}"
             if j == "A0" and lift > 0:
                 # the hub collar below the crank: every link crossing it must clear its radius
                 zc0, zc1 = z_of["crank"] - lift, z_of["crank"]
@@ -176,7 +230,16 @@ def fourbar_layout(design) -> Layout:
                         if dc < worst:
                             worst, worst_what = dc, f"{link} vs the hub collar at A0"
             for dl, link in spacer + naked:
-                dist = dl - (r_stack if (dl, link) in spacer and j not in bare else r_pin[j])
+                r_here = r_pin[j]
+                if j in SH and (dl, link) in naked:
+                    # the head or the locknut where the link's layer meets them
+                    st = screw_stack(j, z_of)
+                    zl0, zl1 = z_of[link], z_of[link] + t
+                    for (z0_, z1_), r_ in ((st["head"], max(sh["screw"].dk, sh["spacer_od"]) / 2),
+                                           (st["nut"], sh["nut_r"])):
+                        if min(z1_, zl1) - max(z0_, zl0) > 1e-9:
+                            r_here = max(r_here, r_)
+                dist = dl - (r_stack if (dl, link) in spacer and j not in bare else r_here)
                 if dist < worst:
                     worst, worst_what = dist, f"{link} vs pin stack {j}"
         return (levels, worst, worst_what, bare, crossing)
@@ -265,6 +328,13 @@ def fourbar_layout(design) -> Layout:
         f["zones"] = pin_zones(design, j, members[j], bottom)
         top_end = "extension" if ext.get(j) else ("protrusion" if shaft else ring_end)
         bot_end = "shaft" if shaft else ("protrusion" if j == "B0" else ring_end)
+        if j in SH:
+            st = screw_stack(j, z_of)
+            name = B_.pin_stack(j, members[j], diameter=pin_d, bore_d=bore_d, bottom=bottom, top=top,
+                                role="pin", description=f"shoulder screw {j}", bare=j in bare)
+            add_shoulder_screw(B_, design, name, j, SH[j], st, sh,
+                               at={"A": (a, 0.0), "B": (c, 0.0), "B0": (d, 0.0)}[j])
+            continue
         name = B_.pin_stack(j, members[j], diameter=shaft_d if shaft else pin_d,
                             bore_d=sbore_d if shaft else bore_d, bottom=bottom, top=top,
                             role="shaft" if shaft else "pin",
@@ -292,4 +362,5 @@ def fourbar_layout(design) -> Layout:
                           "evaluated": [{"order": order_text(o), "clearance": w, "worst": s_}
                                         for o, w, s_, _, _ in evals], **post},
                   start=design.motion.start, sweep=sweep, warnings=tuple(warnings),
-                  extra={"fits": fit_info(hw), "drive": drive_info})
+                  extra={"fits": fit_info(hw), "drive": drive_info,
+                         **({"shoulder_screws": {j: screw_stack(j, z_of) for j in SH}} if SH else {})})

@@ -14,7 +14,11 @@ What bd_warehouse lacks is tabulated here by hand, with its source:
 - the allowable flank pressure of a parallel key on its weakest member: a design value, not a
   standard (the usual static values of machine-element textbooks: steel hub 90 N/mm^2, cast
   iron or aluminium alloy hub 50 N/mm^2; 10 N/mm^2 for a printed polymer hub is our own
-  conservative choice), see :func:`key_torque_capacity`.
+  conservative choice), see :func:`key_torque_capacity`;
+- ISO 10511:2012 (prevailing torque type hexagon thin nuts with non-metallic insert), table 1:
+  width across flats s, least width across corners e_min, greatest overall height h_max and
+  least height of the metal (wrenching) part m_min, sizes M5..M12 (the threads of the ISO 7379
+  shoulder screws of 6.5..16 mm shoulders), see :data:`LOCKNUT_ISO10511`.
 
 Every lookup raises :class:`cadgen.errors.ParameterError` naming the parameter and listing the
 nearest valid values. Imports the standard library and the ground floor only.
@@ -34,7 +38,8 @@ __all__ = ["data_dir", "table", "thread_of", "screw_head", "nut", "washer", "set
            "screw_lengths", "standard_length", "shoulder_screw", "nearest", "Key", "RingGroove",
            "key_torque_capacity", "set_screw_torque_capacity", "SET_SCREW_TEST_TORQUE",
            "KEY_PRESSURE", "thread_major", "thread_minor", "Bearing", "ball_bearing",
-           "RADIAL_CLEARANCE_CN"]
+           "RADIAL_CLEARANCE_CN",
+           "LOCKNUT_ISO10511", "Locknut", "locknut", "ShoulderScrew", "shoulder_length"]
 
 
 @functools.cache
@@ -167,16 +172,83 @@ def standard_length(screw_type: str, size: str, need: float, most: float, param:
     return fits_[0]
 
 
-def shoulder_screw(shoulder_d: float, param: str = "size") -> dict[str, float]:
-    """ISO 7379 shoulder screw of shoulder diameter ``ds`` (mm): {ds, dk, k, b, thread}."""
+@dataclass(frozen=True)
+class ShoulderScrew:
+    """An ISO 7379 hexagon socket head shoulder screw (bd_warehouse's table): shoulder diameter
+    ds (zone f9), head diameter dk and height k, thread length b, thread key ("M6-1"), the range
+    of shoulder lengths and the greatest transition diameter under the head da (da1), mm."""
+
+    ds: float
+    dk: float
+    k: float
+    b: float
+    thread: str
+    short: float
+    long: float
+    da: float
+
+    @property
+    def size(self) -> str:
+        """The metric size of the thread ("M6")."""
+        return self.thread.split("-")[0]
+
+    def designation(self, length: float) -> str:
+        return f"ISO 7379 {self.ds:g}x{length:g} {self.size}"
+
+
+def shoulder_screw(shoulder_d: float, param: str = "size") -> ShoulderScrew:
+    """ISO 7379 shoulder screw of shoulder diameter ``shoulder_d`` (mm)."""
     t = table("shoulder_screw.csv")
     by_ds = {float(r["iso7379:ds"]): (k, r) for k, r in t.items()}
     if shoulder_d not in by_ds:
         raise ParameterError(param, f"{shoulder_d:g} mm is not an ISO 7379 shoulder diameter "
                                     f"(nearest: {nearest(shoulder_d, sorted(by_ds))} mm)")
     k, r = by_ds[shoulder_d]
-    return {"ds": shoulder_d, "dk": float(r["iso7379:dk"]), "k": float(r["iso7379:k"]),
-            "b": float(r["iso7379:b"]), "thread": k}
+    return ShoulderScrew(ds=shoulder_d, dk=float(r["iso7379:dk"]), k=float(r["iso7379:k"]),
+                         b=float(r["iso7379:b"]), thread=k, short=float(r["iso7379:short"]),
+                         long=float(r["iso7379:long"]), da=float(r["iso7379:da1"]))
+
+
+def shoulder_length(screw: ShoulderScrew, need: float, param: str) -> float:
+    """The shortest standard ISO 7379 shoulder length (bd_warehouse's series within the
+    screw's range) of at least ``need`` mm; ParameterError naming ``param`` and the nearest."""
+    series = [x for x in screw_lengths("iso7379") if screw.short <= x <= screw.long]
+    ok = [x for x in series if x >= need - 1e-9]
+    if not ok:
+        raise ParameterError(param, f"no ISO 7379 {screw.ds:g} mm shoulder is {need:.4g} mm long or "
+                                    f"longer (standard lengths near it: {nearest(need, series)} mm)")
+    return ok[0]
+
+
+#: ISO 10511:2012 table 1: size -> (s, e_min, h_max, m_min) in mm
+LOCKNUT_ISO10511 = {"M5": (8.0, 8.79, 5.0, 2.45), "M6": (10.0, 11.05, 6.0, 2.9),
+                    "M8": (13.0, 14.38, 6.76, 3.7), "M10": (16.0, 17.77, 8.56, 4.7),
+                    "M12": (18.0, 20.03, 10.23, 5.7)}
+
+
+@dataclass(frozen=True)
+class Locknut:
+    """An ISO 10511 nylon-insert thin locknut: width across flats s, least width across
+    corners e_min, overall height h (greatest), metal part height m (least), in mm."""
+
+    size: str
+    s: float
+    e: float
+    h: float
+    m: float
+
+    @property
+    def designation(self) -> str:
+        return f"ISO 10511 {self.size}"
+
+
+def locknut(size: str, param: str = "size") -> Locknut:
+    """The ISO 10511 locknut of a metric size ("M6"), from :data:`LOCKNUT_ISO10511`."""
+    if size not in LOCKNUT_ISO10511:
+        raise ParameterError(param, f"{size} has no ISO 10511 locknut tabulated "
+                                    f"(nearest: {nearest(size, LOCKNUT_ISO10511)})")
+    s, e, h, m = LOCKNUT_ISO10511[size]
+    return Locknut(size=size, s=s, e=e, h=h, m=m)
 
 
 # ----------------------------------------------------------------------------- retaining rings

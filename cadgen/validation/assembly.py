@@ -25,6 +25,7 @@ import trimesh
 from ..errors import DesignError
 from ..export.pipeline import part_meshes as cached_meshes
 from ..hardware.layout import GearSpec, Hole, PinSpec, PlateSpec, SpacerSpec, layout, part_transforms
+from ..hardware.specs import StandardSpec
 from ..limits import MAX_POSES
 from .bodies import Body, Pair
 
@@ -33,6 +34,9 @@ __all__ = ["Assembly", "assemble", "assembly_transforms", "part_meshes", "mesh_t
 
 #: part specs that are surfaces of revolution about their own z axis (pins, shafts, spacers)
 REVOLVED = (PinSpec, SpacerSpec)
+#: bought parts that are solids of revolution about their own z axis where anything can touch
+#: them (an ISO 7379 shoulder screw: head, shoulder, thread; its socket is entered by nothing)
+REVOLVED_STANDARD = ("iso7379",)
 
 
 @dataclass
@@ -53,7 +57,8 @@ class Assembly:
 
     @property
     def revolved(self) -> set[str]:
-        return {n for n, p in self.lay.parts.items() if isinstance(p.spec, REVOLVED)}
+        return {n for n, p in self.lay.parts.items() if isinstance(p.spec, REVOLVED)
+                or (isinstance(p.spec, StandardSpec) and p.spec.kind in REVOLVED_STANDARD)}
 
 
 def mesh_tolerance(design) -> float:

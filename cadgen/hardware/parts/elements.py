@@ -1,5 +1,7 @@
 """Machine elements: the input hub collar, the DIN 6885 key, and the bought standard parts
-(screws, nuts, washers, set screws, retaining rings) built by bd_warehouse.
+(screws, nuts, washers, set screws, retaining rings, ISO 7379 shoulder screws) built by
+bd_warehouse, and the ISO 10511 locknut it lacks (:func:`make_locknut`, from the hand-written
+table in :mod:`cadgen.standards.elements`).
 
 bd_warehouse 0.4 builds the standard parts from the standards' tables it ships; its
 ``simple=True`` forms (no helical thread: the threaded length is a cylinder at the thread's
@@ -66,6 +68,11 @@ def _bd(spec: StandardSpec):
         return PlainWasher(spec.size, "iso7089")
     if spec.kind == "iso4026":
         return SetScrew(thread_of(spec.size), spec.length, "iso4026", simple=True)
+    if spec.kind == "iso7379":
+        from bd_warehouse.fastener import ShoulderScrew
+        return ShoulderScrew(spec.size, spec.length, "iso7379", simple=True)
+    if spec.kind == "iso10511":
+        return make_locknut(spec.size)
     if spec.kind in ("bearing_outer", "bearing_inner"):
         from bd_warehouse.bearing import SingleRowDeepGrooveBallBearing
         b = SingleRowDeepGrooveBallBearing(spec.size)
@@ -88,6 +95,19 @@ def _bd(spec: StandardSpec):
                 return p
         return FittedRing(spec.size)
     raise TypeError(f"no standard part {spec.kind!r}")
+
+
+def make_locknut(size: str) -> Part:
+    """An ISO 10511 nylon-insert thin nut as its envelope (bd_warehouse has no ISO 10511): a
+    hexagon prism s across flats, the whole height h (metal part and insert in one solid),
+    bored at the thread's major diameter (the screw's simple thread is modelled at its minor
+    diameter, so the two never overlap)."""
+    from build123d import RegularPolygon, extrude
+
+    from ...standards.elements import locknut, thread_major
+    n = locknut(size)
+    hexa = extrude(RegularPolygon(n.s / 2, 6, major_radius=False), n.h)
+    return hexa - Pos(0, 0, n.h / 2) * Cylinder(thread_major(size) / 2, n.h * 1.5)
 
 
 def make_standard(spec: StandardSpec) -> Part:
@@ -121,6 +141,11 @@ def standard_height(spec: StandardSpec) -> float:
         return el.washer(spec.size)[2]
     if spec.kind == "iso4026":
         return el.thread_minor(spec.size) if spec.orient == "radial" else spec.length
+    if spec.kind == "iso7379":
+        r = el.table("shoulder_screw.csv")[spec.size]
+        return float(r["iso7379:k"]) + spec.length + float(r["iso7379:b"])
+    if spec.kind == "iso10511":
+        return el.locknut(spec.size).h
     if spec.kind in ("bearing_outer", "bearing_inner"):
         from bd_warehouse.bearing import SingleRowDeepGrooveBallBearing
         b = SingleRowDeepGrooveBallBearing(spec.size)
