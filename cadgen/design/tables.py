@@ -401,6 +401,21 @@ def check_elements(kind: str, hw: Hardware) -> None:
                                   f"{hw.pin_diameter:g} mm: the ISO 7379 screw's thread {sc.size} has no "
                                   f"ISO 10511 locknut tabulated (shoulder diameters with one: "
                                   f"{', '.join(ok)} mm)") from None
+            # the thread (length b) passes the clamped member (a link, or the base at B0) and
+            # carries the whole locknut with one pitch beyond it: b - thickness >= h + P
+            nut = el.locknut(sc.size, "hardware.pin_diameter")
+            pitch = float(el.thread_of(sc.size).split("-")[1])
+            most = sc.b - nut.h - pitch
+            for key_, t_ in (("hardware.base_thickness", hw.base_thickness),
+                             ("hardware.link_thickness", hw.link_thickness)):
+                if t_ > most + 1e-9:
+                    raise DesignError(key_, f"{t_:g} mm: the ISO 7379 {sc.ds:g} mm {sc.size} shoulder "
+                                            f"screw's {sc.b:g} mm thread through a member this thick "
+                                            f"leaves {sc.b - t_:g} mm for the {nut.h:g} mm "
+                                            f"{nut.designation} locknut and one {pitch:g} mm pitch "
+                                            f"beyond it: set {key_} <= "
+                                            f"{math.floor(most * 100 + 1e-9) / 100:g} (or a larger "
+                                            f"hardware.pin_diameter)")
         el.ring_groove(hw.shaft_diameter, "hardware.shaft_diameter")
         if hw.shaft_support == "bearing":
             el.ball_bearing(hw.shaft_diameter, hw.base_thickness, "hardware.shaft_diameter")

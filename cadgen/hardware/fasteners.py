@@ -137,25 +137,14 @@ def add_plate_screws(B_, design, screws, *, z_plate_top: float, plate: str, plan
 def shoulder_parts(hw) -> dict:
     """The ISO 7379 screw of ``hardware.pin_diameter`` and its ISO 10511 locknut: {"screw",
     "nut", "nut_r" (the hexagon's corner radius s / sqrt 3), "pitch", "length" (stack mm,
-    joint -> standard shoulder length)}. The thread (length b) must pass the clamped member
-    and carry the whole nut with one pitch beyond it: b - thickness >= h + P, else a
-    DesignError naming the thickness."""
+    joint -> standard shoulder length)}; the thread's reach through the clamped members is
+    checked with the design (:func:`cadgen.design.tables.check_elements`)."""
     try:
         sc = el.shoulder_screw(hw.pin_diameter, "hardware.pin_diameter")
         nut = el.locknut(sc.size, "hardware.pin_diameter")
     except ParameterError as exc:
         raise DesignError(exc.param, exc.message) from None
     pitch = float(el.thread_of(sc.size).split("-")[1])
-    most = sc.b - nut.h - pitch
-    for key, t in (("hardware.base_thickness", hw.base_thickness),
-                   ("hardware.link_thickness", hw.link_thickness)):
-        if t > most + 1e-9:
-            raise DesignError(key, f"{t:g} mm: the ISO 7379 {sc.ds:g} mm {sc.size} "
-                                   f"shoulder screw's {sc.b:g} mm thread through a member this thick "
-                                   f"leaves {sc.b - t:g} mm for the {nut.h:g} mm {nut.designation} "
-                                   f"locknut and one {pitch:g} mm pitch beyond it: set {key} <= "
-                                   f"{math.floor(most * 100 + 1e-9) / 100:g} (or a larger "
-                                   f"hardware.pin_diameter)")
 
     def length(stack: float, joint: str) -> float:
         try:
