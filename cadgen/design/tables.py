@@ -401,6 +401,11 @@ def check_elements(kind: str, hw: Hardware) -> None:
                                   f"{hw.pin_diameter:g} mm: the ISO 7379 screw's thread {sc.size} has no "
                                   f"ISO 10511 locknut tabulated (shoulder diameters with one: "
                                   f"{', '.join(ok)} mm)") from None
+            for j_ in ("A", "B", "B0"):
+                if hw.pin_extension.get(j_):
+                    raise DesignError(f"hardware.pin_extension.{j_}",
+                                      f"joint {j_} is a shoulder screw with hardware.joint = "
+                                      f'"shoulder_screw": it has no pin end to extend (A0 may be)')
             # the thread (length b) passes the clamped member (a link, or the base at B0) and
             # carries the whole locknut with one pitch beyond it: b - thickness >= h + P
             nut = el.locknut(sc.size, "hardware.pin_diameter")

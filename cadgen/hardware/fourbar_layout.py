@@ -3,7 +3,8 @@
 Knows: the stacking search over the six link orders (or ``hardware.layer_order`` as given),
 each link's outline as a distance function swept over the motion, the input hub's collar under
 the crank (every link lifted by it), and the pin stacks at A0, B0, A, B and the tracer with
-their rings. Imports the design tables and joints (every bore from its interface), the
+their rings, or (``hardware.joint = "shoulder_screw"``) the ISO 7379 screws at A, B, B0 with
+their locknuts, heads and head spacers counted in the stacking. Imports the design tables and joints (every bore from its interface), the
 standards' element tables, :mod:`cadgen.hardware.specs`, :mod:`cadgen.hardware.model`,
 :mod:`cadgen.hardware.builder`, :mod:`cadgen.hardware.drive`, :mod:`cadgen.hardware.fasteners`
 and the ground floor; no CAD.

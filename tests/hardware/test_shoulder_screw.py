@@ -212,3 +212,8 @@ def test_builds_passes_check_and_bom_counts_instances(design, lay, tmp_path_fact
     assert sum(want.values()) == 6 and "ISO 10511 M6" in want
     for des, n in want.items():
         assert rows[des]["quantity"] == n, des
+
+
+def test_a_shoulder_screw_has_no_pin_extension():
+    r = _cli("analyze", str(HOEKEN), *_sets({}), "--set", "hardware.pin_extension={B = 5.0}")
+    assert r.returncode == 2 and "hardware.pin_extension.B" in r.stderr and "Traceback" not in r.stderr
