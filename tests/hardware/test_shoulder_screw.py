@@ -217,3 +217,32 @@ def test_builds_passes_check_and_bom_counts_instances(design, lay, tmp_path_fact
 def test_a_shoulder_screw_has_no_pin_extension():
     r = _cli("analyze", str(HOEKEN), *_sets({}), "--set", "hardware.pin_extension={B = 5.0}")
     assert r.returncode == 2 and "hardware.pin_extension.B" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_seeded_bad_locknut_strikes_a_mount_screw_head(tmp_path):
+    """Forced order crank/walker/coupler: the crank is the lowest link, so the locknut at A hangs
+    below it over the base, and the crank's turn takes it over two mounting screws' heads. The
+    layout warns (it honours the designer's order) and the check fails on exactly those pairs."""
+    import numpy as np
+
+    from cadgen.validation import check_design
+    d = load_design(HOEKEN, {**SETS, "hardware.layer_order": ["crank", "walker", "coupler"]})
+    L = layout(d)
+    assert any("shoulder screw A" in w for w in L.warnings)
+    nut = L.parts["locknut_A"]
+    head = el.screw_head(d.hardware.mount_screw)
+    r_nut = el.locknut("M6").s / math.sqrt(3)
+    # independent: where A's circle (radius crank about A0) passes within the nut's corner
+    # radius + the head's radius of a mounting hole, and the two overlap in z
+    th = np.linspace(0, 2 * np.pi, 3601)
+    A = d.linkage.crank * np.exp(1j * th)
+    hit = set()
+    for i, h in enumerate((h for h in L.parts["base"].spec.holes if h.role == "mount"), 1):
+        m = L.parts[f"mount_screw_{i}"]
+        z_overlap = min(nut.z + nut.height, m.z + m.height) - max(nut.z, m.z)
+        if z_overlap > 0 and np.min(np.abs(A - complex(h.x, h.y))) < r_nut + head.dk / 2:
+            hit.add(f"locknut_A|mount_screw_{i}")
+    assert hit
+    rep = check_design(d, tmp_path, poses=120)
+    failed = {v.subject for v in rep.failures() if v.check in ("interference", "clearance")}
+    assert failed == hit
