@@ -32,11 +32,22 @@ from .bodies import Body, Pair
 __all__ = ["Assembly", "assemble", "assembly_transforms", "part_meshes", "mesh_tolerance", "alias_body",
            "poses_of", "motion_pairs", "pin_bores", "coaxial_hole", "REVOLVED"]
 
-#: part specs that are surfaces of revolution about their own z axis (pins, shafts, spacers)
+#: part specs that are surfaces of revolution about their own z axis (pins, shafts, spacers),
+#: unless a machined feature breaks the symmetry (:func:`is_revolved`)
 REVOLVED = (PinSpec, SpacerSpec)
 #: bought parts that are solids of revolution about their own z axis where anything can touch
 #: them (an ISO 7379 shoulder screw: head, shoulder, thread; its socket is entered by nothing)
 REVOLVED_STANDARD = ("iso7379",)
+
+
+def is_revolved(spec) -> bool:
+    """True for a surface of revolution about its own z axis: spacers, pins without a keyseat
+    or a flat (ring grooves are turned, so they keep the symmetry), shoulder screws."""
+    if isinstance(spec, PinSpec):
+        return not (spec.keyseat or spec.flat)
+    if isinstance(spec, StandardSpec):
+        return spec.kind in REVOLVED_STANDARD
+    return isinstance(spec, REVOLVED)
 
 
 @dataclass
@@ -57,8 +68,7 @@ class Assembly:
 
     @property
     def revolved(self) -> set[str]:
-        return {n for n, p in self.lay.parts.items() if isinstance(p.spec, REVOLVED)
-                or (isinstance(p.spec, StandardSpec) and p.spec.kind in REVOLVED_STANDARD)}
+        return {n for n, p in self.lay.parts.items() if is_revolved(p.spec)}
 
 
 def mesh_tolerance(design) -> float:
