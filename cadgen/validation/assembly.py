@@ -25,6 +25,7 @@ import trimesh
 from ..errors import DesignError
 from ..export.pipeline import part_meshes as cached_meshes
 from ..hardware.layout import GearSpec, Hole, PinSpec, PlateSpec, SpacerSpec, layout, part_transforms
+from ..hardware.specs import StandardSpec
 from ..limits import MAX_POSES
 from .bodies import Body, Pair
 
@@ -34,13 +35,18 @@ __all__ = ["Assembly", "assemble", "assembly_transforms", "part_meshes", "mesh_t
 #: part specs that are surfaces of revolution about their own z axis (pins, shafts, spacers),
 #: unless a machined feature breaks the symmetry (:func:`is_revolved`)
 REVOLVED = (PinSpec, SpacerSpec)
+#: bought parts that are solids of revolution about their own z axis where anything can touch
+#: them (an ISO 7379 shoulder screw: head, shoulder, thread; its socket is entered by nothing)
+REVOLVED_STANDARD = ("iso7379",)
 
 
 def is_revolved(spec) -> bool:
-    """True for a surface of revolution about its own z axis: spacers, and pins without a keyseat
-    or a flat (ring grooves are turned, so they keep the symmetry)."""
+    """True for a surface of revolution about its own z axis: spacers, pins without a keyseat
+    or a flat (ring grooves are turned, so they keep the symmetry), shoulder screws."""
     if isinstance(spec, PinSpec):
         return not (spec.keyseat or spec.flat)
+    if isinstance(spec, StandardSpec):
+        return spec.kind in REVOLVED_STANDARD
     return isinstance(spec, REVOLVED)
 
 
