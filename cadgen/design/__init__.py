@@ -1,7 +1,7 @@
 """cadgen.design: a TOML design file -> a validated, frozen :class:`Design` (every error names its key).
 
 Knows the design file's keys and rules: the value checks (:mod:`.values`), the optional
-[hardware], [gears] and [checks] tables as typed dataclasses (:mod:`.tables`), the linkage and
+[hardware], [gears], [checks] and [load] tables as typed dataclasses (:mod:`.tables`) and their cross-table rules (:mod:`.rules`), the linkage and
 motion specs and the loader (:mod:`.schema`), and ``--set`` overrides (:mod:`.overrides`). May
 import the kinematics (a spec's mechanism), the standards (fits, gear pair) and the ground
 floor; no CAD, and nothing above it.

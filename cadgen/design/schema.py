@@ -23,7 +23,8 @@ from ..errors import DesignError
 from ..kinematics import CardanPair, FourBar
 from ..limits import MAX_INPUT_BYTES, MAX_NESTING, MAX_RING_TEETH, MAX_SAMPLES, MIN_INTERVAL_DEG
 from .overrides import apply_overrides
-from .tables import TABLE_KEYS, Checks, Gears, Hardware, Load, check_tables
+from .rules import check_tables
+from .tables import TABLE_KEYS, Checks, Gears, Hardware, Load
 from .values import (REQUIRED, fmt, integer, number, one_of, pair, positive, read_table, string,
                      unknown_key)
 

@@ -138,7 +138,7 @@ def shoulder_parts(hw) -> dict:
     """The ISO 7379 screw of ``hardware.pin_diameter`` and its ISO 10511 locknut: {"screw",
     "nut", "nut_r" (the hexagon's corner radius s / sqrt 3), "pitch", "length" (stack mm,
     joint -> standard shoulder length)}; the thread's reach through the clamped members is
-    checked with the design (:func:`cadgen.design.tables.check_elements`)."""
+    checked with the design (:func:`cadgen.design.rules.check_elements`)."""
     try:
         sc = el.shoulder_screw(hw.pin_diameter, "hardware.pin_diameter")
         nut = el.locknut(sc.size, "hardware.pin_diameter")
