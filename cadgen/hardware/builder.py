@@ -17,7 +17,6 @@ import numpy as np
 from ..design.tables import fitted
 from ..errors import DesignError
 from ..standards import elements as el
-from ..standards.fits import parse_fit
 from .model import COLOURS, Body, PartLayout, PartPair, Placement
 from .specs import Hole, PinSpec, PlateSpec, SpacerSpec, StandardSpec
 
@@ -288,15 +287,6 @@ def shoulder_revolved(p) -> list[tuple[str, float, float, float]]:
 
 def _f3(x: float) -> str:
     return f"{x:.3g}"
-
-
-def fitted_hole(hw, x: float, y: float, d: float, role: str) -> Hole:
-    """A fitted bore at (x, y) of finished diameter ``d`` (the middle of its zone): kind "ream"
-    with the hole zone of ``hardware.fit`` (e.g. "H7"); with ``fit = "clearance"`` a plain
-    through hole (nothing to ream)."""
-    if hw.fit == "clearance":
-        return Hole(x, y, round(d, 6), role)
-    return Hole(x, y, round(d, 6), role, kind="ream", fit=parse_fit(hw.fit)[0])
 
 
 def fit_info(hw) -> dict:
