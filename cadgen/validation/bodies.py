@@ -31,8 +31,9 @@ class Body:
     contain the mesh (a part sticking out of its layer is a layout error, raised here). The
     pruning itself always uses the mesh's own extent, so a loose band costs nothing.
 
-    The collision structures (fcl BVH, manifold3d Manifold, bounding sphere, convex-hull
-    vertices) are built once, here, and shared by every check.
+    The collision structures are built once and shared by every check: the bounding sphere
+    and the xy hull here; the fcl BVH, the manifold3d Manifold (and ``watertight``), the 3-D
+    convex hull and the triangle corners on first use (aliases share them).
     """
 
     name: str
@@ -41,6 +42,8 @@ class Body:
 
     bvh: fcl.BVHModel = field(init=False, repr=False, compare=False)
     manifold: manifold3d.Manifold | None = field(init=False, repr=False, compare=False)
+    #: the mesh's vertices (k, 3), body frame (mm)
+    vertices: np.ndarray = field(init=False, repr=False, compare=False)
     #: bounding-sphere centre (3,) and radius, body frame (mm)
     sphere_centre: np.ndarray = field(init=False, repr=False, compare=False)
     sphere_radius: float = field(init=False, repr=False, compare=False)
@@ -83,27 +86,31 @@ class Body:
         centre = 0.5 * (lo3 + hi3)
         radius = float(np.sqrt(((verts - centre) ** 2).sum(axis=1).max()))
         try:
-            hull = np.asarray(mesh.convex_hull.vertices, dtype=np.float64)
-        except Exception:  # flat or degenerate point set: all vertices still bound it
-            hull = verts
-        try:
             from scipy.spatial import ConvexHull
-            hull_xy = hull[ConvexHull(hull[:, :2]).vertices, :2]
-        except Exception:  # a degenerate projection (a part seen edge-on): every hull vertex
-            hull_xy = hull[:, :2]
+            hull_xy = verts[ConvexHull(verts[:, :2]).vertices, :2]
+        except Exception:  # a degenerate projection (a part seen edge-on): every vertex
+            hull_xy = verts[:, :2]
         object.__setattr__(self, "hull_xy", np.ascontiguousarray(hull_xy, dtype=np.float64))
         object.__setattr__(self, "z_range", (zlo, zhi))
         # radius about the vertical axis through the sphere (box) centre holding the mesh
         object.__setattr__(self, "radius_xy",
                            float(np.sqrt(((hull_xy - centre[:2]) ** 2).sum(axis=1).max()) * (1 + 1e-12)))
-        man, tight = measurable_manifold(mesh)
-        object.__setattr__(self, "bvh", bvh_model(mesh))
-        object.__setattr__(self, "manifold", man)
         object.__setattr__(self, "sphere_centre", centre)
+        object.__setattr__(self, "vertices", np.ascontiguousarray(verts))
         object.__setattr__(self, "sphere_radius", radius)
-        object.__setattr__(self, "hull", hull)
-        object.__setattr__(self, "triangles", verts[np.asarray(mesh.faces)])
-        object.__setattr__(self, "watertight", tight)
+        # built on first use and shared with aliases (copies under another name): the BVH, the
+        # 3-D hull, the manifold and the triangle corners; a check forked into workers builds
+        # in each worker only what that worker's pairs query
+        object.__setattr__(self, "_lazy", {})
+
+    def __getattr__(self, name: str):
+        build = _LAZY.get(name)
+        lazy = self.__dict__.get("_lazy")
+        if build is None or lazy is None:
+            raise AttributeError(name)
+        if name not in lazy:
+            lazy.update(build(self))
+        return lazy[name]
 
     @property
     def bounding_sphere(self) -> tuple[np.ndarray, float]:
@@ -135,6 +142,29 @@ class Body:
             "watertight": self.watertight,
             "bounding_radius": self.sphere_radius,
         }
+
+
+def _hull(body: Body) -> dict:
+    verts = body.vertices
+    try:
+        from scipy.spatial import ConvexHull
+        return {"hull": np.ascontiguousarray(verts[ConvexHull(verts).vertices])}
+    except Exception:  # flat or degenerate point set: all vertices still bound it
+        return {"hull": verts}
+
+
+def _manifold(body: Body) -> dict:
+    man, tight = measurable_manifold(body.mesh)
+    return {"manifold": man, "watertight": tight}
+
+
+_LAZY = {
+    "bvh": lambda b: {"bvh": bvh_model(b.mesh)},
+    "hull": _hull,
+    "manifold": _manifold,
+    "watertight": _manifold,
+    "triangles": lambda b: {"triangles": np.asarray(b.mesh.vertices, dtype=np.float64)[np.asarray(b.mesh.faces)]},
+}
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -89,26 +89,28 @@ class Certificate:
 
 
 def _radius_xy(body: Body) -> tuple[float, float]:
-    """(largest distance of the hull from the z axis through the sphere centre, 3-D radius)."""
-    h = body.hull - body.sphere_centre
-    return float(np.sqrt((h[:, :2] ** 2).sum(axis=1)).max()), float(body.sphere_radius)
+    """(largest distance of the mesh from the z axis through the sphere centre, 3-D radius):
+    the largest over the xy hull's vertices is the largest over all vertices."""
+    h = body.hull_xy - body.sphere_centre[:2]
+    return float(np.sqrt((h ** 2).sum(axis=1)).max()), float(body.sphere_radius)
 
 
 def speed_bound(Ta: np.ndarray, Tb: np.ndarray, body_b: Body, h: np.ndarray) -> np.ndarray:
     """Speed bound (mm per unit parameter) of every point of b relative to a. ``Ta``, ``Tb``:
     (m, k, 4, 4) transforms at k parameters spaced ``h`` (m,) apart; returns (m, k - 2) at the
     inner samples (central differences)."""
-    M = np.einsum("mnji,mnjk->mnik", Ta[..., :3, :3], Tb[..., :3, :3])       # R_a^T R_b
-    t = np.einsum("mnji,mnj->mni", Ta[..., :3, :3], Tb[..., :3, 3] - Ta[..., :3, 3])
+    RaT = np.swapaxes(Ta[..., :3, :3], -1, -2)
+    M = RaT @ Tb[..., :3, :3]                                                  # R_a^T R_b
+    t = (RaT @ (Tb[..., :3, 3] - Ta[..., :3, 3])[..., None])[..., 0]
     hh = (2 * np.where(h > 0, h, 1.0))[:, None, None]
     dR = (M[:, 2:] - M[:, :-2]) / hh[..., None]
     dt = (t[:, 2:] - t[:, :-2]) / hh
     R = M[:, 1:-1]
-    W = np.einsum("mnij,mnkj->mnik", dR, R)                  # dR R^T = skew(omega)
+    W = dR @ np.swapaxes(R, -1, -2)                          # dR R^T = skew(omega)
     om = np.stack([W[..., 2, 1] - W[..., 1, 2], W[..., 0, 2] - W[..., 2, 0],
                    W[..., 1, 0] - W[..., 0, 1]], -1) / 2
     c = body_b.sphere_centre
-    vc = np.einsum("mnij,j->mni", dR, c) + dt
+    vc = dR @ c + dt
     rxy, r3 = _radius_xy(body_b)
     # about z in a's frame (planar) the points' lever is their distance from b's z axis
     planar = (np.abs(R[..., 2, 2] - 1.0) < 1e-9) & (np.abs(om[..., 0]) + np.abs(om[..., 1]) < 1e-9)
@@ -161,7 +163,8 @@ def certify_pair(motion: Motion, a: Body, b: Body, s: np.ndarray, d: np.ndarray,
         s0.append(s[-1]); s1.append(s[0] + period); d0.append(d[-1]); d1.append(d[0])
         k0.append(n - 1); k1.append(0)
     s0, s1, d0, d1 = map(np.asarray, (s0, s1, d0, d1))
-    use = np.array([bool(ok[i] and ok[j]) for i, j in zip(k0, k1)], bool) if len(k0) else np.zeros(0, bool)
+    ok = np.asarray(ok, bool)
+    use = ok[np.asarray(k0, int)] & ok[np.asarray(k1, int)] if len(k0) else np.zeros(0, bool)
     if D is not None and len(D) == len(s0):
         D = np.asarray(D, float)
     else:
@@ -179,14 +182,18 @@ def certify_pair(motion: Motion, a: Body, b: Body, s: np.ndarray, d: np.ndarray,
     n_q = 0
     measured: dict[float, float] = {}
     budget = MAX_PIECES
+    # the first level at once: intervals that do not move, or whose bound settles them
+    width = s1 - s0
+    moving = use & ~((D == 0.0) | (D <= STATIC * width))
+    still = use & ~moving
+    if still.any():
+        least = min(least, float(np.minimum(d0[still], d1[still]).min()))
+    bound0 = 0.5 * (d0 + d1 - D)
+    ok0 = moving & ((bound0 > thr) if strict else (bound0 >= thr))
+    if ok0.any():
+        least = min(least, float(bound0[ok0].min()))
     # pieces: (lo, hi, d_lo, d_hi, rate, interval)
-    pieces = []
-    for k in np.flatnonzero(use):
-        width = s1[k] - s0[k]
-        if D[k] == 0.0 or D[k] <= STATIC * width:
-            least = min(least, d0[k], d1[k])
-            continue
-        pieces.append((s0[k], s1[k], d0[k], d1[k], D[k] / width, int(k)))
+    pieces = [(s0[k], s1[k], d0[k], d1[k], D[k] / width[k], int(k)) for k in np.flatnonzero(moving & ~ok0)]
     subdivided = set()
     while pieces and found is None:
         todo = []

@@ -66,8 +66,9 @@ from dataclasses import replace
 import numpy as np
 
 from .bodies import Body, Pair
-from .continuity import Motion, bounds_from, certify_pair, fine_params
+from .continuity import K_SUB, Motion, bounds_from, certify_pair, fine_params
 from .meshes import fcl_transform, rigid_inverse
+from .parallel import jobs, run_shares, split
 from .queries import Queries, axial_bound, axis_of_rotation, lower_bounds, place
 from .reports import Check, MotionReport, PairReport, pair_report
 
@@ -118,7 +119,7 @@ def _validate(
             bad = np.flatnonzero(~np.isfinite(T).all(axis=(1, 2)))
             raise ValueError(f"transforms[{name!r}] is not finite at pose indices {bad[:10].tolist()}")
         R = T[:, :3, :3]
-        orth = np.abs(np.einsum("nji,njk->nik", R, R) - np.eye(3)).max(axis=(1, 2))
+        orth = np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max(axis=(1, 2))
         det = np.linalg.det(R)
         last = np.abs(T[:, 3] - np.array([0.0, 0.0, 0.0, 1.0])).max(axis=1)
         bad = np.flatnonzero((orth > _RIGID_TOL) | (np.abs(det - 1) > _RIGID_TOL) | (last > 0))
@@ -168,7 +169,8 @@ def check_motion(
 
     Every pair's reported least distance is measured (fcl): the poses whose lower bound is below
     the least distance measured so far are measured too (to 1 % of it, or the mesh uncertainty),
-    then two more distances half a pose step either side of the worst pose.
+    then the midpoints of the two intervals beside the worst pose, where the motion bound leaves
+    room for a point nearer by more than that tolerance.
 
     ``motion`` (:class:`~cadgen.validation.continuity.Motion`): how the bodies move between the
     poses. With it, the motion bound between consecutive poses also prunes (a pair measured far
@@ -189,21 +191,50 @@ def check_motion(
     u = 2.0 * mesh_tolerance
     vol_zero = mesh_tolerance ** 3
     n = len(poses)
-    placed = {name: place(by_name[name], T) for name, T in Ts.items()}
-    inv = {name: rigid_inverse(T) for name, T in Ts.items()}
-    q = Queries()
-    pruned = {"pairposes": 0, "by_layer": 0, "by_sphere_or_box": 0, "lower_bound_only": 0,
-              "repeated_relative_pose": 0, "by_motion_bound": 0, "by_axial_bound": 0}
+    # each body's world boxes and inverse transforms, computed where first needed (in the
+    # worker whose pairs use it)
+    placed = _Lazy(lambda name: place(by_name[name], Ts[name]))
+    inv = _Lazy(lambda name: rigid_inverse(Ts[name]))
     fine = _fine_transforms(motion, list(Ts), n) if motion is not None else None
-    reports = []
-    exact_at = {}
-    for pair in pairs:
-        reports.append(_one_pair(pair, by_name, placed, inv, Ts, poses, u, vol_zero, distance_margin,
-                                 collide_first, q, pruned, fine, motion, exact_at))
-    stats = q.stats(time.perf_counter() - t_start)
+
+    def work(share: list[int]):
+        c0 = time.process_time()
+        q = Queries(bracket_tol=mesh_tolerance)
+        pruned = dict.fromkeys(("pairposes", "by_layer", "by_sphere_or_box", "lower_bound_only",
+                                "repeated_relative_pose", "by_motion_bound", "by_axial_bound"), 0)
+        exact_at: dict = {}
+        reps = [_one_pair(pairs[j], by_name, placed, inv, Ts, poses, u, vol_zero, distance_margin,
+                          collide_first, q, pruned, fine, motion, exact_at) for j in share]
+        least = _least_free(reps, exact_at, u) if least_free else None
+        st = q.stats(0.0)
+        st["cpu_share_s"] = time.process_time() - c0
+        return reps, least, st, pruned
+
+    # the pairs are independent: shares of about equal work on every core (parallel.py); the
+    # least free distance per pose is the least of the shares' measured ones
+    shares = split(_pair_costs(pairs, Ts, by_name, u, distance_margin), min(jobs(), len(pairs)) or 1)
+    results = run_shares(work, shares)
+    reports: list = [None] * len(pairs)
+    stats: dict[str, float] = {}
+    pruned: dict[str, int] = {}
+    least = None
+    cpu = [st["cpu_share_s"] for _, _, st, _ in results]
+    for share, (reps, lf, st, pr) in zip(shares, results):
+        for j, r in zip(share, reps):
+            reports[j] = r
+        for k, v in st.items():
+            stats[k] = stats.get(k, 0.0) + v
+        for k, v in pr.items():
+            pruned[k] = pruned.get(k, 0) + v
+        if lf is not None:
+            least = lf if least is None else np.minimum(least, lf)
+    if least_free and least is None:
+        least = np.full(n, np.inf)
+    stats["wall_s"] = time.perf_counter() - t_start
+    stats["workers"] = float(len(shares))
+    stats["cpu_share_max_s"] = max(cpu)   # the busiest share's CPU time (cpu_share_s: the sum)
     stats.update({f"pruned_{k}" if k != "pairposes" else "pair_poses": float(v)
                   for k, v in pruned.items()})
-    least = _least_free(reports, exact_at, u) if least_free else None
     return MotionReport(poses_deg=poses, pairs=tuple(reports), mesh_tolerance=float(mesh_tolerance),
                         distance_uncertainty=u, volume_zero=vol_zero,
                         distance_margin=float(distance_margin), method="pruned", stats=stats,
@@ -218,7 +249,7 @@ def _one_pair(pair, by_name, placed, inv, Ts, poses, u, vol_zero, distance_margi
     oa, ob = q.obj(A, 0), q.obj(B, 1)
     lb = lower_bounds(placed[pair.a], A.sphere_radius, placed[pair.b], B.sphere_radius)
     horizon = (pair.min_clearance or 0.0) + u + distance_margin
-    M_all = np.einsum("nij,njk->nik", inv[pair.a], Ts[pair.b])  # b in a's frame
+    M_all = inv[pair.a] @ Ts[pair.b]  # b in a's frame
     keys = np.round(M_all[:, :3, :4] / _DEDUP_QUANTUM).astype(np.int64)
     _axial(A, B, M_all, lb, q, pruned)
     volume = np.zeros(n)
@@ -255,7 +286,7 @@ def _one_pair(pair, by_name, placed, inv, Ts, poses, u, vol_zero, distance_margi
             # fcl distance is 0 exactly when the surfaces meet: the same exact test as
             # collide, and as cheap when they do (0.05 ms); when they do not, the
             # distance is needed anyway, so a collide first would be wasted
-            d = q.distance(oa, ob)
+            d = q.distance(oa, ob, far=bool(lb["lb"][i] > horizon))
             hit = d <= 0.0
         if maybe[i] and not hit and lb["b_in_a"][i]:
             hit = q.inside(A, B, M)
@@ -284,7 +315,8 @@ def _one_pair(pair, by_name, placed, inv, Ts, poses, u, vol_zero, distance_margi
     exact_at[(pair.a, pair.b)] = (measure, cumD)
     rep = pair_report(pair, poses, volume, distance, exact, contact, u, vol_zero)
     if motion is not None:
-        rep = _between(rep, motion, A, B, pair, poses, u, q, None if own else D)
+        rep = _between(rep, motion, A, B, pair, poses, u, q, None if own else D,
+                       None if own else fine)
 
     return rep
 
@@ -358,10 +390,11 @@ def _least_free(reports, exact_at, u: float) -> np.ndarray:
         return np.full(len(reports[0].distance) if reports else 0, np.inf)
     n = len(free[0].distance)
     out = np.empty(n)
+    dist = np.stack([r.distance for r in free])          # (pairs, poses): kept in step with
+    exm = np.stack([r.distance_exact for r in free])     # the reports as poses are measured
     for i in range(n):
+        vals, ex = dist[:, i], exm[:, i]
         for _ in range(LEAST_MEASURES):
-            vals = np.array([r.distance[i] for r in free])
-            ex = np.array([r.distance_exact[i] for r in free])
             k = int(np.argmin(vals))
             best = vals[ex].min() if ex.any() else math.inf
             eps = max(u, LEAST_REL * best) if math.isfinite(best) else 0.0
@@ -376,9 +409,8 @@ def _least_free(reports, exact_at, u: float) -> np.ndarray:
             propagate(r.distance, r.distance_exact, cumD)
             for arr in (r.volume, r.distance, r.distance_exact, r.contact):
                 arr.setflags(write=False)
+            dist[k], exm[k] = r.distance, r.distance_exact
         else:
-            vals = np.array([r.distance[i] for r in free])
-            ex = np.array([r.distance_exact[i] for r in free])
             out[i] = vals[ex].min() if ex.any() else vals.min()
     return out
 
@@ -393,7 +425,37 @@ def _fine_transforms(motion: Motion, names: list, n: int) -> dict:
     S, h = fine_params(s0, s1)
     T = motion.at(names, S.ravel()) if len(s0) else {}
     shape = (len(s0), S.shape[1] if len(s0) else 0, 4, 4)
-    return {"h": h, "T": {k: v.reshape(shape) for k, v in T.items()}}
+    return {"h": h, "T": {k: v.reshape(shape) for k, v in T.items()},
+            "distinct": _distinct(np.asarray(motion.params, float))}
+
+
+class _Lazy(dict):
+    """A dict that computes a missing key's value by ``fn(key)`` and keeps it."""
+
+    def __init__(self, fn):
+        super().__init__()
+        self.fn = fn
+
+    def __missing__(self, key):
+        v = self[key] = self.fn(key)
+        return v
+
+
+def _pair_costs(pairs, Ts, by_name, u: float, margin: float) -> list[float]:
+    """A rough work estimate per pair for the shares: the poses where the bounding spheres come
+    within the pair's query horizon (each may need an fcl query), weighted by the meshes'
+    triangle counts; a gear pair, measured densely, counts ten times."""
+    out = []
+    centre = {}
+    for name, T in Ts.items():
+        centre[name] = T[:, :3, :3] @ by_name[name].sphere_centre + T[:, :3, 3]
+    for p in pairs:
+        gap = (np.linalg.norm(centre[p.a] - centre[p.b], axis=1) - by_name[p.a].sphere_radius
+               - by_name[p.b].sphere_radius)
+        near = int(np.count_nonzero(gap <= (p.min_clearance or 0.0) + u + margin))
+        tri = (len(by_name[p.a].mesh.faces) + len(by_name[p.b].mesh.faces)) / 1e4
+        out.append((1.0 + near * tri) * (10.0 if p.kind == "gear" else 1.0))
+    return out
 
 
 def _pair_bounds(fine: dict, a: str, b: str, B: Body, keys: np.ndarray) -> np.ndarray:
@@ -405,13 +467,10 @@ def _pair_bounds(fine: dict, a: str, b: str, B: Body, keys: np.ndarray) -> np.nd
 
 
 def _between(rep: PairReport, motion: Motion, A: Body, B: Body, pair: Pair, poses: np.ndarray,
-             u: float, q: Queries, D: np.ndarray | None) -> PairReport:
+             u: float, q: Queries, D: np.ndarray | None, fine: dict | None = None) -> PairReport:
     """The pair's between-poses certificate, and its measured least distance refined there."""
     s_all, period = motion.of_pair(pair.a, pair.b)
-    order = np.argsort(s_all, kind="stable")
-    s_sorted = s_all[order]
-    keep = np.r_[True, np.diff(s_sorted) > 1e-12]
-    idx = order[keep]
+    idx = fine["distinct"] if fine is not None else _distinct(s_all)
     s = s_all[idx]
     vol_fail = np.isnan(rep.volume) | (rep.volume > pair.max_interference_volume + (u / 2) ** 3)
     thr = (pair.min_clearance + u) if pair.min_clearance is not None else 0.0
@@ -419,29 +478,25 @@ def _between(rep: PairReport, motion: Motion, A: Body, B: Body, pair: Pair, pose
     fail = vol_fail | dfail
     oa, ob = q.obj(A, 0), q.obj(B, 1)
 
-    def measure_T(Ta: np.ndarray, Tb: np.ndarray) -> float:
+    def measure_T(Ta: np.ndarray, Tb: np.ndarray, far: bool = False) -> float:
         ob.setTransform(fcl_transform(rigid_inverse(Ta[None])[0] @ Tb))
-        return q.distance(oa, ob)
+        return q.distance(oa, ob, far=far)
 
     def lower_T(Ta: np.ndarray, Tb: np.ndarray) -> np.ndarray:
         return lower_bounds(place(A, Ta), A.sphere_radius, place(B, Tb), B.sphere_radius)["lb"]
 
     cert = certify_pair(motion, A, B, s, rep.distance[idx], ~fail[idx], period, thr, measure_T, lower_T,
                         D=D if D is not None and len(idx) == len(poses) else None)
-    # the least distance, measured: at the worst pose, half a step either side, the midpoints
+    # the least distance, measured: at the worst pose, at the midpoints of the two intervals
+    # beside it (where the motion bound leaves room for a nearer point there) and at the
+    # certificate's midpoints
     ex = rep.distance_exact
     i = int(np.argmin(np.where(ex, rep.distance, np.inf))) if ex.any() else int(np.argmin(rep.distance))
     best, best_s = float(rep.distance[i]), float(s_all[i])
-    step = np.diff(s).min() if len(s) > 1 else 0.0
-    static = D is not None and not np.any(D > 0)   # the relative pose never changes
-    xs = [x for x in ((s_all[i] - step / 2, s_all[i] + step / 2) if step > 0 and not static else ())
-          if period is not None or (s[0] <= x <= s[-1])]
-    if xs:
-        T = motion.at([pair.a, pair.b], np.array(xs))
-        for j, x in enumerate(xs):
-            dx = measure_T(T[pair.a][j], T[pair.b][j])
-            if dx < best:
-                best, best_s = dx, float(x)
+    for x, Ta, Tb in _beside(motion, fine, pair, s_all, i, period, D, max(u, LEAST_REL * best)):
+        dx = measure_T(Ta, Tb, far=best > 2 * thr + u + (0.0 if D is None else float(D.max())))
+        if dx < best:
+            best, best_s = dx, float(x)
     for x, dx in cert.measured.items():
         if dx < best:
             best, best_s = dx, float(x)
@@ -455,6 +510,47 @@ def _between(rep: PairReport, motion: Motion, A: Body, B: Body, pair: Pair, pose
                     worst_exact=found is not None, n_fail=0 if passed else 1, fail_bands=())
     return replace(rep, checks=rep.checks + (between,), measured_min=best, measured_min_deg=label,
                    certificate=cert)
+
+
+def _distinct(s_all: np.ndarray) -> np.ndarray:
+    """Indices of the distinct parameters (to 1e-12), in increasing order."""
+    order = np.argsort(s_all, kind="stable")
+    keep = np.r_[True, np.diff(s_all[order]) > 1e-12]
+    return order[keep]
+
+
+def _beside(motion: Motion, fine: dict | None, pair: Pair, s_all: np.ndarray, i: int,
+            period: float | None, D: np.ndarray | None, eps: float):
+    """(parameter, T_a, T_b) at the midpoints of the intervals either side of pose ``i`` where a
+    point nearer than the distance at ``i`` by more than ``eps`` is not excluded: the distance at
+    an interval's midpoint is at least the one at its end less half the interval's motion bound
+    D, so a midpoint with D / 2 <= eps is skipped. With ``fine`` (the engine's transforms at the
+    speed bound's samples, whose middle sample is the interval's midpoint) no transform is
+    recomputed; otherwise (a pair with its own parameters) ``motion.at`` places them."""
+    n = len(s_all)
+    if n < 2:
+        return []
+    if D is not None and not np.any(D > 0):
+        return []                                # the relative pose never changes
+    ks = [k for k in (i - 1, i) if 0 <= k < n - 1 or (period is not None and k in (-1, n - 1))]
+    ks = [k % n for k in ks]
+    if D is not None and len(D) == (n if period is not None else n - 1):
+        ks = [k for k in ks if D[k] / 2 > eps]
+    if fine is not None and len(fine["h"]) == (n if period is not None else n - 1):
+        mid = K_SUB // 2 + 1                     # fine samples are s0 + j h, j = -1 .. K + 1
+        return [(float(s_all[k] + K_SUB // 2 * fine["h"][k]), fine["T"][pair.a][k, mid],
+                 fine["T"][pair.b][k, mid]) for k in ks]
+    order = np.argsort(s_all, kind="stable")
+    s = s_all[order]
+    step = float(np.diff(s).min())
+    if step <= 0:
+        return []
+    xs = [x for x in (s_all[i] - step / 2, s_all[i] + step / 2)
+          if period is not None or (s[0] <= x <= s[-1])]
+    if not xs:
+        return []
+    T = motion.at([pair.a, pair.b], np.array(xs))
+    return [(x, T[pair.a][j], T[pair.b][j]) for j, x in enumerate(xs)]
 
 
 def check_motion_plain(

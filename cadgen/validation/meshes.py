@@ -91,7 +91,7 @@ def rigid_inverse(T: np.ndarray) -> np.ndarray:
     out = np.zeros_like(T)
     Rt = np.swapaxes(R, -1, -2)
     out[..., :3, :3] = Rt
-    out[..., :3, 3] = -np.einsum("...ij,...j->...i", Rt, t)
+    out[..., :3, 3] = -(Rt @ t[..., None])[..., 0]
     out[..., 3, 3] = 1.0
     return out
 

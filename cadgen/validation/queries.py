@@ -40,16 +40,16 @@ def place(body: Body, T: np.ndarray) -> Placed:
     """World bounding sphere and exact world AABB of the mesh at every pose (the AABB of the
     convex-hull vertices under each transform: a compiled loop, no (n, k) temporaries)."""
     R, t = T[:, :3, :3], T[:, :3, 3]
-    centre = np.einsum("nij,j->ni", R, body.sphere_centre) + t
+    centre = R @ body.sphere_centre + t
+    if np.abs(R[:, 2, 2] - 1.0).max() == 0.0 and not np.any(R[:, 2, :2]) and not np.any(R[:, :2, 2]):
+        # rotations about z: x and y from the xy hull, z from the z extent (the same box; the
+        # xy hull is small, so every pose directly)
+        lo, hi = _world_aabb_xy(R, t, body.hull_xy, body.z_range[0], body.z_range[1])
+        return Placed(centre, lo, hi, axis_xy=centre[:, :2], rxy=body.radius_xy)
     # poses with the same transform (a part at rest, a co-rotated pin) share one box
     uniq, inv = np.unique(T[:, :3, :].reshape(len(T), 12), axis=0, return_inverse=True)
     Ru = np.ascontiguousarray(uniq.reshape(-1, 3, 4)[:, :, :3])
     tu = np.ascontiguousarray(uniq.reshape(-1, 3, 4)[:, :, 3])
-    if np.abs(Ru[:, 2, 2] - 1.0).max() == 0.0 and not np.any(Ru[:, 2, :2]) and not np.any(Ru[:, :2, 2]):
-        # rotations about z: x and y from the xy hull, z from the z extent (the same box)
-        lo, hi = _world_aabb_xy(Ru, tu, body.hull_xy, body.z_range[0], body.z_range[1])
-        inv = inv.ravel()
-        return Placed(centre, lo[inv], hi[inv], axis_xy=centre[:, :2], rxy=body.radius_xy)
     lo, hi = _world_aabb(Ru, tu, np.ascontiguousarray(body.hull))
     inv = inv.ravel()
     return Placed(centre, lo[inv], hi[inv])
@@ -58,7 +58,7 @@ def place(body: Body, T: np.ndarray) -> Placed:
 def _world_aabb_xy(R, t, hxy, z0, z1):
     """World AABBs (n, 3) under rotations about z: the xy hull's support along x and y (numpy:
     the xy hull is small, and no compiled code to load)."""
-    w = np.einsum("nij,kj->nik", R[:, :2, :2], hxy)          # (n, 2, k)
+    w = R[:, :2, :2] @ hxy.T                                  # (n, 2, k)
     lo = np.empty((len(R), 3))
     hi = np.empty((len(R), 3))
     lo[:, :2] = w.min(axis=2) + t[:, :2]
@@ -106,6 +106,34 @@ def lower_bounds(pa: Placed, ra: float, pb: Placed, rb: float) -> dict[str, np.n
             "a_in_b": a_in_b, "b_in_a": b_in_a}
 
 
+_POINT = fcl.CollisionObject(fcl.Sphere(0.0), fcl.Transform())
+_NEAREST = fcl.DistanceRequest(enable_nearest_points=True)
+
+
+def _nearest_on(o, bvh, p: np.ndarray, placed: dict) -> np.ndarray | None:
+    """The point of mesh ``bvh`` placed as fcl object ``o`` nearest to the world point ``p``,
+    or None. fcl reports the nearest points of a primitive and a mesh in local frames and in an
+    order of its own, so the mesh is placed relative to ``p`` (the point at the origin) and the
+    reported point that lies at the reported distance from ``p`` once placed is the one.
+    ``placed``: the caller's reusable fcl objects per BVH."""
+    R, t = np.asarray(o.getRotation()), np.asarray(o.getTranslation())
+    m = placed.get(id(bvh))
+    if m is None or m[0] is not bvh:
+        m = placed[id(bvh)] = (bvh, fcl.CollisionObject(bvh, fcl.Transform()))
+    m[1].setTransform(fcl.Transform(R, t - p))
+    res = fcl.DistanceResult()
+    d = float(fcl.distance(_POINT, m[1], _NEAREST, res))
+    if not (d >= 0 and math.isfinite(d)):
+        return None
+    if d <= 0.0:
+        return np.asarray(p, dtype=np.float64)
+    for c in res.nearest_points:
+        w = R @ np.asarray(c, dtype=np.float64) + t
+        if abs(float(np.linalg.norm(w - p)) - d) <= 1e-9 * max(1.0, d):
+            return w
+    return None
+
+
 def _pose_key(o) -> bytes:
     """An fcl object's placement, rotation and translation, to 1e-7 (the engine's quantum)."""
     x = np.concatenate([np.ravel(o.getRotation()), np.ravel(o.getTranslation())])
@@ -115,8 +143,14 @@ def _pose_key(o) -> bytes:
 class Queries:
     """Per-call fcl objects (the BVHs are shared) and query counters."""
 
-    def __init__(self) -> None:
+    def __init__(self, bracket_tol: float | None = None) -> None:
         self.objs: dict[tuple[str, int], fcl.CollisionObject] = {}
+        #: with ``bracket_tol`` (mm), :meth:`distance` first tries the bracket of an upper and
+        #: a lower bound (:meth:`_bracket_distance`) and keeps it when it is that tight
+        self.bracket_tol = bracket_tol
+        self.body_of: dict[int, Body] = {}
+        self.points: dict = {}    # BVH -> an fcl object for point queries (_nearest_on)
+        self.n_bracket = 0
         #: object -> its BVH, and (BVH a, BVH b, both placements to 1e-7) -> distance: two
         #: pairs of the same meshes in the same relative placement (instances of one part, a
         #: pose measured twice) are measured once
@@ -124,7 +158,7 @@ class Queries:
         self.memo: dict[tuple, float] = {}
         self.n_memo = 0
         self.n = {"collide": 0, "distance": 0, "intersection": 0, "winding": 0}
-        self.t = {"collide": 0.0, "distance": 0.0, "intersection": 0.0, "winding": 0.0}
+        self.t = {"collide": 0.0, "distance": 0.0, "intersection": 0.0, "winding": 0.0, "bracket": 0.0}
 
     def obj(self, body: Body, slot: int) -> fcl.CollisionObject:
         key = (body.name, slot)
@@ -132,6 +166,7 @@ class Queries:
         if o is None:
             o = self.objs[key] = fcl.CollisionObject(body.bvh, fcl.Transform())
             self.geom[id(o)] = id(body.bvh)
+            self.body_of[id(o)] = body
         return o
 
     def collide(self, oa, ob) -> bool:
@@ -141,7 +176,10 @@ class Queries:
         self.n["collide"] += 1
         return hit
 
-    def distance(self, oa, ob) -> float:
+    def distance(self, oa, ob, far: bool = False) -> float:
+        """fcl's distance of the two objects' meshes (0 when they touch or overlap), memoised
+        per pair of meshes and placements. ``far``: the caller's bounds put the pair apart by
+        more than any threshold; the bracket (:meth:`_bracket_distance`) is tried first."""
         key = None
         ga, gb = self.geom.get(id(oa)), self.geom.get(id(ob))
         if ga is not None and gb is not None:
@@ -151,13 +189,59 @@ class Queries:
                 self.n_memo += 1
                 return d
         t0 = time.perf_counter()
-        d = fcl.distance(oa, ob, fcl.DistanceRequest(), fcl.DistanceResult())
-        self.t["distance"] += time.perf_counter() - t0
-        self.n["distance"] += 1
+        d = self._bracket_distance(oa, ob) if far and self.bracket_tol is not None else None
+        if d is not None:
+            self.t["bracket"] += time.perf_counter() - t0
+            self.n_bracket += 1
+        else:
+            d = fcl.distance(oa, ob, fcl.DistanceRequest(), fcl.DistanceResult())
+            self.t["distance"] += time.perf_counter() - t0
+            self.n["distance"] += 1
         d = max(float(d), 0.0)
         if key is not None:
             self.memo[key] = d
         return d
+
+    def _bracket_distance(self, oa, ob) -> float | None:
+        """The meshes' distance from two cheap bounds, when they agree to ``bracket_tol``; else
+        None (fcl's mesh distance then).
+
+        U: the distance of two points ON the meshes, found by alternating nearest-point queries
+        (the point of a's mesh nearest to b's centre, the point of b's mesh nearest to it, and
+        so on, twice: fcl point-to-mesh queries), an upper bound. L: the gap of the two meshes'
+        projections on the line through those points, ``min_b n.b - max_a n.a`` over the
+        vertices (a linear function over triangles is extreme at a vertex), a lower bound,
+        since no distance is shorter than its projection. The meshes' distance lies in [L, U];
+        when U - L <= ``bracket_tol`` (the engine passes the mesh tolerance t) L is returned: a
+        measurement good to t, inside the 2t uncertainty every mesh distance carries. This
+        settles far pairs whose nearest features face each other (parallel end faces: the
+        costly case of fcl's BVH distance) at about a tenth of the cost; where the
+        alternation finds a local, not the global, nearest pair the bounds disagree and fcl
+        decides."""
+        A, B = self.body_of.get(id(oa)), self.body_of.get(id(ob))
+        if A is None or B is None:
+            return None
+        Ra, ta = np.asarray(oa.getRotation()), np.asarray(oa.getTranslation())
+        Rb, tb = np.asarray(ob.getRotation()), np.asarray(ob.getTranslation())
+        a = _nearest_on(oa, A.bvh, Rb @ B.sphere_centre + tb, self.points)
+        b = _nearest_on(ob, B.bvh, a, self.points) if a is not None else None
+        for _ in range(2):
+            if b is None:
+                return None
+            a = _nearest_on(oa, A.bvh, b, self.points)
+            b = _nearest_on(ob, B.bvh, a, self.points) if a is not None else None
+        if b is None:
+            return None
+        upper = float(np.linalg.norm(b - a))
+        if not upper > self.bracket_tol:
+            return None
+        n = (b - a) / upper
+        hi_a = float((A.vertices @ (Ra.T @ n)).max() + n @ ta)
+        lo_b = float((B.vertices @ (Rb.T @ n)).min() + n @ tb)
+        lower = lo_b - hi_a
+        if upper - lower > self.bracket_tol or lower <= 0.0:
+            return None
+        return lower
 
     def volume(self, a: Body, b: Body, M: np.ndarray) -> float:
         if a.manifold is None or b.manifold is None:
@@ -179,6 +263,7 @@ class Queries:
     def stats(self, wall: float) -> dict[str, float]:
         out = {f"n_{k}": float(v) for k, v in self.n.items()}
         out["n_distance_repeated"] = float(self.n_memo)
+        out["n_distance_bracketed"] = float(self.n_bracket)
         out.update({f"t_{k}_s": v for k, v in self.t.items()})
         out["wall_s"] = wall
         return out
@@ -188,7 +273,7 @@ def axis_of_rotation(M: np.ndarray, tol: float = 1e-7) -> np.ndarray | None:
     """The point (x, y) of a's frame whose z axis b turns about, when the relative poses ``M``
     (n, 4, 4; b in a's frame) are one pose turned about that axis: ``M_i = Rz_p(phi_i) M_0``;
     None otherwise (or when b does not turn)."""
-    N = np.einsum("nij,jk->nik", M, rigid_inverse_one(M[0]))
+    N = M @ rigid_inverse_one(M[0])
     if np.abs(N[:, 2, :3] - [0.0, 0.0, 1.0]).max() > tol or np.abs(N[:, :2, 2]).max() > tol \
             or np.abs(N[:, 2, 3]).max() > tol:
         return None

@@ -185,9 +185,11 @@ def test_layer_pruning_plates_on_two_layers():
     rep = check_motion(*args, [pair], poses_deg=np.arange(n), mesh_tolerance=0.01,
                        distance_margin=0.0)
     pr = rep.pairs[0]
-    # the layers prune every pose; one distance is measured: the reported least one
+    # the layers prune every pose; one distance is measured: the reported least one (the two
+    # boxes' faces face each other: the bracket of engine.Queries settles it without fcl's
+    # mesh distance, to the same value)
     assert rep.stats["n_collide"] == rep.stats["n_intersection"] == 0
-    assert rep.stats["n_distance"] == 1 and pr.distance_exact.sum() == 1
+    assert rep.stats["n_distance"] + rep.stats["n_distance_bracketed"] == 1 and pr.distance_exact.sum() == 1
     assert rep.stats["pruned_by_layer"] == n
     assert np.all(pr.volume == 0)
     assert pr.min_distance == pytest.approx(truth.min(), abs=1e-6) and pr.min_distance_exact

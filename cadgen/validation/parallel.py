@@ -1,0 +1,107 @@
+"""Running independent shares of the engine's work on every core: forked worker processes.
+
+The engine's pairs are independent once the shared inputs (bodies with their BVHs, placements,
+transforms) exist, so :func:`run_shares` runs ``work(share)`` for each share in a process forked
+from the caller (copy-on-write: nothing is rebuilt or pickled on the way in; each result is
+pickled back through a pipe) and the first share in the caller itself. Results come back in
+share order, so the outcome depends only on the shares, never on timing.
+
+Forking needs the ``fork`` start method (Linux, and other POSIX systems where it is available);
+a daemonic process (a ``multiprocessing`` pool worker, a Dask worker) may not have children.
+In either case, or with one job, the shares run one after another here: the same results.
+``jobs()`` is the number of processes to use: ``CADGEN_JOBS`` when set (1 turns the workers
+off), else the CPUs this process may run on.
+
+Part of the generic engine; standard library only.
+"""
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import pickle
+import traceback
+from typing import Callable, Sequence, TypeVar
+
+__all__ = ["jobs", "run_shares", "split"]
+
+S = TypeVar("S")
+R = TypeVar("R")
+
+
+def jobs() -> int:
+    """Worker processes to use (>= 1): ``CADGEN_JOBS`` when set, else the usable CPUs."""
+    env = os.environ.get("CADGEN_JOBS", "").strip()
+    if env:
+        try:
+            return max(1, int(env))
+        except ValueError:
+            return 1
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def _can_fork() -> bool:
+    return "fork" in mp.get_all_start_methods() and not mp.current_process().daemon
+
+
+def split(costs: Sequence[float], n: int) -> list[list[int]]:
+    """Indices 0..len(costs)-1 in ``n`` shares of about equal total cost: largest first, each to
+    the share with the least total so far (ties to the lowest share), each share then in index
+    order. Deterministic."""
+    n = max(1, min(n, len(costs))) if len(costs) else 1
+    shares: list[list[int]] = [[] for _ in range(n)]
+    tot = [0.0] * n
+    for i in sorted(range(len(costs)), key=lambda k: (-costs[k], k)):
+        w = min(range(n), key=lambda s: (tot[s], s))
+        shares[w].append(i)
+        tot[w] += costs[i]
+    return [sorted(s) for s in shares]
+
+
+def run_shares(work: Callable[[S], R], shares: Sequence[S]) -> list[R]:
+    """``[work(s) for s in shares]``: the first share here, the others in forked processes when
+    possible. An exception in a worker is raised here (as RuntimeError with the worker's
+    traceback)."""
+    if len(shares) <= 1 or not _can_fork():
+        return [work(s) for s in shares]
+    ctx = mp.get_context("fork")
+    procs = []
+    for s in shares[1:]:
+        recv, send = ctx.Pipe(duplex=False)
+        p = ctx.Process(target=_child, args=(work, s, send), daemon=True)
+        p.start()
+        send.close()
+        procs.append((p, recv))
+    try:
+        out = [work(shares[0])]
+    except BaseException:
+        for p, recv in procs:
+            p.terminate()
+            p.join()
+            recv.close()
+        raise
+    for p, recv in procs:
+        try:
+            ok, payload = pickle.loads(recv.recv_bytes())
+        except EOFError:
+            ok, payload = False, f"worker exited with code {p.exitcode} before sending its result"
+        finally:
+            recv.close()
+            p.join()
+        if not ok:
+            raise RuntimeError(f"check worker failed:\n{payload}")
+        out.append(payload)
+    return out
+
+
+def _child(work, share, send) -> None:
+    try:
+        msg = (True, work(share))
+    except BaseException:  # reported to the parent, which raises
+        msg = (False, traceback.format_exc())
+    try:
+        send.send_bytes(pickle.dumps(msg, protocol=pickle.HIGHEST_PROTOCOL))
+    finally:
+        send.close()
