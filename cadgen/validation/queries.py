@@ -300,23 +300,45 @@ def rigid_inverse_one(T: np.ndarray) -> np.ndarray:
     return out
 
 
-def _tri_radius_min(tri: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """Least distance (mm) of each triangle (F, 3, 3) from the z axis through ``p``: the distance
-    of (x, y) = p from its projection (0 when p lies inside it)."""
-    q = tri[:, :, :2] - p
-    a, b, c = q[:, 0], q[:, 1], q[:, 2]
-
-    def seg(u, v):
-        e = v - u
-        den = np.maximum((e * e).sum(-1), 1e-300)
-        s = np.clip(-(u * e).sum(-1) / den, 0.0, 1.0)
-        w = u + s[:, None] * e
-        return np.sqrt((w * w).sum(-1))
-    d = np.minimum(np.minimum(seg(a, b), seg(b, c)), seg(c, a))
-    cr = lambda u, v: u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]   # noqa: E731
-    s1, s2, s3 = cr(a, b), cr(b, c), cr(c, a)
-    inside = ((s1 >= 0) & (s2 >= 0) & (s3 >= 0)) | ((s1 <= 0) & (s2 <= 0) & (s3 <= 0))
-    return np.where(inside, 0.0, d)
+@njit(cache=True)
+def _axial_min(verts, faces, R, t, px, py, r, z0, z1):
+    """min over the triangles (``faces`` into ``verts``, placed by R, t) of
+    sqrt(max(rho - r, 0)^2 + zgap^2): rho the triangle's least distance from the z axis through
+    (px, py) (0 when its xy projection holds the axis), zgap its z gap to [z0, z1]."""
+    n = verts.shape[0]
+    w = np.empty((n, 3))
+    for i in range(n):
+        for k in range(3):
+            w[i, k] = R[k, 0] * verts[i, 0] + R[k, 1] * verts[i, 1] + R[k, 2] * verts[i, 2] + t[k]
+    best = np.inf
+    for f in range(faces.shape[0]):
+        i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
+        zlo = min(w[i0, 2], w[i1, 2], w[i2, 2])
+        zhi = max(w[i0, 2], w[i1, 2], w[i2, 2])
+        dz = max(zlo - z1, z0 - zhi, 0.0)
+        if dz >= best:
+            continue
+        ax, ay = w[i0, 0] - px, w[i0, 1] - py
+        bx, by = w[i1, 0] - px, w[i1, 1] - py
+        cx, cy = w[i2, 0] - px, w[i2, 1] - py
+        s1 = ax * by - ay * bx
+        s2 = bx * cy - by * cx
+        s3 = cx * ay - cy * ax
+        if (s1 >= 0 and s2 >= 0 and s3 >= 0) or (s1 <= 0 and s2 <= 0 and s3 <= 0):
+            rho = 0.0
+        else:
+            rho = np.inf
+            for (ux, uy, vx, vy) in ((ax, ay, bx, by), (bx, by, cx, cy), (cx, cy, ax, ay)):
+                ex, ey = vx - ux, vy - uy
+                den = max(ex * ex + ey * ey, 1e-300)
+                sp = min(max(-(ux * ex + uy * ey) / den, 0.0), 1.0)
+                qx, qy = ux + sp * ex, uy + sp * ey
+                rho = min(rho, np.sqrt(qx * qx + qy * qy))
+        dr = max(rho - r, 0.0)
+        d = np.sqrt(dr * dr + dz * dz)
+        if d < best:
+            best = d
+    return best
 
 
 def axial_bound(A: Body, B: Body, M0: np.ndarray, p: np.ndarray) -> float:
@@ -326,14 +348,14 @@ def axial_bound(A: Body, B: Body, M0: np.ndarray, p: np.ndarray) -> float:
     extent), every triangle of the other at radius >= rho_k (its projection's least distance
     from the axis) and z in its own range; the two sets are at least
     sqrt(max(rho_k - r, 0)^2 + zgap_k^2) apart. The larger of the two ways round."""
-    def one(inner_hull: np.ndarray, outer_tri: np.ndarray) -> float:
-        r = float(np.hypot(inner_hull[:, 0] - p[0], inner_hull[:, 1] - p[1]).max())
-        z0, z1 = float(inner_hull[:, 2].min()), float(inner_hull[:, 2].max())
-        rho = _tri_radius_min(outer_tri, p)
-        zt0, zt1 = outer_tri[:, :, 2].min(axis=1), outer_tri[:, :, 2].max(axis=1)
-        dz = np.maximum(np.maximum(zt0 - z1, z0 - zt1), 0.0)
-        dr = np.maximum(rho - r, 0.0)
-        return float(np.sqrt(dr * dr + dz * dz).min())
-    hb = B.hull @ M0[:3, :3].T + M0[:3, 3]
-    tb = B.triangles @ M0[:3, :3].T + M0[:3, 3]
-    return max(one(hb, A.triangles), one(A.hull, tb))
+    I, z = np.eye(3), np.zeros(3)
+    R, t = np.ascontiguousarray(M0[:3, :3]), np.ascontiguousarray(M0[:3, 3])
+
+    def one(inner: np.ndarray, outer: Body, Ro: np.ndarray, to: np.ndarray) -> float:
+        # the inner body's largest radius and z extent: over its vertices (as over its hull)
+        r = float(np.hypot(inner[:, 0] - p[0], inner[:, 1] - p[1]).max())
+        z0, z1 = float(inner[:, 2].min()), float(inner[:, 2].max())
+        faces = np.ascontiguousarray(np.asarray(outer.mesh.faces), dtype=np.int64)
+        return float(_axial_min(outer.vertices, faces, Ro, to, float(p[0]), float(p[1]), r, z0, z1))
+    vb = B.vertices @ R.T + t
+    return max(one(vb, A, I, z), one(A.vertices, B, R, t))

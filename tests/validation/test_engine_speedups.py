@@ -1,0 +1,177 @@
+"""The engine's speed devices give the answers of the plain ways: the bracket of an upper and a
+lower bound against fcl's mesh distance, and the pairs checked in forked shares against one
+process."""
+from __future__ import annotations
+
+import math
+
+import fcl
+import numpy as np
+import pytest
+import trimesh
+
+from cadgen.validation import Body, Motion, Pair, check_motion, manifold_to_trimesh, trimesh_to_manifold
+from cadgen.validation.meshes import fcl_transform
+from cadgen.validation.parallel import run_shares, split
+from cadgen.validation.queries import Queries
+
+T_MESH = 0.01
+
+
+def _ring(r_in, r_out, h, sections=64) -> trimesh.Trimesh:
+    outer = trimesh_to_manifold(trimesh.creation.cylinder(radius=r_out, height=h, sections=sections))
+    inner = trimesh_to_manifold(trimesh.creation.cylinder(radius=r_in, height=2 * h, sections=sections))
+    return manifold_to_trimesh(outer - inner)
+
+
+def _bodies():
+    return [
+        Body(name="box", mesh=trimesh.creation.box(extents=(20.0, 10.0, 3.0))),
+        Body(name="cyl", mesh=trimesh.creation.cylinder(radius=3.0, height=12.0, sections=48)),
+        Body(name="ring", mesh=_ring(8.0, 14.0, 6.0)),
+        Body(name="ico", mesh=trimesh.creation.icosphere(subdivisions=3, radius=4.0)),
+        Body(name="capsule", mesh=trimesh.creation.capsule(height=10.0, radius=2.0)),
+    ]
+
+
+def _random_rigid(rng, spread):
+    q = rng.normal(size=4)
+    q /= np.linalg.norm(q)
+    w, x, y, z = q
+    R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                  [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                  [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    T = np.eye(4)
+    T[:3, :3] = R
+    T[:3, 3] = rng.uniform(-spread, spread, 3)
+    return T
+
+
+def test_bracket_never_exceeds_the_mesh_distance_and_is_within_t_of_it():
+    """Every distance the bracket settles lies in [d - t, d] of fcl's mesh distance d, over
+    random placements of boxes, cylinders, a ring, a sphere and a capsule; and it settles a fair
+    share (the device is not idle) while it declines where a body sits inside the ring's hole."""
+    rng = np.random.default_rng(7)
+    bodies = _bodies()
+    q = Queries(bracket_tol=T_MESH)
+    settled = tried = 0
+    for _ in range(400):
+        i, j = rng.choice(len(bodies), 2, replace=False)
+        A, B = bodies[i], bodies[j]
+        oa, ob = q.obj(A, 0), q.obj(B, 1)
+        oa.setTransform(fcl_transform(_random_rigid(rng, 30.0)))
+        ob.setTransform(fcl_transform(_random_rigid(rng, 30.0)))
+        ref = max(float(fcl.distance(oa, ob, fcl.DistanceRequest(), fcl.DistanceResult())), 0.0)
+        got = q._bracket_distance(oa, ob)
+        tried += 1
+        if got is None:
+            continue
+        settled += 1
+        assert got <= ref + 1e-9, (A.name, B.name, got, ref)
+        assert got >= ref - T_MESH - 1e-9, (A.name, B.name, got, ref)
+    assert settled >= tried // 4
+    # a cylinder standing in the ring's hole, clear of it: the nearest features are concave
+    # (the bore), where the bracket's two bounds cannot meet; fcl decides
+    ring, cyl = bodies[2], bodies[1]
+    oa, ob = q.obj(ring, 0), q.obj(cyl, 1)
+    oa.setTransform(fcl_transform(np.eye(4)))
+    T = np.eye(4)
+    T[0, 3] = 2.0
+    ob.setTransform(fcl_transform(T))
+    assert q._bracket_distance(oa, ob) is None
+    # two plates facing each other: settled, and exactly the gap
+    A = Body(name="p1", mesh=trimesh.creation.box(extents=(10.0, 10.0, 2.0)))
+    B = Body(name="p2", mesh=trimesh.creation.box(extents=(6.0, 6.0, 2.0)))
+    oa, ob = q.obj(A, 0), q.obj(B, 1)
+    oa.setTransform(fcl_transform(np.eye(4)))
+    T = np.eye(4)
+    T[:3, 3] = (1.0, -0.5, 7.5)
+    ob.setTransform(fcl_transform(T))
+    assert q._bracket_distance(oa, ob) == pytest.approx(5.5, abs=1e-9)
+
+
+def _turning_assembly(n=120):
+    """A crank turning over a base with a pin riding in the crank's bore and a post on the base:
+    free pairs far apart, a joint pair, a pair that comes near."""
+    th = np.linspace(0.0, 2 * math.pi, n, endpoint=False)
+
+    def rz(a, x=0.0, y=0.0, z=0.0):
+        T = np.tile(np.eye(4), (len(a), 1, 1))
+        c, s = np.cos(a), np.sin(a)
+        T[:, 0, 0], T[:, 0, 1], T[:, 1, 0], T[:, 1, 1] = c, -s, s, c
+        T[:, :3, 3] = np.c_[np.full(len(a), x), np.full(len(a), y), np.full(len(a), z)]
+        return T
+
+    crank_mesh = trimesh.creation.box(extents=(40.0, 8.0, 3.0))
+    crank_mesh.apply_translation((15.0, 0.0, 0.0))
+    bodies = [Body(name="base", mesh=trimesh.creation.box(extents=(80.0, 80.0, 4.0))),
+              Body(name="crank", mesh=crank_mesh),
+              Body(name="post", mesh=trimesh.creation.cylinder(radius=2.0, height=20.0, sections=32)),
+              Body(name="pin", mesh=trimesh.creation.cylinder(radius=1.5, height=10.0, sections=32))]
+
+    def at(names, s):
+        s = np.asarray(s, float)
+        T = {"base": rz(0 * s, z=-10.0), "crank": rz(s, z=0.0), "post": rz(0 * s, x=0.0, y=31.0, z=0.0),
+             "pin": rz(s, x=30.0 * 1.0, z=0.0) @ np.eye(4)}
+        # the pin rides at the crank's end: (30, 0) turned with the crank
+        c, sn = np.cos(s), np.sin(s)
+        T["pin"][:, :3, 3] = np.c_[30.0 * c, 30.0 * sn, np.full(len(s), 4.0)]
+        return {k: T[k] for k in names}
+
+    pairs = [Pair(a="base", b="crank", kind="free", min_clearance=0.5),
+             Pair(a="crank", b="post", kind="free", min_clearance=0.5),
+             Pair(a="pin", b="post", kind="free", min_clearance=0.5),
+             Pair(a="base", b="post", kind="joint"),
+             Pair(a="base", b="pin", kind="free", min_clearance=0.5),
+             Pair(a="crank", b="pin", kind="joint")]
+    T = at([b.name for b in bodies], th)
+    return bodies, T, pairs, Motion(params=th, at=at, period=2 * math.pi), np.degrees(th)
+
+
+def test_pairs_in_forked_shares_give_the_one_process_report(monkeypatch):
+    bodies, T, pairs, mo, poses = _turning_assembly()
+    monkeypatch.setenv("CADGEN_JOBS", "1")
+    one = check_motion(bodies, T, pairs, poses_deg=poses, mesh_tolerance=T_MESH, motion=mo, least_free=True)
+    monkeypatch.setenv("CADGEN_JOBS", "3")
+    many = check_motion(bodies, T, pairs, poses_deg=poses, mesh_tolerance=T_MESH, motion=mo, least_free=True)
+    assert one.stats["workers"] == 1 and many.stats["workers"] == 3
+    u = 2 * T_MESH
+    for a, b in zip(one.pairs, many.pairs):
+        assert a.pair == b.pair
+        np.testing.assert_array_equal(a.volume, b.volume)
+        # the least-free pass measures a few more poses per share, so the arrays agree where
+        # both measured, and the least distances to the engine's tolerance
+        both = a.distance_exact & b.distance_exact
+        np.testing.assert_array_equal(a.distance[both], b.distance[both])
+        assert abs(a.min_distance - b.min_distance) <= max(u, 0.05 * a.min_distance) + 1e-9
+        assert [(c.name, c.passed) for c in a.checks] == [(c.name, c.passed) for c in b.checks]
+    assert one.passed == many.passed
+    # the least free distance per pose: each share measures its own least, so the two agree to
+    # the engine's tolerance max(2t, 5 %), and each is the least of what its run measured there
+    lf1, lf3 = np.asarray(one.least_free_distance), np.asarray(many.least_free_distance)
+    assert np.all(np.abs(lf1 - lf3) <= np.maximum(u, 0.05 * np.minimum(lf1, lf3)) + 1e-9)
+    for rep, lf in ((one, lf1), (many, lf3)):
+        free = [p for p in rep.pairs if p.pair.kind == "free"]
+        floor = np.min([np.where(p.distance_exact, p.distance, np.inf) for p in free], axis=0)
+        np.testing.assert_allclose(lf, floor, atol=1e-12)
+
+
+def test_split_balances_and_is_deterministic():
+    costs = [5.0, 1.0, 1.0, 1.0, 1.0, 1.0, 4.0]
+    shares = split(costs, 2)
+    assert shares == split(costs, 2)
+    assert sorted(i for s in shares for i in s) == list(range(len(costs)))
+    tot = [sum(costs[i] for i in s) for s in shares]
+    assert max(tot) - min(tot) <= max(costs)
+    assert split([], 3) == [[]]
+
+
+def test_a_worker_failure_is_raised_in_the_caller():
+    def work(k):
+        if k == 1:
+            raise ValueError("share one is bad")
+        return k * 10
+
+    assert run_shares(lambda k: k * 10, [0, 1, 2]) == [0, 10, 20]
+    with pytest.raises(RuntimeError, match="share one is bad"):
+        run_shares(work, [0, 1])
