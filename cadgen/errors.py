@@ -28,6 +28,9 @@ class DesignError(CadgenError, ValueError):
         self.message = _one_line(message)
         super().__init__(f"{self.key}: {self.message}" if self.key else self.message)
 
+    def __reduce__(self):   # pickled as its key and message (worker processes, Dask)
+        return type(self), (self.key, self.message)
+
 
 class ParameterError(ValueError):
     """A calculator's parameter is out of its domain; ``param`` names it (e.g. "profile_shift")
@@ -37,6 +40,9 @@ class ParameterError(ValueError):
         self.param = param
         self.message = message
         super().__init__(message)
+
+    def __reduce__(self):
+        return type(self), (self.param, self.message)
 
 
 class CheckFailed(Exception):

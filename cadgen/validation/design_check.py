@@ -28,6 +28,7 @@ from ..design.joints import interfaces
 from .assembly import Assembly, assemble, assembly_transforms, poses_of
 from .elements import drive_verdicts
 from .motion import backlash_sweep, run_motion
+from .parallel import run_beside
 from .strength import strength_verdicts
 from .verdicts import (CheckReport, backlash_verdicts, budget_verdicts, fit_verdicts, least_free_clearance,
                        mesh_info, pair_verdicts, pin_fit_verdicts, scalars, tracer_path_verdicts,
@@ -49,15 +50,34 @@ def check_design(design, out: str | Path = "out", *, poses: int | None = None, a
     theta = poses_of(design, poses)
     pdeg = np.degrees(theta)
     t1 = time.perf_counter()
+    # the checks that do not need the motion sweep run beside it (a forked process: parallel.py)
+    # while this process runs the sweep, whose pairs fork their own shares
     report("motion", 0, len(theta))
-    rep, T = run_motion(asm, theta)
+    results = run_beside(lambda: _side_checks(design, asm, theta, out), lambda: run_motion(asm, theta))
+    side, (rep, T) = results
     report("motion", len(theta), len(theta))
     t2 = time.perf_counter()
     report("verdicts", 0, 0)
-    V = pair_verdicts(rep) + pin_fit_verdicts(asm, rep, pdeg)
-    series = {"min_clearance_free": least_free_clearance(rep)}
+    V = pair_verdicts(rep) + pin_fit_verdicts(asm, rep, pdeg) + side["V"]
+    series = {"min_clearance_free": least_free_clearance(rep), **side["series"]}
     info = mesh_info(asm, rep)
-    V += fit_verdicts(interfaces(design))
+    info.update(side["info"])
+    t3 = time.perf_counter()
+    timings = {**asm.timings, "motion_s": t2 - t1, "checks_s": t3 - t2, "total_s": t3 - t0}
+    info["stats"] = {k: float(v) for k, v in rep.stats.items()}
+    return CheckReport(name=design.name, poses_deg=pdeg, verdicts=V, motion=rep, series=series,
+                       info=info, timings=timings)
+
+
+def _side_checks(design, asm: Assembly, theta: np.ndarray, out) -> dict:
+    """Every check that needs no motion sweep: fits, backlash (involute and measured on the
+    meshes), tracer path, transmission angle, watertight meshes, plate, drive, tracer budget,
+    strength: their verdicts ``V`` (in the report's order, after the pair verdicts), ``info``
+    and ``series``."""
+    chk = design.checks
+    pdeg = np.degrees(theta)
+    info, series = {}, {}
+    V = fit_verdicts(interfaces(design))
     if design.kind == "cardan":
         inv = backlash_range(design)
         bl = backlash_sweep(asm, theta)
@@ -67,7 +87,7 @@ def check_design(design, out: str | Path = "out", *, poses: int | None = None, a
         # the involute backlash is the same at every carrier angle (contact ratio >= 1)
         series["backlash_mm"] = np.full(len(pdeg), inv["nominal_mm"])
     mo = design.mechanism().motion(theta)
-    V += tracer_path_verdicts(asm.lay, T, mo.tracer.position, pdeg)
+    V += tracer_path_verdicts(asm.lay, assembly_transforms(asm, theta), mo.tracer.position, pdeg)
     if design.kind == "fourbar":
         mu = np.degrees(mo.transmission_angle)
         V += transmission_verdicts(mu, chk.transmission_angle, pdeg)
@@ -84,8 +104,4 @@ def check_design(design, out: str | Path = "out", *, poses: int | None = None, a
     V += sv
     if sinfo:
         info["strength"] = sinfo
-    t3 = time.perf_counter()
-    timings = {**asm.timings, "motion_s": t2 - t1, "checks_s": t3 - t2, "total_s": t3 - t0}
-    info["stats"] = {k: float(v) for k, v in rep.stats.items()}
-    return CheckReport(name=design.name, poses_deg=pdeg, verdicts=V, motion=rep, series=series,
-                       info=info, timings=timings)
+    return {"V": V, "info": info, "series": series}

@@ -22,7 +22,7 @@ import pickle
 import traceback
 from typing import Callable, Sequence, TypeVar
 
-__all__ = ["jobs", "run_shares", "split"]
+__all__ = ["jobs", "run_beside", "run_shares", "split"]
 
 S = TypeVar("S")
 R = TypeVar("R")
@@ -60,10 +60,18 @@ def split(costs: Sequence[float], n: int) -> list[list[int]]:
     return [sorted(s) for s in shares]
 
 
+def run_beside(side: Callable[[], R], main: Callable[[], S]) -> tuple[R, S]:
+    """``(side(), main())``, with ``side`` in a forked process while ``main`` runs here (so that
+    ``main`` may fork workers of its own)."""
+    out = run_shares(lambda f: f(), [main, side])
+    return out[1], out[0]
+
+
 def run_shares(work: Callable[[S], R], shares: Sequence[S]) -> list[R]:
     """``[work(s) for s in shares]``: the first share here, the others in forked processes when
-    possible. An exception in a worker is raised here (as RuntimeError with the worker's
-    traceback)."""
+    possible. An exception in a worker is raised here: the worker's own exception when it can
+    be pickled (a bad-input error keeps its type and its one-line message), chained to a
+    RuntimeError carrying the worker's traceback; otherwise that RuntimeError."""
     if len(shares) <= 1 or not _can_fork():
         return [work(s) for s in shares]
     ctx = mp.get_context("fork")
@@ -91,7 +99,11 @@ def run_shares(work: Callable[[S], R], shares: Sequence[S]) -> list[R]:
             recv.close()
             p.join()
         if not ok:
-            raise RuntimeError(f"check worker failed:\n{payload}")
+            exc, tb = payload
+            where = RuntimeError(f"in a worker process:\n{tb}")
+            if isinstance(exc, BaseException):
+                raise exc from where
+            raise where
         out.append(payload)
     return out
 
@@ -99,9 +111,18 @@ def run_shares(work: Callable[[S], R], shares: Sequence[S]) -> list[R]:
 def _child(work, share, send) -> None:
     try:
         msg = (True, work(share))
-    except BaseException:  # reported to the parent, which raises
-        msg = (False, traceback.format_exc())
+    except BaseException as exc:  # reported to the parent, which raises
+        tb = traceback.format_exc()
+        try:
+            pickle.loads(pickle.dumps(exc))
+            msg = (False, (exc, tb))
+        except Exception:
+            msg = (False, (None, tb))
     try:
-        send.send_bytes(pickle.dumps(msg, protocol=pickle.HIGHEST_PROTOCOL))
+        data = pickle.dumps(msg, protocol=pickle.HIGHEST_PROTOCOL)
+    except Exception:
+        data = pickle.dumps((False, (None, traceback.format_exc())))
+    try:
+        send.send_bytes(data)
     finally:
         send.close()

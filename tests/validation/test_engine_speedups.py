@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 import trimesh
 
+from cadgen.errors import DesignError
 from cadgen.validation import Body, Motion, Pair, check_motion, manifold_to_trimesh, trimesh_to_manifold
 from cadgen.validation.meshes import fcl_transform
 from cadgen.validation.parallel import run_shares, split
@@ -173,5 +174,16 @@ def test_a_worker_failure_is_raised_in_the_caller():
         return k * 10
 
     assert run_shares(lambda k: k * 10, [0, 1, 2]) == [0, 10, 20]
-    with pytest.raises(RuntimeError, match="share one is bad"):
+    # the worker's own exception, chained to the worker's traceback
+    with pytest.raises(ValueError, match="share one is bad") as ei:
         run_shares(work, [0, 1])
+    assert isinstance(ei.value.__cause__, RuntimeError) and "in a worker process" in str(ei.value.__cause__)
+    # a bad-input error keeps its key and one-line message across the fork
+    def bad(k):
+        if k:
+            raise DesignError("checks.samples", "must be >= 1, got 0")
+        return k
+
+    with pytest.raises(DesignError) as ei:
+        run_shares(bad, [0, 1])
+    assert ei.value.key == "checks.samples" and str(ei.value) == "checks.samples: must be >= 1, got 0"
