@@ -113,3 +113,82 @@ def test_pdf_opens_renders_and_carries_callouts(stem, tmp_path):
         for e in meta["holes"]:
             assert e["callout"].split(" (")[0] in txt, (it.name, e["callout"])
         assert it.name in txt and "ISO 2768" in txt
+
+
+def _texts(svg_text):
+    """[(x, y, text)] paper mm (y up) of the sheet's texts."""
+    got = re.findall(r'<text transform="translate\(([-\d.]+),([-\d.]+)\)[^>]*font-size="([\d.]+)"'
+                     r'[^>]*>([^<]*)</text>', svg_text)
+    return [(float(x), -float(y), t.replace("&lt;", "<").replace("&gt;", ">").replace("&amp;", "&"),
+             float(z)) for x, y, z, t in got]
+
+
+def _circles(svg_text):
+    i = svg_text.index('id="visible"')
+    group = svg_text[i:svg_text.index("</g>", i)]
+    return [tuple(map(float, c)) for c in
+            re.findall(r'<circle cx="([-\d.e]+)" cy="([-\d.e]+)" r="([-\d.e]+)"', group)]
+
+
+@pytest.mark.parametrize("stem", STEMS)
+def test_hole_tables_give_every_hole_from_the_datum(stem):
+    """Parts with many holes get a hole table: per letter a row with X and Y from the datum
+    (recomputed here from the part's spec), the hole's callout and its distance from the datum
+    with its tolerance; the letter on the plan view stands next to the circle of that hole, whose
+    place on the sheet, measured from the datum's circle and divided by the scale, is X, Y."""
+    from cadgen.hardware.specs import GearSpec, PlateSpec
+    d, res, out = built(stem)
+    folder = out / d.name / "drawings"
+    tabled = 0
+    for it in res.items:
+        spec = it.spec
+        if not isinstance(spec, (PlateSpec, GearSpec)):
+            continue
+        text = (folder / f"{it.name}.svg").read_text(encoding="utf-8")
+        meta = _desc(text)
+        entries = [e for e in meta["holes"] if "letter" in e]
+        if not entries:
+            continue
+        tabled += 1
+        s = float(meta["scale"].split(":")[0]) / float(meta["scale"].split(":")[1])
+        texts = _texts(text)
+        rows = {}
+        for x, y, t, z in texts:
+            rows.setdefault(round(y, 2), []).append((x, t))
+        rows = [[t for _x, t in sorted(r)] for r in rows.values()]
+        head = next(r for r in rows if r[:4] == ["HOLE", "X", "Y", "SIZE"])
+        assert head[4].startswith("FROM ")
+        if isinstance(spec, PlateSpec):
+            datum = (spec.holes[0].x, spec.holes[0].y)
+            holes = [(h.x, h.y) for h in spec.holes]
+        else:                   # the ring's bolt circle, about the gear's axis
+            k = spec.kwargs()
+            datum = (0.0, 0.0)
+            n, R, ph = k["bolt_count"], k["bolt_circle_diameter"] / 2, math.radians(k["bolt_phase_deg"])
+            holes = [(R * math.cos(ph + 2 * math.pi * i / n), R * math.sin(ph + 2 * math.pi * i / n))
+                     for i in range(n)]
+        circles = _circles(text)
+        assert len(entries) == len(holes)
+        for e, (hx, hy) in zip(entries, holes):
+            row = next(r for r in rows if len(r) == 5 and r[0] == e["letter"])
+            assert float(row[1]) == pytest.approx(hx - datum[0], abs=0.005)
+            assert float(row[2]) == pytest.approx(hy - datum[1], abs=0.005)
+            assert row[3] == e["callout"]
+            dist = math.hypot(hx - datum[0], hy - datum[1])
+            if dist > 1e-6:
+                assert row[4] == e["label"] and row[4].endswith(f"±{e['tolerance']:g}")
+                assert f"{dist:.2f}" in row[4]
+            else:
+                assert row[4] == "datum"
+        if isinstance(spec, PlateSpec):
+            # the letters on the view: each next to its own hole's circle
+            r0 = spec.holes[0].d / 2 * s
+            c0 = next(c for c in circles if abs(c[2] - r0) < 0.01)
+            for e, h in zip(entries, spec.holes):
+                lx, ly = next((x, y) for x, y, t, z in texts if t == e["letter"] and z == 3.0)
+                near = min(circles, key=lambda c: math.hypot(c[0] - lx, c[1] - ly) - c[2])
+                assert near[2] == pytest.approx(h.d / 2 * s, abs=0.01), (it.name, e["letter"])
+                assert (near[0] - c0[0]) / s == pytest.approx(h.x - datum[0], abs=0.01)
+                assert (near[1] - c0[1]) / s == pytest.approx(h.y - datum[1], abs=0.01)
+    if stem in ("cardan", "hoeken"):
+        assert tabled >= 1          # their bases have many holes

@@ -29,7 +29,8 @@ view, the section's letter).
 
 Knows: the features of :class:`PinSpec` and :class:`HubSpec` and a plate's keyways, and how
 a section is drawn. May import the specs, the fit and element tables, the sheet module;
-build123d lazily. Views are duck-typed (:class:`cadgen.export.drawings.views._View`).
+build123d lazily. Views are duck-typed (:class:`cadgen.export.drawings.canvas.View`; its
+``memo`` keeps the cuts of a part composed at several scales).
 """
 from __future__ import annotations
 
@@ -119,15 +120,20 @@ def section_view(v, shape, axis: str, at: float, *, behind: bool) -> list:
     faces' edges (visible), their hatching (thin), and with ``behind`` the visible edges of
     the part beyond the plane (a full section; without it a removed section, the cut face
     alone). Returns the cut faces (view coordinates)."""
-    faces = cut_faces(shape, axis, at)
+    key = ("section", axis, at, behind)          # the same cut at another scale: reused
+    if key not in v.memo:
+        faces = cut_faces(shape, axis, at)
+        beyond = []
+        if behind and axis == "y":
+            from build123d import Keep, Plane
+            half = shape.split(Plane.XZ.offset(-at), keep=Keep.BOTTOM)    # y >= at
+            beyond = list(half.project_to_viewport((0, -1000, 0), (0, 0, 1), (0, 0, 0))[0])
+        v.memo[key] = (faces, beyond)
+    faces, beyond = v.memo[key]
     for f in faces:
         v.vis += sorted(f.edges(), key=_edge_key)
     v.thin += hatch(faces, HATCH_SPACING / v.s)
-    if behind and axis == "y":
-        from build123d import Keep, Plane
-        half = shape.split(Plane.XZ.offset(-at), keep=Keep.BOTTOM)    # y >= at
-        vis, _ = half.project_to_viewport((0, -1000, 0), (0, 0, 1), (0, 0, 0))
-        v.vis += list(vis)
+    v.vis += beyond
     return faces
 
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import bisect
 
-__all__ = ["ISO2768_RANGES", "SHEETS", "general_tolerance", "pick_sheet", "scale_text",
+__all__ = ["ISO2768_RANGES", "SCALES", "SHEETS", "general_tolerance", "scale_text",
            "title_rows"]
 
 #: ISO 2768-1 Table 1, linear sizes: upper bounds of the nominal ranges (mm) ...
@@ -45,25 +45,6 @@ def general_tolerance(cls: str, size: float) -> float:
 
 def scale_text(s: float) -> str:
     return f"{s:g}:1" if s >= 1 else f"1:{1 / s:g}"
-
-
-def pick_sheet(width: float, height: float, reserve: tuple[float, float],
-               pad: tuple[float, float] = (40.0, 40.0)) -> tuple[str, float, float, float]:
-    """(sheet name, sheet width, height, scale) for views spanning ``width`` x ``height`` mm
-    (model), ``pad`` paper mm around them for dimensions, and a reserved block ``reserve``
-    (w, h) paper mm at the bottom right (title block, notes): the smallest sheet, and on it the
-    largest preferred scale up to 5:1, that fits the views beside or above the block: scales
-    first (largest to smallest), on A4 or A3, then A2 to A0 at the largest scale that fits."""
-    order = [(s, sh) for s in SCALES if s <= 5.0 for sh in SHEETS[:2]] + \
-        [(s, sh) for sh in SHEETS[2:] for s in SCALES if s <= 5.0]
-    for s, (name, W, H) in order:
-        if True:
-            vw, vh = width * s + pad[0], height * s + pad[1]
-            if (vw <= W - 30 - reserve[0] and vh <= H - 20) or \
-               (vw <= W - 30 and vh + reserve[1] <= H - 20):
-                return name, W, H, s
-    name, W, H = SHEETS[-1]
-    return name, W, H, SCALES[-1]
 
 
 def title_rows(*, part: str, design: str, material: str, stock: str, quantity: int,
