@@ -113,6 +113,25 @@ class View:
         self.vis += vis
         self.hid += hid
 
+    def clear_offset(self, p0, p1, side: float, want: float) -> float:
+        """A paper offset (> 0) on ``side`` (+1: left of p0 -> p1, -1: right) for a dimension
+        line of p0-p1 (model) whose value lies clear of the part: ``want`` when the band from
+        1 mm inside it to 5 mm outside it holds none of the view's lines over the line's length,
+        else 6 mm beyond the farthest of them."""
+        (x0, y0), (x1, y1) = p0, p1
+        L = math.hypot(x1 - x0, y1 - y0)
+        ux, uy = (x1 - x0) / L, (y1 - y0) / L
+        if getattr(self, "_pts", (None, -1))[1] != len(self.vis):     # the view's lines, sampled
+            self._pts = ([p for e in self.vis for p in edge_points(e, 1.0, 0.5 / self.s)], len(self.vis))
+        far, hit = 0.0, False
+        for px, py in self._pts[0]:
+            u = (px - x0) * ux + (py - y0) * uy
+            if -1e-9 <= u <= L + 1e-9:
+                d = side * ((px - x0) * -uy + (py - y0) * ux) * self.s
+                far = max(far, d)
+                hit = hit or want - 1.0 <= d <= want + 5.0
+        return far + 6.0 if hit else want
+
     def leader(self, x0, y0, x1, y1):
         from build123d import Edge
         self.thin.append(Edge.make_line((x0, y0), (x1, y1)))
@@ -128,8 +147,8 @@ class View:
         beyond the dimension line, the dimension line with straight filled arrowheads, all as
         thin faces; arrows outside when the dimension is shorter than two arrows) and the label
         as an SVG text 1 mm above the line: at ``at`` along it (0..1), else elsewhere between
-        the arrows, else beyond an arrow on the line's extension, wherever it is first clear
-        (:meth:`resolve`)."""
+        the arrows, else (a steep line) horizontal beside its middle, else beyond an arrow on
+        the line's extension, wherever it is first clear (:meth:`resolve`)."""
         s = self.s
         (x0, y0), (x1, y1) = p0, p1
         L = math.hypot(x1 - x0, y1 - y0)
@@ -152,15 +171,25 @@ class View:
             ang = ang - 180.0 if ang > 0 else ang + 180.0
         ca, sa = math.cos(math.radians(ang)), math.sin(math.radians(ang))
         w_label = text_width(label, TEXT) / s
-        cands = []
+        between = []
         for t in (at, 0.5, 0.3, 0.7, 0.2, 0.8, 0.1, 0.9):
             if w_label / 2 + 0.5 / s <= min(t, 1 - t) * L - al:
-                cands.append((a0[0] + (a1[0] - a0[0]) * t, a0[1] + (a1[1] - a0[1]) * t))
+                between.append((a0[0] + (a1[0] - a0[0]) * t, a0[1] + (a1[1] - a0[1]) * t))
+        beyond = []
         for k in (3, 6, 10, 16, 24):     # beyond the second arrow, then the first, further out
             far = k * al + w_label / 2
-            cands += [(a1[0] + ux * far, a1[1] + uy * far), (a0[0] - ux * far, a0[1] - uy * far)]
-        self.requests.append(("dim", [[(mx - sa * 1.0 / s, my + ca * 1.0 / s, label, TEXT, ang, "middle")]
-                                      for mx, my in dict.fromkeys(cands)]))
+            beyond += [(a1[0] + ux * far, a1[1] + uy * far), (a0[0] - ux * far, a0[1] - uy * far)]
+
+        def above(pts):
+            return [[(mx - sa * 1.0 / s, my + ca * 1.0 / s, label, TEXT, ang, "middle")]
+                    for mx, my in dict.fromkeys(pts)]
+        flat = []
+        if abs(ang) > 45.0:         # a steep line: the value horizontal beside its middle
+            side = 1.0 if off >= 0 else -1.0
+            mx = (a0[0] + a1[0]) / 2 + nx * side * 1.5 / s
+            my = (a0[1] + a1[1]) / 2 + ny * side * 1.5 / s
+            flat = [[(mx, my - 0.35 * TEXT / s, label, TEXT, 0.0, "start" if nx * side > 0 else "end")]]
+        self.requests.append(("dim", above(between) + flat + above(beyond)))
 
     def callout(self, x: float, y: float, r: float, lines: list[str], a_pref: float):
         """A hole's callout: a leader from the hole's edge at an angle (``a_pref`` radians, or

@@ -121,6 +121,21 @@ class Table:
             sheet.texts.append((x, y_grid - 4.0 - 4.5 * k, note, SMALL, 0.0, "start"))
 
 
+def _datum_dim(v, datum, h, label: str, tiers: dict) -> None:
+    """The centre distance datum -> hole as an aligned dimension, on alternating sides: 10 mm
+    off the centres where its value lies clear of the part there, else beyond the part's
+    outline; each further one on a side 7 mm beyond the last."""
+    side = 1.0 if len(tiers.get("all", ())) % 2 == 0 else -1.0
+    tiers.setdefault("all", []).append(side)
+    last = tiers.get(side)
+    want = 10.0 if last is None else last + 7.0
+    off = v.clear_offset(datum, (h.x, h.y), side, want)
+    if last is not None:
+        off = max(off, last + 7.0)
+    tiers[side] = off
+    v.dim(datum, (h.x, h.y), side * off, label)
+
+
 def annotate(v, holes, datum, hw, meta_holes: list, fitted_datum: bool, *, datum_name: str = ""):
     """Callouts and centre distances of ``holes`` from ``datum`` (x, y) on the plan view ``v``;
     returns the hole :class:`Table` when the part gets one (``datum_name``: the datum's name in
@@ -132,7 +147,7 @@ def annotate(v, holes, datum, hw, meta_holes: list, fitted_datum: bool, *, datum
     cy = sum(h.y for h in holes) / max(len(holes), 1)
     done: dict = {}
     rows: list = []
-    tier = 0
+    tiers: dict = {}
     for k, h in enumerate(holes):
         r = h.d / 2
         v.centre_mark(h.x, h.y, r)
@@ -159,8 +174,7 @@ def annotate(v, holes, datum, hw, meta_holes: list, fitted_datum: bool, *, datum
             if label is not None and pat is not None:
                 done[pat[0]] = label
             if both and dist > 1e-6:        # a design tolerance: on the view as well
-                v.dim(datum, (h.x, h.y), (1 if tier % 2 == 0 else -1) * (10 + 7 * (tier // 2)), label)
-                tier += 1
+                _datum_dim(v, datum, h, label, tiers)
             meta_holes.append(entry)
             continue
         if pat is not None and pat[0] in done:
@@ -178,9 +192,7 @@ def annotate(v, holes, datum, hw, meta_holes: list, fitted_datum: bool, *, datum
             a = math.radians(115)
         v.callout(h.x, h.y, r, shown, a)
         if label is not None:
-            # tiers outwards on alternating sides
-            v.dim(datum, (h.x, h.y), (1 if tier % 2 == 0 else -1) * (10 + 7 * (tier // 2)), label)
-            tier += 1
+            _datum_dim(v, datum, h, label, tiers)
         meta_holes.append(entry)
     if not tabled:
         return None
