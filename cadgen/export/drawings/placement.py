@@ -10,8 +10,8 @@ the sheet and ISO 5455 scale chosen: the largest preferred scale (5:1, 2:1, 1:1,
 A4 or A3, then A2 to A0 at the largest scale that fits.
 
 Pure geometry in paper millimetres (y up). Imports the sheet module; shapely (a runtime
-dependency: the nesting uses it) and ReportLab's font metrics lazily; build123d edges are read
-duck-typed (``geom_type``, ``position_at``, ``length``).
+dependency: the nesting uses it), ReportLab's font metrics and OpenCascade's curve sampling (of
+build123d edges, through ``.wrapped``) lazily.
 """
 from __future__ import annotations
 
@@ -54,14 +54,20 @@ def text_box(x: float, y: float, t: str, size: float, angle: float = 0.0,
 
 
 def edge_points(e, s: float, step: float = 0.5) -> list[tuple[float, float]]:
-    """A build123d edge (model mm) as a polyline on paper (scale ``s``), points ``step`` mm
-    apart (a straight edge: its two ends)."""
-    if e.geom_type.name == "LINE":
-        ts = (0.0, 1.0)
+    """A build123d edge (model mm) as a polyline on paper (scale ``s``): its ends for a straight
+    edge, else OpenCascade's tangential-deflection points (``GCPnts_TangentialDeflection``:
+    within ``step`` / 10 mm of the curve on paper and 0.2 rad of its tangent; a point per call
+    of build123d's ``position_at`` costs 100 times more)."""
+    from OCP.BRepAdaptor import BRepAdaptor_Curve
+    from OCP.GCPnts import GCPnts_TangentialDeflection
+    from OCP.GeomAbs import GeomAbs_Line
+    c = BRepAdaptor_Curve(e.wrapped)
+    if c.GetType() == GeomAbs_Line:
+        ps = [c.Value(c.FirstParameter()), c.Value(c.LastParameter())]
     else:
-        n = max(4, int(math.ceil(e.length * s / step)))
-        ts = [k / n for k in range(n + 1)]
-    return [(p.X * s, p.Y * s) for p in (e.position_at(t) for t in ts)]
+        d = GCPnts_TangentialDeflection(c, 0.2, step / 10.0 / s)
+        ps = [d.Value(i) for i in range(1, d.NbPoints() + 1)]
+    return [(p.X() * s, p.Y() * s) for p in ps]
 
 
 class Resolver:
