@@ -59,7 +59,7 @@ def capture(design_path: Path, out: Path):
 def main(argv):
     from build123d import Draft, ExportSVG, ExtensionLine, Unit
 
-    from cadgen.export.drawings.views import _View
+    from cadgen.export.drawings.views import Sheet, _View
     names = argv or ["hoeken", "cardan"]
     for name in names:
         with tempfile.TemporaryDirectory() as tmp:
@@ -77,7 +77,9 @@ def main(argv):
         times = {"drawings": 0.0, "b3d full": 0.0, "b3d full + ExportSVG": 0.0, "b3d placeholder": 0.0}
         for p0, p1, off, label, s in dims:
             t = time.perf_counter()
-            _View(s).dim(p0, p1, off, label)
+            v = _View(s)
+            v.dim(p0, p1, off, label)
+            v.place(Sheet("bench", 1.0, 1.0, s), 0.0, 0.0)    # the ExtensionLine is made here
             times["drawings"] += time.perf_counter() - t
             t = time.perf_counter()
             e = ExtensionLine([p0, p1], off / s, draft(s), label=label)
