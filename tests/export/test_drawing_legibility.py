@@ -1,5 +1,5 @@
 """Drawings a shop can read: on every sheet of every shipped design no two texts overlap, no
-text lies over the part's visible lines, and every text stays inside the frame.
+text lies over the part's visible lines, and every text and visible line stays inside the frame.
 
 Everything is read back from the written SVG, not from the placement code:
 
@@ -87,8 +87,8 @@ def frame_box(svg: str):
 
 
 def problems(svg: str) -> list[str]:
-    """What makes the sheet hard to read: texts over texts, texts over visible lines, texts
-    outside the frame."""
+    """What makes the sheet hard to read: texts over texts, texts over visible lines, texts or
+    visible lines outside the frame."""
     from shapely.strtree import STRtree
     texts = text_boxes(svg)
     lines = visible_lines(svg)
@@ -100,6 +100,8 @@ def problems(svg: str) -> list[str]:
         for u, c in texts[i + 1:]:
             if b.intersects(c):
                 out.append(f"text over text: {t!r} / {u!r}")
+    if not all(frame.contains(ln) for ln in lines):
+        out.append("a visible line outside the frame")
     tree = STRtree(lines)
     for t, b in texts:
         hits = [j for j in tree.query(b) if lines[j].intersects(b)]
