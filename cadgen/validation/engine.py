@@ -212,7 +212,8 @@ def check_motion(
 
     # the pairs are independent: shares of about equal work on every core (parallel.py); the
     # least free distance per pose is the least of the shares' measured ones
-    shares = split(_pair_costs(pairs, Ts, by_name, u, distance_margin), min(jobs(), len(pairs)) or 1)
+    costs, needs, setup = _pair_costs(pairs, Ts, by_name, u, distance_margin)
+    shares = split(costs, min(jobs(), len(pairs)) or 1, needs, setup)
     results = run_shares(work, shares)
     reports: list = [None] * len(pairs)
     stats: dict[str, float] = {}
@@ -441,21 +442,31 @@ class _Lazy(dict):
         return v
 
 
-def _pair_costs(pairs, Ts, by_name, u: float, margin: float) -> list[float]:
-    """A rough work estimate per pair for the shares: the poses where the bounding spheres come
-    within the pair's query horizon (each may need an fcl query), weighted by the meshes'
-    triangle counts; a gear pair, measured densely, counts ten times."""
-    out = []
+def _pair_costs(pairs, Ts, by_name, u: float, margin: float) -> tuple[list[float], list, dict]:
+    """Work estimates (ms) for the shares: per pair about 2 ms, and 0.2 ms more per pose where
+    the bounding spheres come within its query horizon (each may need an fcl query, dearer on
+    larger meshes) up to 20 of them (most poses of a pin in its bore repeat one relative pose,
+    measured once), ten times for a gear pair (measured densely); the meshes each pair uses; and
+    the cost of a mesh's first use in a share (its BVH, about 4 us per triangle). Measured on
+    the shipped designs: the least busy share within about 10 % of the busiest."""
     centre = {}
     for name, T in Ts.items():
         centre[name] = T[:, :3, :3] @ by_name[name].sphere_centre + T[:, :3, 3]
+    out, needs = [], []
     for p in pairs:
         gap = (np.linalg.norm(centre[p.a] - centre[p.b], axis=1) - by_name[p.a].sphere_radius
                - by_name[p.b].sphere_radius)
         near = int(np.count_nonzero(gap <= (p.min_clearance or 0.0) + u + margin))
         tri = (len(by_name[p.a].mesh.faces) + len(by_name[p.b].mesh.faces)) / 1e4
-        out.append((1.0 + near * tri) * (10.0 if p.kind == "gear" else 1.0))
-    return out
+        out.append((2.0 + 0.2 * min(near, 20) * (1.0 + tri)) * (10.0 if p.kind == "gear" else 1.0))
+        needs.append((_mesh_key(by_name[p.a]), _mesh_key(by_name[p.b])))
+    setup = {_mesh_key(b): 0.004 * len(b.mesh.faces) for b in by_name.values()}
+    return out, needs, setup
+
+
+def _mesh_key(body: Body) -> str:
+    """Bodies that share collision structures (aliases of one part) share a key."""
+    return str(id(body.__dict__.get("_lazy", body)))
 
 
 def _pair_bounds(fine: dict, a: str, b: str, B: Body, keys: np.ndarray) -> np.ndarray:

@@ -46,17 +46,35 @@ def _can_fork() -> bool:
     return "fork" in mp.get_all_start_methods() and not mp.current_process().daemon
 
 
-def split(costs: Sequence[float], n: int) -> list[list[int]]:
+def split(costs: Sequence[float], n: int, needs: Sequence[Sequence[str]] | None = None,
+          setup: dict[str, float] | None = None) -> list[list[int]]:
     """Indices 0..len(costs)-1 in ``n`` shares of about equal total cost: largest first, each to
-    the share with the least total so far (ties to the lowest share), each share then in index
-    order. Deterministic."""
+    the share whose total would grow least, counting, with ``needs`` (the items each task
+    uses) and ``setup`` (the cost of an item's first use in a share: a body's BVH), the setup of
+    the items that share does not have yet (so tasks on one large body tend to stay together;
+    ties to the lowest share). Tasks that use the same items are kept in one share. Each share
+    then in index order. Deterministic."""
     n = max(1, min(n, len(costs))) if len(costs) else 1
     shares: list[list[int]] = [[] for _ in range(n)]
     tot = [0.0] * n
-    for i in sorted(range(len(costs)), key=lambda k: (-costs[k], k)):
-        w = min(range(n), key=lambda s: (tot[s], s))
-        shares[w].append(i)
-        tot[w] += costs[i]
+    have: list[set] = [set() for _ in range(n)]
+    setup = setup or {}
+    # tasks on the same items go together (one measurement may serve them all)
+    groups: dict = {}
+    for i in range(len(costs)):
+        key = tuple(sorted(needs[i])) if needs is not None else i
+        groups.setdefault(key, []).append(i)
+    order = sorted(groups.values(), key=lambda g: (-sum(costs[k] for k in g), g[0]))
+    for g in order:
+        items = needs[g[0]] if needs is not None else ()
+        work = sum(costs[k] for k in g)
+
+        def grown(w: int) -> float:
+            return work + sum(setup.get(x, 0.0) for x in items if x not in have[w])
+        w = min(range(n), key=lambda s: (tot[s] + grown(s), s))
+        tot[w] += grown(w)
+        have[w].update(items)
+        shares[w].extend(g)
     return [sorted(s) for s in shares]
 
 
