@@ -4,12 +4,17 @@ numbers are the BOM's item numbers (``no`` in ``bom.json``: the rows in order, f
 The parts stand at the design's start pose, each lifted by ``EXPLODE_GAP`` mm per stack level
 below it (levels: the distinct z of the parts' frames, bottom up), and the whole is projected
 isometrically by build123d's ``project_to_viewport`` (hidden lines removed) and written by its
-``ExportSVG``; the PNG is the same edges drawn by matplotlib (Agg). One balloon per BOM item, on
-a leader from the first instance's centre, pushed outward from the view's middle.
+``ExportSVG``, one compound per layer (given a list, ExportSVG measures an optimal bounding box
+per edge; for a compound, one). The PNG is the same edges drawn by matplotlib (Agg), sampled
+by :class:`~cadgen.export.edge_points.EdgePoints` (the points build123d's ``Edge.positions``
+gives, without its per-point overhead). One balloon per BOM item, on a leader from the first
+instance's centre (the centre of its bounding box, measured once per part and united for the
+whole view), pushed outward from the view's middle; the centre is projected by the view's own
+``HLRAlgo_Projector``.
 
 Knows: the explosion and balloon placement. May import the export stage's helpers
-(:func:`cadgen.export.formats.matrix_to_location`) and the ground floor; build123d and
-matplotlib lazily.
+(:func:`cadgen.export.formats.matrix_to_location`, :mod:`cadgen.export.edge_points`) and the
+ground floor; build123d, OCP and matplotlib lazily.
 """
 from __future__ import annotations
 
@@ -25,14 +30,46 @@ EXPLODE_GAP = 12.0      # mm per stack level
 VIEW_DIR = (1.0, -1.0, 0.8)
 
 
-def _project_point(p, origin, look):
-    """A model point in the viewport's 2-D frame (the same projection as the view)."""
-    from build123d import Edge
-    e = Edge.make_line(p, (p[0] + 1e-3, p[1], p[2]))
-    vis, hid = e.project_to_viewport(origin, (0, 0, 1), look)
-    es = list(vis) + list(hid)
-    v = es[0].position_at(0)
-    return v.X, v.Y
+def _projector(origin, look):
+    """The ``HLRAlgo_Projector`` of ``project_to_viewport(origin, (0, 0, 1), look)``: the same
+    camera frame, so its full transformation maps a model point to the view's 2-D frame (the
+    very numbers the hidden-line projection of a point gives)."""
+    from build123d import Vector
+    from OCP.gp import gp_Ax1, gp_Ax2
+    from OCP.HLRAlgo import HLRAlgo_Projector
+    o = Vector(origin)
+    ax = gp_Ax2()
+    ax.SetAxis(gp_Ax1(o.to_pnt(), (o - Vector(look)).normalized().to_dir()))
+    ax.SetYDirection(Vector(0, 0, 1).normalized().to_dir())
+    return HLRAlgo_Projector(ax)
+
+
+def _project_point(p, projector) -> tuple[float, float]:
+    """A model point in the viewport's 2-D frame."""
+    from OCP.gp import gp_Pnt
+    q = gp_Pnt(*p)
+    q.Transform(projector.FullTransformation())
+    return q.X(), q.Y()
+
+
+def _bounds(boxes):
+    """(min, max) corners of the union of build123d bounding boxes (exact: a compound's
+    optimal box is the union of its members' boxes)."""
+    lo = tuple(min(getattr(b.min, a) for b in boxes) for a in "XYZ")
+    hi = tuple(max(getattr(b.max, a) for b in boxes) for a in "XYZ")
+    return lo, hi
+
+
+def _polylines(edges) -> list[list[tuple[float, float]]]:
+    """The edges for the PNG: lines by their two ends, other curves by 16 points at equal
+    fractions of their length."""
+    from .edge_points import EdgePoints
+    lines = []
+    for e in edges:
+        ep = EdgePoints(e)
+        n_pts = 2 if ep.is_line else 16
+        lines.append(ep.xy([t / (n_pts - 1) for t in range(n_pts)]))
+    return lines
 
 
 def exploded_view(folder: Path, lay, shapes: dict, T0: dict, numbers: dict) -> list[str]:
@@ -40,25 +77,28 @@ def exploded_view(folder: Path, lay, shapes: dict, T0: dict, numbers: dict) -> l
 
     ``shapes`` {instance: Part in its own frame}; ``T0`` {instance: 4x4 pose};
     ``numbers`` {instance: BOM item number} (one balloon per number). Returns the file names."""
-    from build123d import (Circle, Compound, Edge, ExportSVG, LineType, Location, PositionMode,
-                           Unit)
+    from build123d import Circle, Compound, Edge, ExportSVG, LineType, Location, Unit
     from .formats import matrix_to_location
     levels = sorted({round(p.z, 6) for p in lay.parts.values()})
-    moved, centres = [], {}
+    moved, centres, boxes = [], {}, []
     for name, p in lay.parts.items():
         lift = levels.index(round(p.z, 6)) * EXPLODE_GAP
         part = shapes[name].moved(matrix_to_location(T0[name])).moved(Location((0, 0, lift)))
         moved.append(part)
-        c = part.bounding_box().center()
+        bb = part.bounding_box()
+        boxes.append(bb)
+        c = bb.center()
         centres[name] = (c.X, c.Y, c.Z)
     asm = Compound(moved)
-    bb = asm.bounding_box()
-    mid = bb.center()
-    far = 10 * bb.diagonal
-    origin = (mid.X + VIEW_DIR[0] * far, mid.Y + VIEW_DIR[1] * far, mid.Z + VIEW_DIR[2] * far)
-    look = (mid.X, mid.Y, mid.Z)
+    lo, hi = _bounds(boxes)
+    mid = tuple((a + b) / 2 for a, b in zip(lo, hi))
+    far = 10 * sum((b - a) * (b - a) for a, b in zip(lo, hi)) ** 0.5   # as Bnd_Box's diagonal
+    origin = tuple(m + v * far for m, v in zip(mid, VIEW_DIR))
+    look = mid
     vis, hid = asm.project_to_viewport(origin, (0, 0, 1), look)
-    vb = Compound(list(vis)).bounding_box()
+    projector = _projector(origin, look)
+    vis_c = Compound(list(vis))
+    vb = vis_c.bounding_box()
     cx, cy = (vb.min.X + vb.max.X) / 2, (vb.min.Y + vb.max.Y) / 2
     size = max(vb.size.X, vb.size.Y)
     r_b = max(2.5, size / 60)
@@ -69,8 +109,7 @@ def exploded_view(folder: Path, lay, shapes: dict, T0: dict, numbers: dict) -> l
         if n is None or n in seen:
             continue
         seen.add(n)
-        c = centres[name]
-        ax, ay = _project_point(c, origin, look)
+        ax, ay = _project_point(centres[name], projector)
         dx, dy = ax - cx, ay - cy
         dl = math.hypot(dx, dy) or 1.0
         bx, by = ax + dx / dl * (0.18 * size + 4 * r_b), ay + dy / dl * (0.18 * size + 4 * r_b)
@@ -82,10 +121,10 @@ def exploded_view(folder: Path, lay, shapes: dict, T0: dict, numbers: dict) -> l
     exp.add_layer("hidden", line_weight=0.1, line_type=LineType.ISO_DASH,
                   line_color=(0.6, 0.6, 0.6))
     exp.add_layer("balloons", line_weight=0.25)
-    exp.add_shape(list(vis), layer="visible")
+    exp.add_shape(vis_c, layer="visible")
     if hid:
-        exp.add_shape(list(hid), layer="hidden")
-    exp.add_shape(leaders + balloons, layer="balloons")
+        exp.add_shape(Compound(list(hid)), layer="hidden")
+    exp.add_shape(Compound(leaders + balloons), layer="balloons")
     sbuf = io.BytesIO()         # in memory: nothing is written outside the output folder
     exp.write(sbuf)
     svg = sbuf.getvalue().decode("utf-8")
@@ -106,11 +145,7 @@ def exploded_view(folder: Path, lay, shapes: dict, T0: dict, numbers: dict) -> l
     for edges, kw in ((hid, {"colors": "0.7", "linewidths": 0.4, "linestyles": (0, (4, 2))}),
                       (vis, {"colors": "black", "linewidths": 0.6}),
                       (leaders + balloons, {"colors": "black", "linewidths": 0.7})):
-        lines = []
-        for e in edges:
-            n_pts = 2 if e.geom_type.name == "LINE" else 16
-            lines.append([(p.X, p.Y) for p in e.positions([t / (n_pts - 1) for t in range(n_pts)],
-                                                           position_mode=PositionMode.PARAMETER)])
+        lines = _polylines(edges)
         ax_.add_collection(LineCollection(lines, **kw))
     ax_.set_xlim(vb.min.X - 2 * r_b - 0.25 * size, vb.max.X + 2 * r_b + 0.25 * size)
     ax_.set_ylim(vb.min.Y - 2 * r_b - 0.25 * size, vb.max.Y + 2 * r_b + 0.25 * size)
