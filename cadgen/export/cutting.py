@@ -24,7 +24,7 @@ outlines that contain polylines (gears) are offset with shapely (round joins).
 Knows: a part's cutting profile (:class:`CutProfile`) from its spec (plates, spacers) or from
 the bottom face of its built solid (gears), kerf offsets, and the DXF writer. May import
 :mod:`cadgen.hardware.specs`, :mod:`cadgen.standards.fits`, the other export modules and the
-ground floor; ezdxf, shapely and build123d lazily.
+ground floor; ezdxf, shapely, build123d and OCP lazily.
 """
 from __future__ import annotations
 
@@ -274,12 +274,14 @@ def _wire_contour(wire, tol: float) -> Contour:
 
 def _edge_points(e, tol: float) -> list[tuple[float, float]]:
     """Points along an edge (curve parameter order) whose chords stay within ``tol`` / 2 of it:
-    the number of points doubles until every chord's midpoint deviation is below that."""
-    from build123d import PositionMode
+    the number of points doubles until every chord's midpoint deviation is below that (points
+    at equal fractions of the length, by :class:`~cadgen.export.edge_points.EdgePoints`: each
+    computed once, as build123d's ``Edge.positions`` would)."""
+    from .edge_points import EdgePoints
+    ep = EdgePoints(e)
     n = 8
     while True:
-        ts = [k / (2 * n) for k in range(2 * n + 1)]
-        ps = [(p.X, p.Y) for p in e.positions(ts, position_mode=PositionMode.PARAMETER)]
+        ps = ep.xy([k / (2 * n) for k in range(2 * n + 1)])
         pts, mids = ps[::2], ps[1::2]
         dev = max(_seg_dist(m, pts[k], pts[k + 1]) for k, m in enumerate(mids))
         if dev <= tol / 2 or n >= 4096:
