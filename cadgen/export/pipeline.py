@@ -46,6 +46,7 @@ from .meshes import cached_mesh, mesh_key, mesh_tolerance, part_mesh, store_mesh
 from .reproducible import date_tag
 from .nesting import is_plate_stock, nest, nest_file_name, nest_groups, write_nest_dxf
 from .cutting import cut_profile, offset_profile, write_cut_dxf
+from . import forked
 from .outlines import drawing_of, write_gear_drawing, write_svg
 
 __all__ = ["KEEP_ON_REBUILD", "clean_leftovers", "BuildResult", "Item", "build", "items", "items_of",
@@ -223,17 +224,26 @@ def _make_part_file(pc: PartCache, it: Item, fname: str, path: Path, mk: str, to
 BOUGHT = (StandardSpec, KeySpec)
 
 
-def _drawings(design, its, pc: PartCache, cache: bool, bom: dict) -> dict:
-    """{output path: cached file} of every made item's drawing (SVG, PDF) and the combined PDF
-    (bought parts, ordered by their standard designation, get none); ``"_built"``: True when
-    any was made now. ``bom``: the build's :func:`bom_rows` (computed once per build)."""
+@dataclass
+class _DrawingPlan:
+    """What the drawings stage writes: ``files`` {output path: cached file}; ``todo`` the
+    (item, svg, pdf) sheets to make; ``sheets`` every sheet's SVG in order; the combined PDF
+    ``both`` and whether it must be made."""
+
+    files: dict
+    todo: list
+    sheets: list
+    both: Path
+    both_todo: bool
+
+
+def _drawing_plan(design, its, pc: PartCache, cache: bool) -> _DrawingPlan:
+    """The drawings of every made item (SVG, PDF; cached under the item's hash) and the
+    combined PDF (cached by them all); bought parts, ordered by their standard designation,
+    get none."""
     from ..version import __version__
-    rows = {r["item"]: r for r in bom["items"]}
     files: dict = {}
-    built_now = False
-    keys = []
-    svgs = []
-    parsed: dict = {}       # svg path -> its ReportLab drawing, for sheets made now (parsed once)
+    todo, keys, svgs = [], [], []
     for it in its:
         if isinstance(it.spec, BOUGHT):
             continue
@@ -242,24 +252,38 @@ def _drawings(design, its, pc: PartCache, cache: bool, bom: dict) -> dict:
         keys.append(key)
         svg, pdf = pc.file(it.hash, f"drawing-{key}.svg"), pc.file(it.hash, f"drawing-{key}.pdf")
         if not (cache and svg.is_file() and pdf.is_file()):
-            from .drawings import part_sheet, sheet_svg, svg_drawing, write_pdf
-            built_now = True
-            text = sheet_svg(part_sheet(it, pc.shape(it), design, rows[it.name], __version__))
-            atomic_write(svg, text)
-            parsed[svg] = svg_drawing(text)
-            write_pdf(pdf, [parsed[svg]], f"{design.name}: {it.name}")
+            todo.append((it, svg, pdf))
         files[f"drawings/{it.name}.svg"] = svg
         files[f"drawings/{it.name}.pdf"] = pdf
         svgs.append(svg)
     both = pc.root / "drawings" / hashlib.sha256("|".join(keys).encode()).hexdigest()[:24] / "drawings.pdf"
-    if not (cache and both.is_file()):
-        from .drawings import write_pdf
-        built_now = True
-        write_pdf(both, [parsed.get(p) or p.read_text(encoding="utf-8") for p in svgs],
-                  f"{design.name}: drawings")
     files["drawings/drawings.pdf"] = both
-    files["_built"] = built_now
-    return files
+    return _DrawingPlan(files, todo, svgs, both, bool(todo) or not (cache and both.is_file()))
+
+
+def _make_drawings(plan: _DrawingPlan, design, pc: PartCache, bom: dict) -> None:
+    """Write the sheets and the combined PDF that ``plan`` lacks (each SVG parsed once, for its
+    own PDF and the combined one). ``bom``: the build's :func:`bom_rows`."""
+    from ..version import __version__
+    from .drawings import part_sheet, sheet_svg, svg_drawing, write_pdf
+    rows = {r["item"]: r for r in bom["items"]}
+    parsed: dict = {}       # svg path -> its ReportLab drawing, for sheets made now
+    for it, svg, pdf in plan.todo:
+        text = sheet_svg(part_sheet(it, pc.shape(it), design, rows[it.name], __version__))
+        atomic_write(svg, text)
+        parsed[svg] = svg_drawing(text)
+        write_pdf(pdf, [parsed[svg]], f"{design.name}: {it.name}")
+    if plan.both_todo:
+        write_pdf(plan.both, [parsed.get(p) or p.read_text(encoding="utf-8") for p in plan.sheets],
+                  f"{design.name}: drawings")
+
+
+def _make_exploded(adir: Path, lay, shapes: dict, T0: dict, numbers: dict, pc: PartCache) -> None:
+    from .exploded import exploded_view
+    adir.mkdir(parents=True, exist_ok=True)
+    exploded_view(adir, lay, shapes, T0, numbers)
+    pc.sealed(adir / "exploded.png")
+    pc.sealed(adir / "exploded.svg")
 
 
 def _assembly_hash(lay, its, T0, mk: str) -> str:
@@ -271,6 +295,64 @@ def _assembly_hash(lay, its, T0, mk: str) -> str:
     asm.update(mk.encode())
     asm.update(date_tag().encode())
     return asm.hexdigest()[:24]
+
+
+def _assembly_files(design, lay, its, pc: PartCache, formats, adir: Path, T0, mk: str, tol,
+                    timings: dict) -> bool:
+    """assembly.step and assembly.3mf into ``adir`` (cached by :func:`_assembly_hash`); True
+    when either was made now."""
+    made = False
+    t = time.perf_counter()
+    item_of = {n: it for it in its for n in it.instances}
+    if "step" in formats and not pc.usable(adir / "assembly.step"):
+        made = True
+        write_assembly_step(adir / "assembly.step", design.name,
+                            [(name, pc.shape(item_of[name]), T0[name], p.colour)
+                             for name, p in lay.parts.items()],
+                            {name: it.name for name, it in item_of.items()})
+        pc.sealed(adir / "assembly.step")
+    if "3mf" in formats and not pc.usable(adir / "assembly.3mf"):
+        made = True
+        objs = []
+        for name, p in lay.parts.items():
+            v, f = cached_mesh(pc, item_of[name], mk, tol, store=False)
+            objs.append({"name": name, "colour": p.colour, "vertices": v, "faces": f,
+                         "matrix": T0[name]})
+        adir.mkdir(parents=True, exist_ok=True)
+        write_3mf(adir / "assembly.3mf", objs)
+        pc.sealed(adir / "assembly.3mf")
+    timings["assembly"] = time.perf_counter() - t
+    return made
+
+
+def _nest_files(design, lay, its, pc: PartCache, cache: bool, out: Path, T0, mk: str,
+                kerf: float, timings: dict) -> tuple[dict, bool]:
+    """({output path: cached file} of the nested sheets per material and thickness, cached
+    like the assembly; whether any was made now)."""
+    t = time.perf_counter()
+    nest_files: dict[str, Path] = {}
+    made = False
+    hw = design.hardware
+    blob = (f"{_assembly_hash(lay, its, T0, mk)}|{_cut_key(design, kerf)}|{hw.sheet_size!r}|"
+            f"{hw.nest_spacing!r}|{hw.material!r}")
+    ndir = out / ".cache" / "nest" / hashlib.sha256(blob.encode()).hexdigest()[:24]
+    index = ndir / "index.json"
+    if cache and index.is_file():
+        names = json.loads(index.read_text())
+    else:
+        made = True
+        profiles = {it.name: _profile(pc, it, design, kerf) for it in its
+                    if is_plate_stock(it.spec)}
+        names = []
+        for (mat, thick), parts in nest_groups(design, its, profiles).items():
+            rel = nest_file_name(mat, thick)
+            placed = nest(parts, hw.sheet_size, hw.nest_spacing)
+            write_nest_dxf(ndir / rel, parts, placed, hw.sheet_size)
+            names.append(rel)
+        atomic_write(index, json.dumps(names))
+    nest_files = {rel: ndir / rel for rel in names}
+    timings["nest"] = time.perf_counter() - t
+    return nest_files, made
 
 
 def build(design, out: str | Path = "out", formats=FORMATS, *, cache: bool = True,
@@ -315,93 +397,77 @@ def _build(design, out, formats, *, cache: bool, fail_after, progress=None,
     timings: dict[str, float] = {}
     built_any = False
 
-    # ---- per-part files into the cache
+    # ---- per-part files into the cache: the solids' properties first (they build the solids,
+    # which the drawings and the exploded view need), the other files beside those two stages
     want = _wanted_files(its, formats, mk, _cut_key(design, kerf))
+    adir = out / ".cache" / "assembly" / _assembly_hash(lay, its, T0, mk)
     t = time.perf_counter()
-    todo = sum(1 for it in its for f in want[it.hash] if not pc.has(it.hash, f))
+    missing = {it.hash: [f for f in want[it.hash] if not pc.has(it.hash, f)] for it in its}
+    todo = sum(len(m) for m in missing.values())
     report("parts", 0, todo)
     done = 0
+    # forking is decided before the first OCCT operation of the build (forked.prepare), and
+    # only when something is to be made (a cached rebuild imports no CAD library)
+    may_fork = False
+    if any(missing.values()) or ("pdf" in formats and not all(
+            pc.usable(_p) for _p in (adir / "exploded.png", adir / "exploded.svg"))):
+        may_fork = forked.prepare()
     for it in its:
-        for fname in want[it.hash]:
-            if pc.has(it.hash, fname):
-                continue
+        if "props.json" in missing[it.hash]:
             report("parts", done, todo)
             done += 1
             built_any = True
-            path = pc.file(it.hash, fname)
-            path.parent.mkdir(parents=True, exist_ok=True)
-            _make_part_file(pc, it, fname, path, mk, tol, design, kerf)
-            pc.sealed(path)
         it.props = pc.props(it)
     timings["parts"] = time.perf_counter() - t
     bom = bom_rows(design, its)     # once per build: drawings, exploded balloons, bom files
 
-    # ---- drawings (per item, cached under the item's hash; the combined PDF cached by them all)
+    # ---- drawings and the exploded view, in forked children where they may (forked.py)
     t = time.perf_counter()
+    jobs = []
     drawing_files: dict[str, Path] = {}
-    if "pdf" in formats:
-        drawing_files = _drawings(design, its, pc, cache, bom)
-        made_now = bool(drawing_files.pop("_built"))
-        built_any = built_any or made_now
-    timings["drawings"] = time.perf_counter() - t
-
-    # ---- assembly files (cached by the hash of items, names, poses, colours, mesh tolerance)
-    report("parts", done, todo)
-    adir = out / ".cache" / "assembly" / _assembly_hash(lay, its, T0, mk)
-    report("assembly", 0, 0)
-    t = time.perf_counter()
     item_of = {n: it for it in its for n in it.instances}
-    if "step" in formats and not pc.usable(adir / "assembly.step"):
-        built_any = True
-        write_assembly_step(adir / "assembly.step", design.name,
-                            [(name, pc.shape(item_of[name]), T0[name], p.colour)
-                             for name, p in lay.parts.items()],
-                            {name: it.name for name, it in item_of.items()})
-        pc.sealed(adir / "assembly.step")
-    if "3mf" in formats and not pc.usable(adir / "assembly.3mf"):
-        built_any = True
-        objs = []
-        for name, p in lay.parts.items():
-            v, f = cached_mesh(pc, item_of[name], mk, tol, store=False)
-            objs.append({"name": name, "colour": p.colour, "vertices": v, "faces": f,
-                         "matrix": T0[name]})
-        adir.mkdir(parents=True, exist_ok=True)
-        write_3mf(adir / "assembly.3mf", objs)
-        pc.sealed(adir / "assembly.3mf")
-    if "pdf" in formats and not (pc.usable(adir / "exploded.png") and pc.usable(adir / "exploded.svg")):
-        built_any = True
-        from .exploded import exploded_view
-        numbers = item_numbers(bom)
-        adir.mkdir(parents=True, exist_ok=True)
-        exploded_view(adir, lay, {name: pc.shape(item_of[name]) for name in lay.parts}, T0, numbers)
-        pc.sealed(adir / "exploded.png")
-        pc.sealed(adir / "exploded.svg")
-    timings["assembly"] = time.perf_counter() - t
-
-    # ---- nested sheets per material and thickness (cached like the assembly)
-    t = time.perf_counter()
-    nest_files: dict[str, Path] = {}
-    if "dxf" in formats:
-        hw = design.hardware
-        blob = (f"{_assembly_hash(lay, its, T0, mk)}|{_cut_key(design, kerf)}|{hw.sheet_size!r}|"
-                f"{hw.nest_spacing!r}|{hw.material!r}")
-        ndir = out / ".cache" / "nest" / hashlib.sha256(blob.encode()).hexdigest()[:24]
-        index = ndir / "index.json"
-        if cache and index.is_file():
-            names = json.loads(index.read_text())
-        else:
+    if "pdf" in formats:
+        plan = _drawing_plan(design, its, pc, cache)
+        drawing_files = plan.files
+        if plan.todo or plan.both_todo:
             built_any = True
-            profiles = {it.name: _profile(pc, it, design, kerf) for it in its
-                        if is_plate_stock(it.spec)}
-            names = []
-            for (mat, thick), parts in nest_groups(design, its, profiles).items():
-                rel = nest_file_name(mat, thick)
-                placed = nest(parts, hw.sheet_size, hw.nest_spacing)
-                write_nest_dxf(ndir / rel, parts, placed, hw.sheet_size)
-                names.append(rel)
-            atomic_write(index, json.dumps(names))
-        nest_files = {rel: ndir / rel for rel in names}
-    timings["nest"] = time.perf_counter() - t
+            for it, _, _ in plan.todo:
+                pc.shape(it)           # in memory before a fork: the child builds nothing
+            jobs.append(forked.start(lambda: _make_drawings(plan, design, pc, bom), may_fork))
+        if not (pc.usable(adir / "exploded.png") and pc.usable(adir / "exploded.svg")):
+            built_any = True
+            shapes = {name: pc.shape(item_of[name]) for name in lay.parts}
+            numbers = item_numbers(bom)
+            jobs.append(forked.start(lambda: _make_exploded(adir, lay, shapes, T0, numbers, pc),
+                                    may_fork))
+    timings["drawings"] = time.perf_counter() - t
+    try:
+        t = time.perf_counter()
+        for it in its:
+            for fname in missing[it.hash]:
+                if fname == "props.json":
+                    continue
+                report("parts", done, todo)
+                done += 1
+                built_any = True
+                path = pc.file(it.hash, fname)
+                path.parent.mkdir(parents=True, exist_ok=True)
+                _make_part_file(pc, it, fname, path, mk, tol, design, kerf)
+                pc.sealed(path)
+        timings["parts"] += time.perf_counter() - t
+        report("parts", done, todo)
+        report("assembly", 0, 0)
+        built_any = _assembly_files(design, lay, its, pc, formats, adir, T0, mk, tol, timings) or built_any
+        nest_files, made = ({}, False) if "dxf" not in formats else \
+            _nest_files(design, lay, its, pc, cache, out, T0, mk, kerf, timings)
+        built_any = built_any or made
+        t = time.perf_counter()
+        for job in jobs:
+            forked.finish(job)
+        timings["wait"] = time.perf_counter() - t
+    finally:
+        for job in jobs:
+            forked.cancel(job)
 
     # ---- assemble the output folder
     report("files", 0, 0)

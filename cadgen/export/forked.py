@@ -1,0 +1,126 @@
+"""Independent output stages of a build run beside the rest in forked child processes.
+
+Once the solids exist, the drawings and the exploded view need nothing from the rest of the
+build but those solids, the layout and the BOM. A forked child inherits them all (no pickling,
+no second import of the CAD stack), writes its files into the part cache (atomically, as the
+serial build does) and leaves with its exit status only; the parent meanwhile meshes and writes
+the STEP, STL, cutting and nest files, then waits for the children. A child that fails in any
+way (an exception, a signal, a crash) is known by its exit status alone: the parent then runs
+the same stage itself, so an error surfaces exactly as in a serial build, and the files are the
+same bytes either way (the same code writes them).
+
+Forked only on Linux with more than one CPU, outside multiprocessing workers (a sweep's pool
+already fills the cores), and unless ``CADGEN_JOBS=1``; else every stage runs in this process.
+A child asks for SIGKILL when its parent dies (``prctl(PR_SET_PDEATHSIG)``).
+
+OCCT's default thread pool does not survive a fork: its worker threads stay in the parent, and
+a child that hands them work waits for ever (build123d runs every boolean with
+``SetRunParallel(True)``; a section's ``BOPAlgo_PaveFiller`` then waits on the pool). So a build
+that forks first makes that pool with no worker threads (:func:`prepare`:
+``OSD_ThreadPool.DefaultPool(1)``, before its first OCCT operation; OCCT then runs on the
+calling thread, in the parent and in the children, the two cores being used by the processes
+instead). Where the pool already existed (a process that used OCCT before its first build, or
+a second build in one process after a serial one), it may have threads, and the build runs
+serially.
+
+Knows: processes, and OCCT's default thread pool. May import the standard library and, in
+:func:`prepare`, OCP.
+"""
+from __future__ import annotations
+
+import os
+import sys
+
+__all__ = ["Job", "cancel", "enabled", "finish", "prepare", "start"]
+
+
+def enabled() -> bool:
+    """Whether :func:`start` forks (see the module's docstring)."""
+    if os.environ.get("CADGEN_JOBS", "").strip() == "1":
+        return False
+    if not (sys.platform.startswith("linux") and hasattr(os, "fork")):
+        return False
+    if len(os.sched_getaffinity(0)) < 2:
+        return False
+    import multiprocessing
+    return multiprocessing.parent_process() is None
+
+
+class Job:
+    """A stage started by :func:`start`: ``fn`` and the child's pid (None: not forked)."""
+
+    def __init__(self, fn):
+        self.fn = fn
+        self.pid: int | None = None
+
+
+def _die_with_parent() -> None:
+    try:
+        import ctypes
+        import signal
+        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)
+    except (OSError, AttributeError):     # pragma: no cover - no prctl
+        pass
+
+
+def prepare() -> bool:
+    """Whether this build may fork: :func:`enabled`, and OCCT's default thread pool has no
+    worker threads (made so here when it does not exist yet). Call it before the build's first
+    OCCT operation; it imports OCP."""
+    if not enabled():
+        return False
+    from OCP.OSD import OSD_ThreadPool
+    return OSD_ThreadPool.DefaultPool_s(1).NbThreads() <= 1
+
+
+def start(fn, fork: bool) -> Job:
+    """Start ``fn()`` (no arguments, result unused) in a forked child when ``fork`` (the
+    answer of :func:`prepare`); else :func:`finish` runs it."""
+    job = Job(fn)
+    if not fork:
+        return job
+    sys.stdout.flush()
+    sys.stderr.flush()
+    pid = os.fork()
+    if pid == 0:                          # the child: run, report by the exit status only
+        code = 1
+        try:
+            _die_with_parent()
+            fn()
+            code = 0
+        except BaseException:             # noqa: BLE001 - the parent runs fn again and raises
+            pass
+        finally:
+            os._exit(code)
+    job.pid = pid
+    return job
+
+
+def finish(job: Job) -> None:
+    """Wait for the job's child; when it was not forked or did not exit 0, run ``fn()`` here."""
+    if job.pid is not None:
+        pid, job.pid = job.pid, None
+        try:
+            _, status = os.waitpid(pid, 0)
+        except BaseException:             # interrupted: the child goes too
+            _kill(pid)
+            raise
+        if os.waitstatus_to_exitcode(status) == 0:
+            return
+    job.fn()
+
+
+def cancel(job: Job) -> None:
+    """End the job's child, if any, and reap it (the build failed meanwhile)."""
+    if job.pid is not None:
+        pid, job.pid = job.pid, None
+        _kill(pid)
+
+
+def _kill(pid: int) -> None:
+    import signal
+    try:
+        os.kill(pid, signal.SIGKILL)
+        os.waitpid(pid, 0)
+    except OSError:
+        pass
