@@ -4,6 +4,10 @@ The build is atomic: everything is written into a temporary folder under ``out/`
 into ``out/<name>/`` at the end (:mod:`cadgen.export.folder`: what it keeps, the two renames,
 leftovers of killed runs); a failed build leaves a previous ``out/<name>/`` untouched.
 
+Once the solids exist, the drawings and the exploded view are made in forked children beside
+the meshes, STEP, cutting and nest files (:mod:`cadgen.export.forked`: when and why not; the
+files are the same bytes either way).
+
 Parts are cached by the hash of their spec (and of the part-building code) under
 ``out/.cache/`` (see :mod:`cadgen.export.cache`): a BREP of the solid, its measured properties
 and every exported file, so a rebuild of an unchanged design only copies files and never
@@ -421,8 +425,17 @@ def _build(design, out, formats, *, cache: bool, fail_after, progress=None,
     timings["parts"] = time.perf_counter() - t
     bom = bom_rows(design, its)     # once per build: drawings, exploded balloons, bom files
 
-    # ---- drawings and the exploded view, in forked children where they may (forked.py)
-    t = time.perf_counter()
+    # ---- drawings and the exploded view, in forked children where they may (forked.py); the
+    # timings "drawings" and "exploded" are what this process spent on them (0 when forked)
+
+    def timed(key: str, fn):
+        def run():
+            t0 = time.perf_counter()
+            fn()
+            timings[key] = timings.get(key, 0.0) + time.perf_counter() - t0
+        return run
+
+    timings["drawings"] = timings["exploded"] = 0.0
     jobs = []
     drawing_files: dict[str, Path] = {}
     item_of = {n: it for it in its for n in it.instances}
@@ -433,14 +446,14 @@ def _build(design, out, formats, *, cache: bool, fail_after, progress=None,
             built_any = True
             for it, _, _ in plan.todo:
                 pc.shape(it)           # in memory before a fork: the child builds nothing
-            jobs.append(forked.start(lambda: _make_drawings(plan, design, pc, bom), may_fork))
+            jobs.append(forked.start(timed("drawings", lambda: _make_drawings(plan, design, pc, bom)),
+                                    may_fork))
         if not (pc.usable(adir / "exploded.png") and pc.usable(adir / "exploded.svg")):
             built_any = True
             shapes = {name: pc.shape(item_of[name]) for name in lay.parts}
             numbers = item_numbers(bom)
-            jobs.append(forked.start(lambda: _make_exploded(adir, lay, shapes, T0, numbers, pc),
-                                    may_fork))
-    timings["drawings"] = time.perf_counter() - t
+            jobs.append(forked.start(timed("exploded", lambda: _make_exploded(adir, lay, shapes, T0,
+                                                                       numbers, pc)), may_fork))
     try:
         t = time.perf_counter()
         for it in its:
@@ -464,7 +477,7 @@ def _build(design, out, formats, *, cache: bool, fail_after, progress=None,
         t = time.perf_counter()
         for job in jobs:
             forked.finish(job)
-        timings["wait"] = time.perf_counter() - t
+        timings["wait"] = time.perf_counter() - t - timings["drawings"] - timings["exploded"]
     finally:
         for job in jobs:
             forked.cancel(job)
