@@ -21,11 +21,17 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def run_build(design: Path, out: Path) -> float:
+def run_build(design: Path, out: Path) -> tuple[float, float]:
+    """(wall s, CPU s: user + sys of the build and of the children it waited for, the forked
+    drawing and exploded-view stages included)."""
+    import resource
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t = time.perf_counter()
     subprocess.run([sys.executable, "-m", "cadgen.cli", "build", str(design), "-o", str(out)],
                    check=True, cwd=ROOT, stdout=subprocess.DEVNULL)
-    return time.perf_counter() - t
+    wall = time.perf_counter() - t
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
 
 
 def best(fn, repeat: int) -> float:
@@ -50,9 +56,10 @@ def main() -> None:
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
-    print(f"{'cadgen build ' + design.name:34s} {'best [s]':>9s} {'target [s]':>11s}")
-    print(f"{'  cold, all formats':34s} {min(cold):9.2f} {3.0:11.1f}")
-    print(f"{'  rebuild, unchanged (cached)':34s} {min(warm):9.2f} {3.0:11.1f}")
+    print(f"{'cadgen build ' + design.name:34s} {'best [s]':>9s} {'CPU [s]':>8s} {'target [s]':>11s}")
+    for label, runs in (("  cold, all formats", cold), ("  rebuild, unchanged (cached)", warm)):
+        wall, cpu = min(runs)
+        print(f"{label:34s} {wall:9.2f} {cpu:8.2f} {3.0:11.1f}")
 
     from cadgen.design.schema import load_design
     from cadgen.hardware.layout import layout
