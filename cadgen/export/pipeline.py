@@ -189,8 +189,11 @@ def _wanted_files(its, formats, mk: str, ck: str = "") -> dict:
 
 
 #: cutting profiles made during this build, {(item hash, cut key): profile}: the part's DXF and
-#: the nested sheet share one (a gear's profile samples its flanks: seconds)
+#: the nested sheet share one (a gear's profile samples its flanks)
 _PROFILES: dict = {}
+#: meshes made during this build, {item hash: (vertices, faces)}: the STL's mesh is the 3MF's
+#: (without a cache, ``--no-cache``, the 3MF meshed every instance again)
+_MESHES: dict = {}
 
 
 def _profile(pc: PartCache, it: Item, design, kerf: float):
@@ -216,6 +219,7 @@ def _make_part_file(pc: PartCache, it: Item, fname: str, path: Path, mk: str, to
         if not m.is_volume:
             raise RuntimeError(f"part {it.name}: STL is not a closed volume")
         store_mesh(pc, it, mk, m)
+        _MESHES[it.hash] = (np.asarray(m.vertices, float), np.asarray(m.faces, np.int64))
     elif fname == "part.svg":
         loops = drawing_of(it.spec)
         if loops is None:
@@ -319,7 +323,8 @@ def _assembly_files(design, lay, its, pc: PartCache, formats, adir: Path, T0, mk
         made = True
         objs = []
         for name, p in lay.parts.items():
-            v, f = cached_mesh(pc, item_of[name], mk, tol, store=False)
+            it = item_of[name]
+            v, f = _MESHES.get(it.hash) or cached_mesh(pc, it, mk, tol, store=False)
             objs.append({"name": name, "colour": p.colour, "vertices": v, "faces": f,
                          "matrix": T0[name]})
         adir.mkdir(parents=True, exist_ok=True)
@@ -382,6 +387,7 @@ def _build(design, out, formats, *, cache: bool, fail_after, progress=None,
     report = progress or (lambda *a: None)
     t_start = time.perf_counter()
     _PROFILES.clear()
+    _MESHES.clear()
     formats = tuple(dict.fromkeys(f.lower() for f in formats))
     bad = [f for f in formats if f not in FORMATS]
     if bad:
@@ -532,6 +538,7 @@ def _build(design, out, formats, *, cache: bool, fail_after, progress=None,
         shutil.rmtree(tmpdir, ignore_errors=True)
         raise
     _PROFILES.clear()
+    _MESHES.clear()
     timings["total"] = time.perf_counter() - t_start
     return BuildResult(name=design.name, out_dir=final, files=manifest["files"], items=its,
                        timings=timings, cached=not built_any,
