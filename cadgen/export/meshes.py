@@ -45,16 +45,18 @@ def face_triangles(face_w):
     tri = BRep_Tool.Triangulation_s(face_w, loc)
     if tri is None:
         return None
+    from OCP.gp import gp_TrsfForm
     tr = loc.Transformation()
     nn = tri.NbNodes()
-    v = np.empty((nn, 3))
-    for i in range(1, nn + 1):
-        p = tri.Node(i).Transformed(tr)
-        v[i - 1] = (p.X(), p.Y(), p.Z())
+    node = tri.Node
+    if tr.Form() == gp_TrsfForm.gp_Identity:     # (most faces) the nodes as they are, exactly
+        v = np.array([node(i).Coord() for i in range(1, nn + 1)], dtype=float).reshape(nn, 3)
+    else:
+        v = np.array([node(i).Transformed(tr).Coord() for i in range(1, nn + 1)],
+                     dtype=float).reshape(nn, 3)
     nt = tri.NbTriangles()
-    t = np.empty((nt, 3), dtype=np.int64)
-    for i in range(1, nt + 1):
-        t[i - 1] = tri.Triangle(i).Get()
+    triangle = tri.Triangle
+    t = np.array([triangle(i).Get() for i in range(1, nt + 1)], dtype=np.int64).reshape(nt, 3)
     t -= 1
     if face_w.Orientation() == TopAbs_REVERSED:
         t = t[:, ::-1]
