@@ -14,6 +14,8 @@ Every part is moved so its material lies on 0 <= z <= height in its own frame (s
 """
 from __future__ import annotations
 
+import functools
+
 from build123d import Box, Compound, Cylinder, Part, Pos, Rot
 
 from ..specs import HubSpec, KeySpec, StandardSpec
@@ -60,6 +62,19 @@ def make_hub(spec: HubSpec) -> Part:
     return _valid(part, "hub")
 
 
+@functools.lru_cache(maxsize=8)
+def _bearing_rings(size):
+    """(inner ring, outer ring) of bd_warehouse's bearing ``size``: the two full-width solids,
+    by their outer x. The bearing (balls, cage) is built once for both rings."""
+    from bd_warehouse.bearing import SingleRowDeepGrooveBallBearing
+    b = SingleRowDeepGrooveBallBearing(size)
+    bb0 = b.bounding_box()
+    rings = [s for s in b.solids()
+             if abs(s.bounding_box().size.Z - bb0.size.Z) < 1e-6]    # the full-width rings
+    rings.sort(key=lambda s: s.bounding_box().max.X)
+    return rings[0], rings[-1]
+
+
 def _bd(spec: StandardSpec):
     from bd_warehouse.fastener import HexNut, PlainWasher, SetScrew, SocketHeadCapScrew
 
@@ -78,14 +93,8 @@ def _bd(spec: StandardSpec):
     if spec.kind == "iso10511":
         return make_locknut(spec.size)
     if spec.kind in ("bearing_outer", "bearing_inner"):
-        from bd_warehouse.bearing import SingleRowDeepGrooveBallBearing
-        b = SingleRowDeepGrooveBallBearing(spec.size)
-        bb0 = b.bounding_box()
-        rings = [s for s in b.solids()
-                 if abs(s.bounding_box().size.Z - bb0.size.Z) < 1e-6]    # the full-width rings
-        rings.sort(key=lambda s: s.bounding_box().max.X)
-        ring = rings[-1] if spec.kind == "bearing_outer" else rings[0]
-        return Compound([ring])
+        inner, outer = _bearing_rings(spec.size)
+        return Compound([outer if spec.kind == "bearing_outer" else inner])
     if spec.kind == "din471":
         from bd_warehouse.retaining_ring import ExternalSnapRing
 
@@ -204,14 +213,8 @@ def standard_height(spec: StandardSpec) -> float:
     if spec.kind == "iso10511":
         return el.locknut(spec.size).h
     if spec.kind in ("bearing_outer", "bearing_inner"):
-        from bd_warehouse.bearing import SingleRowDeepGrooveBallBearing
-        b = SingleRowDeepGrooveBallBearing(spec.size)
-        bb0 = b.bounding_box()
-        rings = [s for s in b.solids()
-                 if abs(s.bounding_box().size.Z - bb0.size.Z) < 1e-6]    # the full-width rings
-        rings.sort(key=lambda s: s.bounding_box().max.X)
-        ring = rings[-1] if spec.kind == "bearing_outer" else rings[0]
-        return Compound([ring])
+        inner, outer = _bearing_rings(spec.size)
+        return Compound([outer if spec.kind == "bearing_outer" else inner])
     if spec.kind == "din471":
         return el.ring_groove(float(spec.size)).s
     if spec.kind == "din6799":
