@@ -335,7 +335,7 @@ def sheet_svg(sheet: Sheet) -> str:
     JSON in ``<desc>``."""
     import io
 
-    from build123d import ExportSVG, LineType, Unit
+    from build123d import Compound, ExportSVG, LineType, Unit
     exp = ExportSVG(unit=Unit.MM, margin=0)
     exp.add_layer("page", line_color=(1.0, 1.0, 1.0), line_weight=0.01)
     exp.add_layer("frame", line_weight=0.5)
@@ -345,8 +345,10 @@ def sheet_svg(sheet: Sheet) -> str:
     exp.add_layer("centre", line_weight=0.13, line_type=LineType.ISO_LONG_DASH_DOT)
     exp.add_layer("dims", fill_color=(0.0, 0.0, 0.0), line_weight=0.0)
     for layer, shapes in sheet.layers.items():
-        for shp in shapes:
-            exp.add_shape(shp, layer=layer)
+        # one compound per layer: given a list, ExportSVG measures an optimal bounding box
+        # per shape (1.4 s of the Cardan's sheets); the paths are the same
+        if shapes:
+            exp.add_shape(Compound(list(shapes)) if len(shapes) > 1 else shapes[0], layer=layer)
     buf = io.BytesIO()          # in memory: nothing is written outside the output folder
     exp.write(buf)
     text = buf.getvalue().decode("utf-8")
