@@ -73,10 +73,18 @@ def main() -> None:
         make_part(planet)  # warm up OCCT
 
         def pgw_planet():
-            return pgw.SpurGear(number_of_teeth=kp["teeth"], module=kp["module"], height=kp["face_width"],
-                                pressure_angle=math.radians(kp["pressure_angle_deg"]),
-                                backlash=kp["backlash"] / kp["module"], dedendum_coefficient=kp["dedendum_coef"],
-                                root_fillet=kp["root_fillet_coef"], enable_undercut=False).build_part()
+            # like for like: py_gearworks' gear with the same bore and plate-screw holes, cut
+            # through it with build123d (py_gearworks makes no holes)
+            from build123d import Cylinder, Location
+            g = pgw.SpurGear(number_of_teeth=kp["teeth"], module=kp["module"], height=kp["face_width"],
+                             pressure_angle=math.radians(kp["pressure_angle_deg"]),
+                             backlash=kp["backlash"] / kp["module"], dedendum_coefficient=kp["dedendum_coef"],
+                             root_fillet=kp["root_fillet_coef"], enable_undercut=False).build_part()
+            h = kp["face_width"]
+            holes = [(0.0, 0.0, kp["bore_diameter"])] + [(q.x, q.y, q.d) for q in planet.holes]
+            for x, y, dia in holes:
+                g = g - Location((x, y, h / 2)) * Cylinder(dia / 2, 3 * h)
+            return g
 
         def pgw_ring():
             return pgw.SpurRingGear(number_of_teeth=kr["teeth"], module=kr["module"], height=kr["face_width"],
@@ -86,7 +94,7 @@ def main() -> None:
                                     dedendum_coefficient=kr["addendum_coef"],
                                     outside_ring_coefficient=kr["rim_thickness"] / kr["module"]).build_part()
 
-        rows = [("planet (+ plate screw holes)", best(lambda: make_part(planet), args.repeat), best(pgw_planet, args.repeat)),
+        rows = [("planet + bore + plate screw holes", best(lambda: make_part(planet), args.repeat), best(pgw_planet, args.repeat)),
                 ("ring (+ bolt flange)", best(lambda: make_part(ring), args.repeat), best(pgw_ring, args.repeat))]
         print(f"\n{'gear solid':34s} {'cadgen [s]':>10s} {'py_gearworks [s]':>17s} {'ratio pgw/cadgen':>17s}")
         for name, a, b in rows:
