@@ -105,8 +105,11 @@ SIZE_LABEL = {"envelope_mm": "size: swept envelope of the parts (mm)",
 def pareto_front(rows: list[dict], *, with_size: bool = True) -> list[int]:
     """Indices (into ``rows``) of the passing variants no other passing variant dominates in
     (zone width min, stroke max, size min); on the first two only when ``with_size`` is False
-    or a variant has no size. Plain O(n^2) comparison: exact, and a sweep's passing set is
-    thousands at most."""
+    or a variant has no size. Exact: the candidates in lexicographic order of their objectives,
+    each compared with the front so far (a point can only be dominated by one before it in that
+    order, and whatever dominates it, a front member does too), in a compiled loop: about
+    n x front comparisons instead of the n^2 of numpy blocks, which took 5 s per call at 10,000
+    variants (a Hoeken family's front holds thousands of them)."""
     cand = [i for i, r in enumerate(rows) if r.get("passed") and value(r, "zone_width_mm") is not None
             and value(r, "stroke_mm") is not None]
     if not cand:
@@ -115,14 +118,45 @@ def pareto_front(rows: list[dict], *, with_size: bool = True) -> list[int]:
     has_size = with_size and all(value(rows[i], sc) is not None for i in cand)
     obj = np.array([[rows[i]["zone_width_mm"], -rows[i]["stroke_mm"]]
                     + ([rows[i][sc]] if has_size else []) for i in cand], float).reshape(len(cand), -1)
-    front = []
-    for a0 in range(0, len(cand), 256):          # (256, n, k) comparisons at a time
-        A = obj[a0:a0 + 256, None, :]
-        le = np.all(obj[None] <= A, axis=2)
-        lt = np.any(obj[None] < A, axis=2)
-        beaten = np.any(le & lt, axis=1)
-        front += [cand[a0 + k] for k in np.flatnonzero(~beaten)]
-    return front
+    order = np.lexsort(obj.T[::-1])
+    keep = _front_of_sorted(np.ascontiguousarray(obj[order]))
+    return sorted(cand[k] for k in order[keep])
+
+
+def _front_of_sorted(obj: np.ndarray) -> np.ndarray:
+    from numba import njit
+
+    global _front_kernel
+    if _front_kernel is None:
+        @njit(cache=True)
+        def kernel(P):
+            n, k = P.shape
+            F = np.empty((n, k))
+            keep = np.zeros(n, np.bool_)
+            m = 0
+            for i in range(n):
+                dominated = False
+                for j in range(m):
+                    le, lt = True, False
+                    for c in range(k):
+                        if F[j, c] > P[i, c]:
+                            le = False
+                            break
+                        if F[j, c] < P[i, c]:
+                            lt = True
+                    if le and lt:
+                        dominated = True
+                        break
+                if not dominated:
+                    F[m] = P[i]
+                    m += 1
+                    keep[i] = True
+            return keep
+        _front_kernel = kernel
+    return _front_kernel(obj)
+
+
+_front_kernel = None
 
 
 def _plt():
