@@ -6,9 +6,10 @@ from the caller (copy-on-write: nothing is rebuilt or pickled on the way in; eac
 pickled back through a pipe) and the first share in the caller itself. Results come back in
 share order, so the outcome depends only on the shares, never on timing.
 
-Forking needs the ``fork`` start method (Linux, and other POSIX systems where it is available);
-a daemonic process (a ``multiprocessing`` pool worker, a Dask worker) may not have children.
-In either case, or with one job, the shares run one after another here: the same results.
+Forking needs the ``fork`` start method (Linux, and other POSIX systems where it is available),
+and is not done in a process another ``multiprocessing`` process started (a sweep's pool worker,
+a Dask worker: the pool fills the cores; a daemonic process may not have children anyway). In
+those cases, or with one job, the shares run one after another here: the same results.
 ``jobs()`` is the number of processes to use: ``CADGEN_JOBS`` when set (1 turns the workers
 off), else the CPUs this process may run on.
 
@@ -43,7 +44,11 @@ def jobs() -> int:
 
 
 def _can_fork() -> bool:
-    return "fork" in mp.get_all_start_methods() and not mp.current_process().daemon
+    """The fork start method exists, and this is not a worker of a process pool (a daemonic
+    process may not have children; a sweep's pool, whose workers are not daemonic, already
+    fills the cores)."""
+    return ("fork" in mp.get_all_start_methods() and not mp.current_process().daemon
+            and mp.parent_process() is None)
 
 
 def split(costs: Sequence[float], n: int, needs: Sequence[Sequence[str]] | None = None,
