@@ -66,7 +66,9 @@ from dataclasses import replace
 import numpy as np
 
 from .bodies import Body, Pair
-from .continuity import K_SUB, Motion, bounds_from, certify_pair, fine_params
+from .continuity import Motion, bounds_from, certify_pair, fine_params
+from .least import LEAST_REL, beside, distinct, measure_least
+from .least import least_free as least_free_per_pose
 from .meshes import fcl_transform, rigid_inverse
 from .parallel import jobs, run_shares, split
 from .queries import Queries, axial_bound, axis_of_rotation, lower_bounds, place
@@ -205,7 +207,7 @@ def check_motion(
         exact_at: dict = {}
         reps = [_one_pair(pairs[j], by_name, placed, inv, Ts, poses, u, vol_zero, distance_margin,
                           collide_first, q, pruned, fine, motion, exact_at) for j in share]
-        least = _least_free(reps, exact_at, u) if least_free else None
+        least = least_free_per_pose(reps, exact_at, u) if least_free else None
         st = q.stats(0.0)
         st["cpu_share_s"] = time.process_time() - c0
         return reps, least, st, pruned
@@ -312,7 +314,7 @@ def _one_pair(pair, by_name, placed, inv, Ts, poses, u, vol_zero, distance_margi
             P = max(P, distance[i] + cumD[i])
     pruned["lower_bound_only"] += int(np.count_nonzero(~exact))
     # the reported least distance is measured: branch and bound over the poses
-    _measure_least(distance, exact, u, measure, cumD)
+    measure_least(distance, exact, u, measure, cumD)
     exact_at[(pair.a, pair.b)] = (measure, cumD)
     rep = pair_report(pair, poses, volume, distance, exact, contact, u, vol_zero)
     if motion is not None:
@@ -345,77 +347,6 @@ def _axial(A: Body, B: Body, M_all: np.ndarray, lb: dict, q: Queries, pruned: di
     lb["a_in_b"] = np.zeros_like(lb["a_in_b"])
 
 
-def propagate(distance: np.ndarray, exact: np.ndarray, cumD: np.ndarray | None) -> None:
-    """Raise the lower bounds of the poses not measured by the motion bound from every measured
-    pose j, both ways: ``d_i >= d_j - |cumD_i - cumD_j|``."""
-    if cumD is None or not exact.any():
-        return
-    fwd = np.where(exact, distance + cumD, -np.inf)
-    bwd = np.where(exact, distance - cumD, -np.inf)
-    lbp = np.maximum(np.maximum.accumulate(fwd) - cumD,
-                     np.maximum.accumulate(bwd[::-1])[::-1] + cumD)
-    np.copyto(distance, np.maximum(distance, lbp), where=~exact)
-
-
-def _measure_least(distance: np.ndarray, exact: np.ndarray, u: float, measure, cumD=None) -> None:
-    """Measure poses (``measure(i)`` fills ``distance[i]`` and ``exact[i]``) until no pose whose
-    distance is only a lower bound could be below the least measured one by more than
-    max(u, 1 %)."""
-    if not exact.any():
-        measure(int(np.argmin(distance)))
-    for _ in range(LEAST_MEASURES):
-        propagate(distance, exact, cumD)
-        best = float(np.min(distance[exact]))
-        eps = max(u, LEAST_REL * best)
-        cand = np.flatnonzero(~exact & (distance < best - eps))
-        if not len(cand):
-            return
-        measure(int(cand[np.argmin(distance[cand])]))
-    propagate(distance, exact, cumD)
-
-
-#: the branch and bound on a pair's least distance measures at most this many more poses, and
-#: stops when no unmeasured pose can be nearer than the least measured one by more than
-#: max(2t, LEAST_REL x it); what is left is reported as the least lower bound beside it
-LEAST_MEASURES = 12
-LEAST_REL = 0.05
-
-
-def _least_free(reports, exact_at, u: float) -> np.ndarray:
-    """Least measured distance (mm) over the free pairs at every pose (inf without free pairs):
-    at each pose the pairs are measured in order of their lower bounds until none can be
-    nearer than the least measured one (by more than max(u, LEAST_REL of it)), at most
-    LEAST_MEASURES more queries per pose."""
-    free = [r for r in reports if r.pair.kind == "free"]
-    if not free:
-        return np.full(len(reports[0].distance) if reports else 0, np.inf)
-    n = len(free[0].distance)
-    out = np.empty(n)
-    dist = np.stack([r.distance for r in free])          # (pairs, poses): kept in step with
-    exm = np.stack([r.distance_exact for r in free])     # the reports as poses are measured
-    for i in range(n):
-        vals, ex = dist[:, i], exm[:, i]
-        for _ in range(LEAST_MEASURES):
-            k = int(np.argmin(vals))
-            best = vals[ex].min() if ex.any() else math.inf
-            eps = max(u, LEAST_REL * best) if math.isfinite(best) else 0.0
-            if ex[k] or (math.isfinite(best) and vals[k] >= best - eps):
-                out[i] = best if math.isfinite(best) else vals[k]
-                break
-            r = free[k]
-            for arr in (r.volume, r.distance, r.distance_exact, r.contact):
-                arr.setflags(write=True)
-            fn, cumD = exact_at[(r.pair.a, r.pair.b)]
-            fn(i)
-            propagate(r.distance, r.distance_exact, cumD)
-            for arr in (r.volume, r.distance, r.distance_exact, r.contact):
-                arr.setflags(write=False)
-            dist[k], exm[k] = r.distance, r.distance_exact
-        else:
-            out[i] = vals[ex].min() if ex.any() else vals.min()
-    return out
-
-
 def _fine_transforms(motion: Motion, names: list, n: int) -> dict:
     """Transforms of every body at the speed bound's fine parameters of every interval between
     consecutive poses of ``motion`` (and the closing one of a period)."""
@@ -427,7 +358,7 @@ def _fine_transforms(motion: Motion, names: list, n: int) -> dict:
     T = motion.at(names, S.ravel()) if len(s0) else {}
     shape = (len(s0), S.shape[1] if len(s0) else 0, 4, 4)
     return {"h": h, "T": {k: v.reshape(shape) for k, v in T.items()},
-            "distinct": _distinct(np.asarray(motion.params, float))}
+            "distinct": distinct(np.asarray(motion.params, float))}
 
 
 class _Lazy(dict):
@@ -481,7 +412,7 @@ def _between(rep: PairReport, motion: Motion, A: Body, B: Body, pair: Pair, pose
              u: float, q: Queries, D: np.ndarray | None, fine: dict | None = None) -> PairReport:
     """The pair's between-poses certificate, and its measured least distance refined there."""
     s_all, period = motion.of_pair(pair.a, pair.b)
-    idx = fine["distinct"] if fine is not None else _distinct(s_all)
+    idx = fine["distinct"] if fine is not None else distinct(s_all)
     s = s_all[idx]
     vol_fail = np.isnan(rep.volume) | (rep.volume > pair.max_interference_volume + (u / 2) ** 3)
     thr = (pair.min_clearance + u) if pair.min_clearance is not None else 0.0
@@ -504,7 +435,7 @@ def _between(rep: PairReport, motion: Motion, A: Body, B: Body, pair: Pair, pose
     ex = rep.distance_exact
     i = int(np.argmin(np.where(ex, rep.distance, np.inf))) if ex.any() else int(np.argmin(rep.distance))
     best, best_s = float(rep.distance[i]), float(s_all[i])
-    for x, Ta, Tb in _beside(motion, fine, pair, s_all, i, period, D, max(u, LEAST_REL * best)):
+    for x, Ta, Tb in beside(motion, fine, pair, s_all, i, period, D, max(u, LEAST_REL * best)):
         dx = measure_T(Ta, Tb, far=best > 2 * thr + u + (0.0 if D is None else float(D.max())))
         if dx < best:
             best, best_s = dx, float(x)
@@ -521,47 +452,6 @@ def _between(rep: PairReport, motion: Motion, A: Body, B: Body, pair: Pair, pose
                     worst_exact=found is not None, n_fail=0 if passed else 1, fail_bands=())
     return replace(rep, checks=rep.checks + (between,), measured_min=best, measured_min_deg=label,
                    certificate=cert)
-
-
-def _distinct(s_all: np.ndarray) -> np.ndarray:
-    """Indices of the distinct parameters (to 1e-12), in increasing order."""
-    order = np.argsort(s_all, kind="stable")
-    keep = np.r_[True, np.diff(s_all[order]) > 1e-12]
-    return order[keep]
-
-
-def _beside(motion: Motion, fine: dict | None, pair: Pair, s_all: np.ndarray, i: int,
-            period: float | None, D: np.ndarray | None, eps: float):
-    """(parameter, T_a, T_b) at the midpoints of the intervals either side of pose ``i`` where a
-    point nearer than the distance at ``i`` by more than ``eps`` is not excluded: the distance at
-    an interval's midpoint is at least the one at its end less half the interval's motion bound
-    D, so a midpoint with D / 2 <= eps is skipped. With ``fine`` (the engine's transforms at the
-    speed bound's samples, whose middle sample is the interval's midpoint) no transform is
-    recomputed; otherwise (a pair with its own parameters) ``motion.at`` places them."""
-    n = len(s_all)
-    if n < 2:
-        return []
-    if D is not None and not np.any(D > 0):
-        return []                                # the relative pose never changes
-    ks = [k for k in (i - 1, i) if 0 <= k < n - 1 or (period is not None and k in (-1, n - 1))]
-    ks = [k % n for k in ks]
-    if D is not None and len(D) == (n if period is not None else n - 1):
-        ks = [k for k in ks if D[k] / 2 > eps]
-    if fine is not None and len(fine["h"]) == (n if period is not None else n - 1):
-        mid = K_SUB // 2 + 1                     # fine samples are s0 + j h, j = -1 .. K + 1
-        return [(float(s_all[k] + K_SUB // 2 * fine["h"][k]), fine["T"][pair.a][k, mid],
-                 fine["T"][pair.b][k, mid]) for k in ks]
-    order = np.argsort(s_all, kind="stable")
-    s = s_all[order]
-    step = float(np.diff(s).min())
-    if step <= 0:
-        return []
-    xs = [x for x in (s_all[i] - step / 2, s_all[i] + step / 2)
-          if period is not None or (s[0] <= x <= s[-1])]
-    if not xs:
-        return []
-    T = motion.at([pair.a, pair.b], np.array(xs))
-    return [(x, T[pair.a][j], T[pair.b][j]) for j, x in enumerate(xs)]
 
 
 def check_motion_plain(
