@@ -4,8 +4,9 @@
     python3 dev.py run    create/refresh .venv/, then the main job on the default design:
                           cadgen analyze, cadgen build, cadgen check
     python3 dev.py test   create/refresh .venv/, then run the import contracts and the test suite
-                          on every core (pytest-xdist); as root it apt-installs Debian's chromium
-                          for the browser test
+                          on every core (pytest-xdist, each test in one process: CADGEN_JOBS=1
+                          unless set); as root it apt-installs Debian's chromium for the browser
+                          test
 
 Both create the virtual environment at .venv/ in the repository root when it is missing
 (python3 -m venv, then pip installs the pinned uv into it) and bring it to the lock file with
@@ -85,7 +86,10 @@ def main(argv: list[str]) -> int:
     rc = _run([BIN / "lint-imports", ROOT / ".importlinter"], env=env)
     if rc != 0:
         return rc
-    # every core: one pytest-xdist worker per CPU; each test goes to the next free worker
+    # every core: one pytest-xdist worker per CPU; each test goes to the next free worker. The
+    # workers already fill the cores, so a test's check or build stays in its process
+    # (CADGEN_JOBS=1); the tests of the forked paths set CADGEN_JOBS themselves
+    env.setdefault("CADGEN_JOBS", "1")
     return _run([BIN / "python", "-m", "pytest", "-n", "auto", "--dist", "worksteal", *rest],
                 env=env)
 

@@ -95,7 +95,7 @@ def run_shares(work: Callable[[S], R], shares: Sequence[S]) -> list[R]:
     possible. An exception in a worker is raised here: the worker's own exception when it can
     be pickled (a bad-input error keeps its type and its one-line message), chained to a
     RuntimeError carrying the worker's traceback; otherwise that RuntimeError."""
-    if len(shares) <= 1 or not _can_fork():
+    if len(shares) <= 1 or jobs() <= 1 or not _can_fork():
         return [work(s) for s in shares]
     ctx = mp.get_context("fork")
     procs = []

@@ -167,13 +167,20 @@ def test_split_balances_and_is_deterministic():
     assert split([], 3) == [[]]
 
 
-def test_a_worker_failure_is_raised_in_the_caller():
+def test_a_worker_failure_is_raised_in_the_caller(monkeypatch):
+    monkeypatch.setenv("CADGEN_JOBS", "2")
     def work(k):
         if k == 1:
             raise ValueError("share one is bad")
         return k * 10
 
     assert run_shares(lambda k: k * 10, [0, 1, 2]) == [0, 10, 20]
+    # with one job everything runs here: the exception itself, no worker behind it
+    monkeypatch.setenv("CADGEN_JOBS", "1")
+    with pytest.raises(ValueError, match="share one is bad") as ei:
+        run_shares(work, [0, 1])
+    assert ei.value.__cause__ is None
+    monkeypatch.setenv("CADGEN_JOBS", "2")
     # the worker's own exception, chained to the worker's traceback
     with pytest.raises(ValueError, match="share one is bad") as ei:
         run_shares(work, [0, 1])
