@@ -215,9 +215,9 @@ class Queries:
         when U - L <= ``bracket_tol`` (the engine passes the mesh tolerance t) L is returned: a
         measurement good to t, inside the 2t uncertainty every mesh distance carries. This
         settles far pairs whose nearest features face each other (parallel end faces: the
-        costly case of fcl's BVH distance) at a fraction of the cost (about 0.5 ms against 2-6 ms); where the
-        alternation finds a local, not the global, nearest pair the bounds disagree and fcl
-        decides."""
+        costly case of fcl's BVH distance) at a fraction of the cost (about 0.5 ms against
+        2-6 ms); where the alternation finds a local, not the global, nearest pair the bounds
+        disagree and fcl decides."""
         A, B = self.body_of.get(id(oa)), self.body_of.get(id(ob))
         if A is None or B is None:
             return None
