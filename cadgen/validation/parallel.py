@@ -13,7 +13,8 @@ those cases, or with one job, the shares run one after another here: the same re
 ``jobs()`` is the number of processes to use: ``CADGEN_JOBS`` when set (1 turns the workers
 off), else the CPUs this process may run on.
 
-Part of the generic engine; standard library only.
+Part of the generic engine; the standard library, and the engine's libraries imported (only)
+to count the threads their imports start.
 """
 from __future__ import annotations
 
@@ -22,6 +23,14 @@ import os
 import pickle
 import traceback
 from typing import Callable, Sequence, TypeVar
+
+# the engine's libraries, imported here first so that the threads their imports start (numpy's
+# BLAS pool, which survives a fork) are the baseline of _single_threaded
+import fcl  # noqa: E402,F401
+import manifold3d  # noqa: E402,F401
+import numba  # noqa: E402,F401
+import numpy  # noqa: E402,F401
+import trimesh  # noqa: E402,F401
 
 __all__ = ["jobs", "run_beside", "run_shares", "split"]
 
@@ -48,7 +57,30 @@ def _can_fork() -> bool:
     process may not have children; a sweep's pool, whose workers are not daemonic, already
     fills the cores)."""
     return ("fork" in mp.get_all_start_methods() and not mp.current_process().daemon
-            and mp.parent_process() is None)
+            and mp.parent_process() is None and _single_threaded())
+
+
+def _threads() -> int:
+    """The number of OS threads of this process (-1 when /proc does not tell)."""
+    try:
+        return len(os.listdir("/proc/self/task"))
+    except OSError:
+        return -1
+
+
+_BASE_THREADS = _threads()
+
+
+def _single_threaded() -> bool:
+    """Whether no thread has started since this module was imported (with the engine's
+    libraries: numpy's BLAS threads, which survive a fork, are counted then). A thread pool's
+    workers do not survive a fork, and a child that hands them work waits for ever: manifold3d's
+    booleans hung that way in a child of a process that had run booleans before (its pool had
+    started), and OCCT's pool does the same (export/forked.py). So the check forks only while no
+    pool has started (a fresh ``cadgen check`` whose parts are cached); otherwise everything
+    runs here, with the same results."""
+    n = _threads()
+    return n > 0 and n <= _BASE_THREADS
 
 
 def split(costs: Sequence[float], n: int, needs: Sequence[Sequence[str]] | None = None,

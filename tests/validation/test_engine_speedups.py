@@ -129,12 +129,38 @@ def _turning_assembly(n=120):
     return bodies, T, pairs, Motion(params=th, at=at, period=2 * math.pi), np.degrees(th)
 
 
-def test_pairs_in_forked_shares_give_the_one_process_report(monkeypatch):
+def _in_fresh_process(name: str) -> None:
+    """Run this module's ``name()`` in a new interpreter: the engine forks only while no thread
+    pool has started in the process (parallel._single_threaded), which a test worker that ran
+    other checks before cannot promise."""
+    import os
+    import subprocess
+    import sys
+    env = {k: v for k, v in os.environ.items() if k != "CADGEN_JOBS"}
+    r = subprocess.run([sys.executable, "-c", f"import runpy; runpy.run_path({__file__!r})[{name!r}]()"],
+                       env=env, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+
+
+def test_pairs_in_forked_shares_give_the_one_process_report():
+    _in_fresh_process("_forked_shares_case")
+
+
+def test_a_worker_failure_is_raised_in_the_caller():
+    _in_fresh_process("_worker_failure_case")
+
+
+def _forked_shares_case():
+    import os
     bodies, T, pairs, mo, poses = _turning_assembly()
-    monkeypatch.setenv("CADGEN_JOBS", "1")
-    one = check_motion(bodies, T, pairs, poses_deg=poses, mesh_tolerance=T_MESH, motion=mo, least_free=True)
-    monkeypatch.setenv("CADGEN_JOBS", "3")
+    from cadgen.validation.parallel import _can_fork
+    # the forked run first: the one-process run starts manifold3d's pool, after which the
+    # engine no longer forks
+    assert _can_fork()
+    os.environ["CADGEN_JOBS"] = "3"
     many = check_motion(bodies, T, pairs, poses_deg=poses, mesh_tolerance=T_MESH, motion=mo, least_free=True)
+    os.environ["CADGEN_JOBS"] = "1"
+    one = check_motion(bodies, T, pairs, poses_deg=poses, mesh_tolerance=T_MESH, motion=mo, least_free=True)
     assert one.stats["workers"] == 1 and many.stats["workers"] == 3
     u = 2 * T_MESH
     for a, b in zip(one.pairs, many.pairs):
@@ -167,8 +193,9 @@ def test_split_balances_and_is_deterministic():
     assert split([], 3) == [[]]
 
 
-def test_a_worker_failure_is_raised_in_the_caller(monkeypatch):
-    monkeypatch.setenv("CADGEN_JOBS", "2")
+def _worker_failure_case():
+    import os
+    os.environ["CADGEN_JOBS"] = "2"
     def work(k):
         if k == 1:
             raise ValueError("share one is bad")
@@ -176,11 +203,11 @@ def test_a_worker_failure_is_raised_in_the_caller(monkeypatch):
 
     assert run_shares(lambda k: k * 10, [0, 1, 2]) == [0, 10, 20]
     # with one job everything runs here: the exception itself, no worker behind it
-    monkeypatch.setenv("CADGEN_JOBS", "1")
+    os.environ["CADGEN_JOBS"] = "1"
     with pytest.raises(ValueError, match="share one is bad") as ei:
         run_shares(work, [0, 1])
     assert ei.value.__cause__ is None
-    monkeypatch.setenv("CADGEN_JOBS", "2")
+    os.environ["CADGEN_JOBS"] = "2"
     # the worker's own exception, chained to the worker's traceback
     with pytest.raises(ValueError, match="share one is bad") as ei:
         run_shares(work, [0, 1])
