@@ -35,9 +35,10 @@ from typing import Callable, Mapping
 import numpy as np
 
 from .bodies import Body
+from .meshes import rigid_inverse
 
 __all__ = ["Motion", "rate_bounds", "bounds_from", "fine_params", "certify_pair", "Certificate",
-           "speed_bound"]
+           "speed_bound", "relative_rates", "speeds", "RigidGroups", "group_bounds"]
 
 K_SUB = 4            # interior samples per interval for the speed bound
 MAX_PIECES = 3000    # subdivisions per pair before an interval is left uncertified
@@ -95,10 +96,10 @@ def _radius_xy(body: Body) -> tuple[float, float]:
     return float(np.sqrt((h ** 2).sum(axis=1)).max()), float(body.sphere_radius)
 
 
-def speed_bound(Ta: np.ndarray, Tb: np.ndarray, body_b: Body, h: np.ndarray) -> np.ndarray:
-    """Speed bound (mm per unit parameter) of every point of b relative to a. ``Ta``, ``Tb``:
-    (m, k, 4, 4) transforms at k parameters spaced ``h`` (m,) apart; returns (m, k - 2) at the
-    inner samples (central differences)."""
+def relative_rates(Ta: np.ndarray, Tb: np.ndarray, h: np.ndarray):
+    """The velocity field of b relative to a, in a's frame, at the inner samples of (m, k)
+    transforms spaced ``h`` (m,) apart (central differences): (dR (m, k-2, 3, 3), dt (m, k-2, 3),
+    omega (m, k-2, 3), R_zz (m, k-2)): a point p of b (b's frame) moves at ``dR p + dt``."""
     RaT = np.swapaxes(Ta[..., :3, :3], -1, -2)
     M = RaT @ Tb[..., :3, :3]                                                  # R_a^T R_b
     t = (RaT @ (Tb[..., :3, 3] - Ta[..., :3, 3])[..., None])[..., 0]
@@ -109,13 +110,86 @@ def speed_bound(Ta: np.ndarray, Tb: np.ndarray, body_b: Body, h: np.ndarray) -> 
     W = dR @ np.swapaxes(R, -1, -2)                          # dR R^T = skew(omega)
     om = np.stack([W[..., 2, 1] - W[..., 1, 2], W[..., 0, 2] - W[..., 2, 0],
                    W[..., 1, 0] - W[..., 0, 1]], -1) / 2
-    c = body_b.sphere_centre
-    vc = dR @ c + dt
-    rxy, r3 = _radius_xy(body_b)
+    return dR, dt, om, R[..., 2, 2]
+
+
+def speeds(rates, c: np.ndarray, rxy: float, r3: float, Q: np.ndarray | None = None,
+           flip: float = 1.0) -> np.ndarray:
+    """Speed bound of every point of a body within ``r3`` of its point ``c`` (``rxy`` of c's z
+    axis), from :func:`relative_rates` of its frame. ``c`` is in the frame the rates move (the
+    body's own, or that of a body it is fixed to); ``Q`` the rotation of the reference body's
+    frame in the rates' reference frame and ``flip`` the product of the two z axes' signs, both
+    for frames whose z axes are parallel to the rates' (see :class:`RigidGroups`)."""
+    dR, dt, om, rzz = rates
+    vc = (dR.reshape(-1, 3) @ c).reshape(dt.shape) + dt
+    om_a = om if Q is None else om @ Q                        # omega in the reference's frame
     # about z in a's frame (planar) the points' lever is their distance from b's z axis
-    planar = (np.abs(R[..., 2, 2] - 1.0) < 1e-9) & (np.abs(om[..., 0]) + np.abs(om[..., 1]) < 1e-9)
+    planar = (np.abs(flip * rzz - 1.0) < 1e-9) & (np.abs(om_a[..., 0]) + np.abs(om_a[..., 1]) < 1e-9)
     lever = np.where(planar, rxy, r3)
     return np.linalg.norm(vc, axis=-1) + np.linalg.norm(om, axis=-1) * lever
+
+
+def speed_bound(Ta: np.ndarray, Tb: np.ndarray, body_b: Body, h: np.ndarray) -> np.ndarray:
+    """Speed bound (mm per unit parameter) of every point of b relative to a. ``Ta``, ``Tb``:
+    (m, k, 4, 4) transforms at k parameters spaced ``h`` (m,) apart; returns (m, k - 2) at the
+    inner samples (central differences)."""
+    rxy, r3 = _radius_xy(body_b)
+    return speeds(relative_rates(Ta, Tb, h), body_b.sphere_centre, rxy, r3)
+
+
+class RigidGroups(dict):
+    """name -> (leader, C) for bodies that move as one: ``T_name = T_leader C`` at every
+    parameter of ``T`` ({name: (..., 4, 4)}) to ``tol`` (mm, and in the rotations' entries),
+    checked entry by entry; a body that moves alone is its own leader with C = I. Found on
+    first look-up (a share looks up only its pairs' bodies), the first of a group looked up
+    leading it. A body's speed bound relative to another is then the one of the two leaders'
+    relative motion, with its point taken into the leader's frame (:func:`speeds`): a link and
+    the fasteners on it share one relative velocity field per other link."""
+
+    def __init__(self, T: Mapping[str, np.ndarray], tol: float = 1e-9) -> None:
+        super().__init__()
+        self.T, self.tol = T, tol
+        self.seen: dict[bytes, list[str]] = {}
+
+    def __missing__(self, name: str) -> tuple[str, np.ndarray]:
+        F = self.T[name].reshape(-1, 4, 4)
+        v = self[name] = (name, np.eye(4))
+        if not len(F):
+            return v
+        # candidates by the motion since the first sample at a few samples, then checked at all
+        G = F[:: max(1, len(F) // 8)] @ rigid_inverse(F[0])
+        key = np.round(G[:, :3, :4] / 1e-6).astype(np.int64).tobytes()
+        for lead in self.seen.get(key, ()):
+            L = self.T[lead].reshape(-1, 4, 4)
+            C = rigid_inverse(L[0]) @ F[0]
+            LC = (L.reshape(-1, 4) @ C).reshape(F.shape)      # T_leader C at every sample
+            if np.abs(LC - F).max() <= self.tol * max(1.0, float(np.abs(F[:, :3, 3]).max())):
+                v = self[name] = (lead, C)
+                return v
+        self.seen.setdefault(key, []).append(name)
+        return v
+
+
+def z_parallel(C: np.ndarray) -> float:
+    """+1 or -1 when the rotation of C keeps the z axis (up or flipped), else 0."""
+    zz = float(C[2, 2])
+    return math.copysign(1.0, zz) if abs(abs(zz) - 1.0) <= 1e-12 else 0.0
+
+
+def group_bounds(fine: dict, a: str, b: str, body_b: Body) -> np.ndarray | None:
+    """:func:`bounds_from` of b relative to a from the relative rates of their rigid groups'
+    leaders (``fine["groups"]``, a :class:`RigidGroups`; the rates are kept in
+    ``fine["rates"]``), or None when a frame's z axis is not parallel to its leader's."""
+    (la, Ca), (lb, Cb) = fine["groups"][a], fine["groups"][b]
+    sa, sb = z_parallel(Ca), z_parallel(Cb)
+    if not (sa and sb):
+        return None
+    rates = fine["rates"].get((la, lb))
+    if rates is None:
+        rates = fine["rates"][(la, lb)] = relative_rates(fine["T"][la], fine["T"][lb], fine["h"])
+    rxy, r3 = _radius_xy(body_b)
+    p = Cb[:3, :3] @ body_b.sphere_centre + Cb[:3, 3]
+    return _displacement(speeds(rates, p, rxy, r3, Q=Ca[:3, :3], flip=sa * sb), fine["h"])
 
 
 def fine_params(s0: np.ndarray, s1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -128,7 +202,12 @@ def fine_params(s0: np.ndarray, s1: np.ndarray) -> tuple[np.ndarray, np.ndarray]
 
 def bounds_from(Ta: np.ndarray, Tb: np.ndarray, body_b: Body, h: np.ndarray) -> np.ndarray:
     """Displacement bound D (mm) over each interval from transforms at its fine parameters."""
-    sp = speed_bound(Ta, Tb, body_b, h)                     # (m, K + 1)
+    return _displacement(speed_bound(Ta, Tb, body_b, h), h)
+
+
+def _displacement(sp: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """D over each interval from the speed bounds ``sp`` (m, K + 1) at its inner samples: the
+    largest plus the interpolation remainder, times the width."""
     d2 = np.abs(np.diff(sp, 2, axis=1)).max(axis=1) if sp.shape[1] > 2 else 0.0
     return (sp.max(axis=1) + d2 / 4) * (K_SUB * h)
 

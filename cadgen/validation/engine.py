@@ -66,7 +66,7 @@ from dataclasses import replace
 import numpy as np
 
 from .bodies import Body, Pair
-from .continuity import Motion, bounds_from, certify_pair, fine_params
+from .continuity import Motion, bounds_from, certify_pair, fine_params, group_bounds, RigidGroups
 from .least import LEAST_REL, beside, distinct, measure_least
 from .least import least_free as least_free_per_pose
 from .meshes import fcl_transform, rigid_inverse
@@ -357,8 +357,10 @@ def _fine_transforms(motion: Motion, names: list, n: int) -> dict:
     S, h = fine_params(s0, s1)
     T = motion.at(names, S.ravel()) if len(s0) else {}
     shape = (len(s0), S.shape[1] if len(s0) else 0, 4, 4)
-    return {"h": h, "T": {k: v.reshape(shape) for k, v in T.items()},
-            "distinct": distinct(np.asarray(motion.params, float))}
+    T = {k: v.reshape(shape) for k, v in T.items()}
+    # bodies fixed to one another (a link and its fasteners) share their relative rates
+    return {"h": h, "T": T, "distinct": distinct(np.asarray(motion.params, float)),
+            "groups": RigidGroups(T), "rates": {}}
 
 
 class _Lazy(dict):
@@ -405,7 +407,8 @@ def _pair_bounds(fine: dict, a: str, b: str, B: Body, keys: np.ndarray) -> np.nd
     pose does not change over the whole motion)."""
     if len(keys) < 2 or (keys == keys[0]).all():
         return np.zeros(len(fine["h"]))
-    return bounds_from(fine["T"][a], fine["T"][b], B, fine["h"])
+    D = group_bounds(fine, a, b, B)
+    return bounds_from(fine["T"][a], fine["T"][b], B, fine["h"]) if D is None else D
 
 
 def _between(rep: PairReport, motion: Motion, A: Body, B: Body, pair: Pair, poses: np.ndarray,

@@ -1,5 +1,6 @@
 """Shop outputs: cutting DXFs (layers, callouts, kerf), nested sheets, gear data, identical bytes."""
 import json
+import shutil
 import math
 import subprocess
 import sys
@@ -194,12 +195,14 @@ def _build_in_fresh_process(folder, env_extra=None):
 
 def test_two_builds_give_identical_bytes(tmp_path):
     """Two cold builds in fresh folders and fresh processes (other hash seeds): every file equal;
-    SOURCE_DATE_EPOCH changes the dated files only."""
+    SOURCE_DATE_EPOCH changes the dated files only, also when the parts come from the cache."""
     a = _build_in_fresh_process(tmp_path / "a", {"PYTHONHASHSEED": "1"})
     b = _build_in_fresh_process(tmp_path / "b", {"PYTHONHASHSEED": "2"})
     assert a.keys() == b.keys()
     assert [k for k in a if a[k] != b[k]] == []
     assert b"2000-01-01T00:00:00" in a["assembly.step"]
+    # the third build reads a's cache: a cached part or assembly must not carry a's dates
+    shutil.copytree(tmp_path / "a" / ".cache", tmp_path / "c" / ".cache")
     c = _build_in_fresh_process(tmp_path / "c", {"SOURCE_DATE_EPOCH": "1700000000"})
     assert b"2023-11-14T22:13:20" in c["assembly.step"]
     changed = {k for k in a if a[k] != c[k]}

@@ -22,6 +22,7 @@ from cadgen.hardware.layout import layout
 from cadgen.standards import elements as el
 
 from conftest import ROOT
+from _builds import shared_cache
 
 CARDAN = ROOT / "designs" / "cardan.toml"
 #: the Cardan pair on an 8 mm shoulder screw: bosses, web and spacers wide enough for 8 mm bores
@@ -117,7 +118,7 @@ def test_bad_cardan_shoulder_input_exit_2(over, key, text):
 
 def test_cardan_shoulder_passes_check_and_bom_counts(design, lay, tmp_path_factory):
     from cadgen import api
-    out = tmp_path_factory.mktemp("cardan_shoulder")
+    out = shared_cache(tmp_path_factory.mktemp("cardan_shoulder"))
     rep = api.check(design, out, poses=90)
     assert rep.passed, [f"{v.check} {v.subject}: {v.message}" for v in rep.failures()]
     subjects = {s for v in rep.verdicts for s in v.subject.split("|")}

@@ -23,6 +23,7 @@ from cadgen.standards import elements as el
 from cadgen.validation.elements import drive_features
 
 from conftest import ROOT
+from _builds import shared_cache
 
 HOEKEN = ROOT / "designs" / "hoeken.toml"
 CARDAN = ROOT / "designs" / "cardan.toml"
@@ -180,7 +181,7 @@ def test_set_screw_socket_faces_outward():
 
 def test_cross_pin_variants_pass_check_and_bom_counts(design, lay, tmp_path_factory):
     from cadgen import api
-    out = tmp_path_factory.mktemp("cross_pin")
+    out = shared_cache(tmp_path_factory.mktemp("cross_pin"))
     rep = api.check(design, out, poses=90)
     assert rep.passed, [f"{v.check} {v.subject}: {v.message}" for v in rep.failures()]
     drive = [v for v in rep.verdicts if v.check == "drive"]

@@ -20,6 +20,7 @@ from cadgen.standards import clips_pins as cp
 from cadgen.standards import elements as el
 
 from conftest import ROOT
+from _builds import shared_cache
 
 HOEKEN = ROOT / "designs" / "hoeken.toml"
 SETS = {"hardware.joint": "e_clip"}
@@ -111,7 +112,7 @@ def test_bad_pin_for_e_clips_exit_2():
 
 def test_e_clip_variant_passes_check_and_bom_counts(design, lay, tmp_path_factory):
     from cadgen import api
-    out = tmp_path_factory.mktemp("e_clip")
+    out = shared_cache(tmp_path_factory.mktemp("e_clip"))
     rep = api.check(design, out, poses=90)
     assert rep.passed, [f"{v.check} {v.subject}: {v.message}" for v in rep.failures()]
     subjects = {s for v in rep.verdicts for s in v.subject.split("|")}

@@ -22,6 +22,7 @@ from cadgen.hardware.layout import layout
 from cadgen.standards import elements as el
 
 from conftest import ROOT
+from _builds import shared_cache
 
 HOEKEN = ROOT / "designs" / "hoeken.toml"
 #: a Hoeken linkage on 8 mm shoulder screws: bosses, webs and spacers wide enough for the 8 mm
@@ -190,7 +191,7 @@ def test_bad_sizes_exit_2_naming_the_key(over, key, text):
 # ----------------------------------------------------------------------------- check and BOM
 def test_builds_passes_check_and_bom_counts_instances(design, lay, tmp_path_factory):
     from cadgen import api
-    out = tmp_path_factory.mktemp("shoulder")
+    out = shared_cache(tmp_path_factory.mktemp("shoulder"))
     rep = api.check(design, out)
     assert rep.passed, [f"{v.check} {v.subject}: {v.message}" for v in rep.failures()]
     # the heads and nuts were measured against the moving links

@@ -11,6 +11,7 @@ from cadgen.design import load_design
 from cadgen.export.part_props import cached_props
 from cadgen.loads import analyze_loads
 from tests.conftest import ROOT
+from _builds import shared_cache
 
 
 def test_check_carries_strength_verdicts_only_when_asked():
@@ -61,7 +62,7 @@ def test_sweep_loads_columns():
 def test_size_reruns_the_geometric_check(tmp_path):
     import cadgen
     d = load_design(ROOT / "designs" / "hoeken.toml", {"load.work_force": 40.0})
-    res = cadgen.size(d, 2.0, tmp_path / "sized.toml", out=tmp_path / "out")
+    res = cadgen.size(d, 2.0, tmp_path / "sized.toml", out=shared_cache(tmp_path / "out"))
     assert res.check is not None and res.check.name == "hoeken"
     assert res.check.passed, [f.message for f in res.check.failures()]
     again = load_design(tmp_path / "sized.toml")

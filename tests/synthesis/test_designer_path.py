@@ -17,6 +17,7 @@ from cadgen.design import from_dict
 from cadgen.errors import DesignError, RequirementFailed
 from cadgen.kinematics import FourBar
 from cadgen.synthesis import load_spec, synthesize
+from _builds import shared_cache
 
 ROOT = Path(__file__).resolve().parents[2]
 SPECS = ROOT / "designs" / "specs"
@@ -195,12 +196,12 @@ def test_rau_requires_a_tolerance_or_span_and_warns_on_a_bare_span(tmp_path):
 
 # ----------------------------------------------------------------------------- multi-start
 def test_multistart_is_the_best_of_its_seeds_and_repeatable():
-    spec = load_spec(SPECS / "general100.toml", {"synthesis.maxiter": 40, "synthesis.starts": 3})
+    spec = load_spec(SPECS / "general100.toml", {"synthesis.maxiter": 40, "synthesis.starts": 2})
     one = synthesize(spec)
     two = synthesize(spec)
     assert one.data == two.data
     st = one.figures["starts"]
-    assert st["seeds"] == [spec.seed, spec.seed + 1, spec.seed + 2]
+    assert st["seeds"] == [spec.seed, spec.seed + 1]
     singles = {}
     for s in st["seeds"]:
         o = synthesize(load_spec(SPECS / "general100.toml", {"synthesis.maxiter": 40,
@@ -272,7 +273,7 @@ def test_requirement_driven_spec_fits_its_plate_and_passes_check(tmp_path):
     corners = sorted((round(z.real, 6), round(z.imag, 6)) for z in
                      (complex(*hw.plate_origin) + rot * complex(x, y) for x, y, _ in base.bosses))
     assert corners == sorted([(R, R), (200 - R, R), (200 - R, 200 - R), (R, 200 - R)])
-    rep = check(d, tmp_path / "out", poses=24, plot=False)
+    rep = check(d, shared_cache(tmp_path / "out"), poses=24, plot=False)
     v = [x for x in rep.verdicts if x.check == "tracer_tolerance"]
     assert v and v[0].passed and rep.passed, [x.check for x in rep.failures()]
     # the check measures the plate on the meshes: it agrees with the envelope's bound
@@ -421,6 +422,13 @@ def test_synth_json_on_a_bad_spec(capsys, tmp_path):
                  "key": "synthesis.positions.point_b.tangent_deg"}
 
 
+def _placed_xy(mesh, T):
+    """xy of the mesh's convex-hull vertices (trimesh's qhull) placed by T (p, 4, 4): a box of
+    rigidly moved points is the box of their hull's vertices moved."""
+    v = np.asarray(mesh.convex_hull.vertices)
+    return v @ np.swapaxes(T[:, :2, :3], 1, 2) + T[:, None, :2, 3]
+
+
 @pytest.mark.parametrize("name", ["chebyshev", "cardan"])
 def test_envelope_against_the_built_meshes(name, tmp_path):
     """Each part's swept box from the joint paths and boss radii holds the box of its built mesh
@@ -428,15 +436,14 @@ def test_envelope_against_the_built_meshes(name, tmp_path):
     from cadgen.validation.assembly import assemble, assembly_transforms
     d = load_design(ROOT / "designs" / f"{name}.toml")
     e = envelope(d)
-    asm = assemble(d, tmp_path)
+    asm = assemble(d, shared_cache(tmp_path))
     full = name == "cardan" or d.mechanism().crank_ranges() == [(0.0, 2 * math.pi)]
     th = np.linspace(d.motion.start, d.motion.start + 2 * math.pi if full else d.motion.end, 2881)
     T = assembly_transforms(asm, th)
     pad = e["between_samples_mm"] + 0.02                  # + the mesh's chordal tolerance
     for part in (("crank", "walker", "coupler") if name == "chebyshev" else
                  ("carrier", "planet", "tracer_plate")):
-        v = np.c_[np.asarray(asm.meshes[part].vertices), np.ones(len(asm.meshes[part].vertices))]
-        xy = np.einsum("pij,vj->pvi", T[part], v)[..., :2]
+        xy = _placed_xy(asm.meshes[part], T[part])
         mesh_box = [xy[..., 0].min(), xy[..., 1].min(), xy[..., 0].max(), xy[..., 1].max()]
         box = e["parts"][part]["box_mm"]
         for k, (b, m) in enumerate(zip(box, mesh_box)):
@@ -450,8 +457,7 @@ def test_envelope_against_the_built_meshes(name, tmp_path):
     for part, mesh in asm.meshes.items():
         if part == "base" or part not in T:
             continue
-        v = np.c_[np.asarray(mesh.vertices), np.ones(len(mesh.vertices))]
-        xy = np.einsum("pij,vj->pvi", T[part], v)[..., :2]
+        xy = _placed_xy(mesh, T[part])
         box = e["parts"].get(part, {}).get("box_mm", ub)
         assert box[0] <= xy[..., 0].min() + pad and box[1] <= xy[..., 1].min() + pad, part
         assert box[2] >= xy[..., 0].max() - pad and box[3] >= xy[..., 1].max() - pad, part

@@ -20,6 +20,7 @@ from cadgen.synthesis import synthesize
 from cadgen.synthesis.kernels import play_batch
 from cadgen.synthesis.requirements import place_on_plate, search_terms
 from cadgen.synthesis.spec import spec_from_dict
+from _builds import shared_cache
 
 ROOT = Path(__file__).resolve().parents[2]
 HOEKEN = ROOT / "designs" / "hoeken.toml"
@@ -98,7 +99,7 @@ def test_play_in_the_objective_meets_what_the_path_optimum_misses(tmp_path):
     assert sb["play_normal_max_mm"] == pytest.approx(tb["normal_max_mm"], rel=0.02)
     assert sb["zone_mm"] == pytest.approx(tb["zone_mm"], rel=0.02, abs=1e-4)
     assert sb["budget_mm"] >= tb["worst_case_mm"] - 0.02 * tb["normal_max_mm"]
-    rep = check(d, tmp_path / "out", poses=24, plot=False)
+    rep = check(d, shared_cache(tmp_path / "out"), poses=24, plot=False)
     v = [x for x in rep.verdicts if x.check == "tracer_tolerance"]
     assert v and v[0].passed, v
 
@@ -136,7 +137,7 @@ def test_plate_in_the_search_fits_where_placement_after_the_fact_fails(tmp_path)
     th = np.linspace(d.motion.start, d.motion.end, 201)
     T = d.mechanism().tracer_path(th) * np.exp(1j * math.radians(d.hardware.plate_angle_deg))
     assert np.ptp(T.imag) < 0.02 * np.ptp(T.real)
-    rep = check(d, tmp_path / "out", poses=24, plot=False)
+    rep = check(d, shared_cache(tmp_path / "out"), poses=24, plot=False)
     pv = [x for x in rep.verdicts if x.check == "plate"]
     assert pv and pv[0].passed, pv
 

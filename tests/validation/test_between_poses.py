@@ -87,3 +87,55 @@ def test_motion_bound_covers_the_true_displacement():
     r = math.hypot(40.0, 0.5)
     assert np.all(D >= 2 * r * math.sin(math.radians(5)))
     assert np.all(D <= 1.01 * r * math.radians(10) + 1e-9)
+
+
+def _rigid(R, t):
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = R, t
+    return T
+
+
+def _rot(axis, ang):
+    return trimesh.transformations.rotation_matrix(ang, axis)[:3, :3]
+
+
+def test_rigid_groups_share_the_leaders_rates_and_give_the_pairs_own_bound():
+    """Fasteners fixed to a moving link (one upright, one flipped and turned about z, one tilted)
+    are grouped with it; the bound of each against another moving link from the leaders'
+    relative rates equals the one from the pair's own transforms (the same formula on other
+    inputs), planar and in 3-D; a tilted one is left to its own; a body that drifts 1e-6 mm off
+    the link is not grouped."""
+    from cadgen.validation.continuity import RigidGroups, bounds_from, fine_params, group_bounds
+    s = np.radians(np.arange(0.0, 360.0, 10.0))
+    S, h = fine_params(s, np.r_[s[1:], s[0] + 2 * math.pi])
+    x = S.ravel()
+    for planar in (True, False):
+        link = _rz(x)
+        link[:, :3, 3] = np.c_[30 * np.cos(x), 20 * np.sin(2 * x), 0 * x if planar else 3 * np.sin(x)]
+        if not planar:
+            link[:, :3, :3] = link[:, :3, :3] @ np.stack([_rot([1, 0, 0], 0.2 * math.sin(v)) for v in x])
+        other = _rz(-0.5 * x)
+        other[:, :3, 3] = np.c_[5 + 0 * x, 2 * np.cos(x), 0 * x]
+        att = {"up": _rigid(_rot([0, 0, 1], 0.7), [4.0, -3.0, 2.0]),
+               "flipped": _rigid(_rot([0, 0, 1], 1.1) @ _rot([1, 0, 0], math.pi), [-6.0, 1.0, -4.0]),
+               "tilted": _rigid(_rot([1, 1, 0], 0.4), [2.0, 2.0, 1.0])}
+        T = {"link": link, "other": other, **{k: link @ C for k, C in att.items()}}
+        drift = link @ att["up"]
+        drift[:, 0, 3] += 1e-6 * np.sin(x)
+        T["drift"] = drift
+        shape = (len(s), S.shape[1], 4, 4)
+        fine = {"h": h, "T": {k: v.reshape(shape) for k, v in T.items()}, "rates": {}}
+        fine["groups"] = RigidGroups(fine["T"])
+        g = fine["groups"]
+        assert g["link"][0] == g["up"][0] == g["flipped"][0] == g["tilted"][0] == "link"
+        assert g["drift"][0] == "drift" and g["other"][0] == "other"
+        mesh = trimesh.creation.box(extents=(6.0, 2.0, 3.0))
+        mesh.apply_translation((3.0, 1.0, 0.5))
+        body = Body(name="x", mesh=mesh)
+        for name in ("up", "flipped"):
+            for a, b in ((name, "other"), ("other", name)):
+                own = bounds_from(fine["T"][a], fine["T"][b], body, h)
+                shared = group_bounds(fine, a, b, body)
+                assert shared == pytest.approx(own, rel=1e-9, abs=1e-12), (planar, a, b)
+        assert group_bounds(fine, "tilted", "other", body) is None
+        assert len(fine["rates"]) == 2                     # (link, other) and (other, link)

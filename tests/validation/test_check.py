@@ -23,6 +23,7 @@ from cadgen.design.schema import load_design
 from cadgen.hardware.layout import layout
 
 from conftest import DESIGNS, ROOT
+from _builds import shared_cache
 
 BAD = ROOT / "tests" / "validation" / "designs_bad"
 DEFECTS = tomllib.loads((BAD / "defects.toml").read_text())
@@ -32,7 +33,7 @@ POSES = 180
 @pytest.fixture(scope="session")
 def out(tmp_path_factory) -> Path:
     """One output folder (and part cache) for the whole session: parts are built once."""
-    return tmp_path_factory.mktemp("check_out")
+    return shared_cache(tmp_path_factory.mktemp("check_out"))
 
 
 @dataclasses.dataclass

@@ -11,13 +11,14 @@ from cadgen.standards import elements as el
 from cadgen.validation import check_design
 
 from conftest import ROOT
+from _builds import shared_cache
 
 BAD = ROOT / "tests" / "validation" / "designs_bad"
 
 
 @pytest.fixture(scope="module")
 def out(tmp_path_factory):
-    return tmp_path_factory.mktemp("elements_check")
+    return shared_cache(tmp_path_factory.mktemp("elements_check"))
 
 
 def test_ring_striking_a_link(out):
