@@ -44,6 +44,10 @@ def main(argv: list[str] | None = None) -> int:
     from .errors import CadgenError, CheckFailed, DesignError
     parser = build_parser()
     args = parser.parse_args(argv)
+    from .limits import jobs_error
+    if (bad := jobs_error()) is not None:
+        print(f"cadgen {args.command}: {bad}", file=sys.stderr)
+        return 2
     try:
         if args.set and not getattr(args._module, "TAKES_SET", True):
             raise DesignError("--set", f"{args.command} reads no design or spec: there is no key "

@@ -23,24 +23,24 @@ instead). Where the pool already existed (a process that used OCCT before its fi
 a second build in one process after a serial one), it may have threads, and the build runs
 serially.
 
-Knows: processes, and OCCT's default thread pool. May import the standard library and, in
-:func:`prepare`, OCP.
+Knows: processes, and OCCT's default thread pool. May import the standard library,
+:mod:`cadgen.limits` (``CADGEN_JOBS``) and, in :func:`prepare`, OCP.
 """
 from __future__ import annotations
 
 import os
 import sys
 
+from ..limits import jobs
+
 __all__ = ["Job", "cancel", "enabled", "finish", "prepare", "start"]
 
 
 def enabled() -> bool:
     """Whether :func:`start` forks (see the module's docstring)."""
-    if os.environ.get("CADGEN_JOBS", "").strip() == "1":
-        return False
     if not (sys.platform.startswith("linux") and hasattr(os, "fork")):
         return False
-    if len(os.sched_getaffinity(0)) < 2:
+    if jobs() < 2:                       # CADGEN_JOBS=1, or one usable CPU
         return False
     import multiprocessing
     return multiprocessing.parent_process() is None

@@ -10,11 +10,11 @@ Forking needs the ``fork`` start method (Linux, and other POSIX systems where it
 and is not done in a process another ``multiprocessing`` process started (a sweep's pool worker,
 a Dask worker: the pool fills the cores; a daemonic process may not have children anyway). In
 those cases, or with one job, the shares run one after another here: the same results.
-``jobs()`` is the number of processes to use: ``CADGEN_JOBS`` when set (1 turns the workers
-off), else the CPUs this process may run on.
+``jobs()`` (:func:`cadgen.limits.jobs`) is the number of processes to use: ``CADGEN_JOBS`` when
+set (1 turns the workers off), else the CPUs this process may run on.
 
-Part of the generic engine; the standard library, and the engine's libraries imported (only)
-to count the threads their imports start.
+Part of the generic engine; the standard library, :mod:`cadgen.limits`, and the engine's
+libraries imported (only) to count the threads their imports start.
 """
 from __future__ import annotations
 
@@ -23,6 +23,8 @@ import os
 import pickle
 import traceback
 from typing import Callable, Sequence, TypeVar
+
+from ..limits import jobs
 
 # the engine's libraries, imported here first so that the threads their imports start (numpy's
 # BLAS pool, which survives a fork) are the baseline of _single_threaded
@@ -36,20 +38,6 @@ __all__ = ["jobs", "run_beside", "run_shares", "split"]
 
 S = TypeVar("S")
 R = TypeVar("R")
-
-
-def jobs() -> int:
-    """Worker processes to use (>= 1): ``CADGEN_JOBS`` when set, else the usable CPUs."""
-    env = os.environ.get("CADGEN_JOBS", "").strip()
-    if env:
-        try:
-            return max(1, int(env))
-        except ValueError:
-            return 1
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # not on Linux
-        return max(1, os.cpu_count() or 1)
 
 
 def _can_fork() -> bool:

@@ -1,6 +1,6 @@
 """File-system errors of every command are one line naming the path, exit 2 (issue 14): an
 output that is a folder where a file goes, a file where a folder goes; nothing half-written
-(no temporary left beside the target)."""
+(no temporary left beside the target). A bad CADGEN_JOBS is one line naming it, exit 2."""
 
 import pytest
 
@@ -36,3 +36,30 @@ def test_os_error_text_names_the_destination_of_a_rename():
     assert os_error_text(e2) == "No space left on device"
     e2.filename = "p" * 5000
     assert len(os_error_text(e2)) == 1000 and "\n" not in os_error_text(e2)
+
+
+@pytest.mark.parametrize("value", ["abc", "0", "-2", "1.5", "99999"])
+def test_a_bad_cadgen_jobs_is_one_line_naming_it(value, tmp_path, capsys, monkeypatch):
+    """CADGEN_JOBS is read in one place (cadgen.limits): a value that is not a whole number of
+    processes is refused before any work, one line naming it, exit 2, nothing written."""
+    monkeypatch.setenv("CADGEN_JOBS", value)
+    out = tmp_path / "o"
+    assert main(["check", str(ROOT / "designs" / "hoeken.toml"), "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("cadgen check: CADGEN_JOBS: must be a whole number")
+    assert repr(value) in err and not out.exists()
+
+
+def test_cadgen_jobs_sets_the_processes_of_the_check_and_the_build(monkeypatch):
+    import os
+
+    from cadgen.export import forked
+    from cadgen.limits import jobs
+    from cadgen.validation import parallel
+    monkeypatch.setenv("CADGEN_JOBS", " 3 ")
+    assert jobs() == parallel.jobs() == 3
+    monkeypatch.setenv("CADGEN_JOBS", "1")
+    assert jobs() == 1 and not forked.enabled()
+    monkeypatch.delenv("CADGEN_JOBS")
+    assert jobs() == len(os.sched_getaffinity(0))
+    assert forked.enabled() == (jobs() >= 2)
