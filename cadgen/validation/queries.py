@@ -110,13 +110,14 @@ _POINT = fcl.CollisionObject(fcl.Sphere(0.0), fcl.Transform())
 _NEAREST = fcl.DistanceRequest(enable_nearest_points=True)
 
 
-def _nearest_on(o, bvh, p: np.ndarray, placed: dict) -> np.ndarray | None:
+def _nearest_on(o, bvh, p: np.ndarray, placed: dict, Rt: tuple | None = None) -> np.ndarray | None:
     """The point of mesh ``bvh`` placed as fcl object ``o`` nearest to the world point ``p``,
     or None. fcl reports the nearest points of a primitive and a mesh in local frames and in an
     order of its own, so the mesh is placed relative to ``p`` (the point at the origin) and the
     reported point that lies at the reported distance from ``p`` once placed is the one.
-    ``placed``: the caller's reusable fcl objects per BVH."""
-    R, t = np.asarray(o.getRotation()), np.asarray(o.getTranslation())
+    ``placed``: the caller's reusable fcl objects per BVH; ``Rt``: o's rotation and translation
+    when the caller has them."""
+    R, t = Rt if Rt is not None else (np.asarray(o.getRotation()), np.asarray(o.getTranslation()))
     m = placed.get(id(bvh))
     if m is None or m[0] is not bvh:
         m = placed[id(bvh)] = (bvh, fcl.CollisionObject(bvh, fcl.Transform()))
@@ -128,8 +129,8 @@ def _nearest_on(o, bvh, p: np.ndarray, placed: dict) -> np.ndarray | None:
     if d <= 0.0:
         return np.asarray(p, dtype=np.float64)
     for c in res.nearest_points:
-        w = R @ np.asarray(c, dtype=np.float64) + t
-        if abs(float(np.linalg.norm(w - p)) - d) <= 1e-9 * max(1.0, d):
+        w = R @ c + t
+        if abs(math.dist(w, p) - d) <= 1e-9 * max(1.0, d):
             return w
     return None
 
@@ -223,16 +224,17 @@ class Queries:
             return None
         Ra, ta = np.asarray(oa.getRotation()), np.asarray(oa.getTranslation())
         Rb, tb = np.asarray(ob.getRotation()), np.asarray(ob.getTranslation())
-        a = _nearest_on(oa, A.bvh, Rb @ B.sphere_centre + tb, self.points)
-        b = _nearest_on(ob, B.bvh, a, self.points) if a is not None else None
+        pa, pb = (Ra, ta), (Rb, tb)
+        a = _nearest_on(oa, A.bvh, Rb @ B.sphere_centre + tb, self.points, pa)
+        b = _nearest_on(ob, B.bvh, a, self.points, pb) if a is not None else None
         for _ in range(2):
             if b is None:
                 return None
-            a = _nearest_on(oa, A.bvh, b, self.points)
-            b = _nearest_on(ob, B.bvh, a, self.points) if a is not None else None
+            a = _nearest_on(oa, A.bvh, b, self.points, pa)
+            b = _nearest_on(ob, B.bvh, a, self.points, pb) if a is not None else None
         if b is None:
             return None
-        upper = float(np.linalg.norm(b - a))
+        upper = math.dist(a, b)
         if not upper > self.bracket_tol:
             return None
         n = (b - a) / upper
