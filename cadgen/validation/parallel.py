@@ -9,7 +9,9 @@ share order, so the outcome depends only on the shares, never on timing.
 Forking needs the ``fork`` start method (Linux, and other POSIX systems where it is available),
 and is not done in a process another ``multiprocessing`` process started (a sweep's pool worker,
 a Dask worker: the pool fills the cores; a daemonic process may not have children anyway). In
-those cases, or with one job, the shares run one after another here: the same results.
+those cases, or with one job, the shares run one after another here: the same results. A
+worker that sends nothing long after the caller's own share ended is killed and its share run
+in the caller (the watchdog: :data:`WATCHDOG_MIN_S`, :data:`WATCHDOG_FACTOR`).
 ``jobs()`` (:func:`cadgen.limits.jobs`) is the number of processes to use: ``CADGEN_JOBS`` when
 set (1 turns the workers off), else the CPUs this process may run on.
 
@@ -21,6 +23,8 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 import pickle
+import sys
+import time
 import traceback
 from typing import Callable, Sequence, TypeVar
 
@@ -38,6 +42,12 @@ __all__ = ["jobs", "run_beside", "run_shares", "split"]
 
 S = TypeVar("S")
 R = TypeVar("R")
+
+#: a forked worker that has sent nothing this long after the parent's own share ended (at least
+#: WATCHDOG_MIN_S seconds, or WATCHDOG_FACTOR times the parent's share) is killed and its share
+#: run in the parent: the same results, later, and one warning line on stderr
+WATCHDOG_MIN_S = 60.0
+WATCHDOG_FACTOR = 20.0
 
 
 def _can_fork() -> bool:
@@ -125,6 +135,7 @@ def run_shares(work: Callable[[S], R], shares: Sequence[S]) -> list[R]:
         p.start()
         send.close()
         procs.append((p, recv))
+    t0 = time.monotonic()
     try:
         out = [work(shares[0])]
     except BaseException:
@@ -133,7 +144,19 @@ def run_shares(work: Callable[[S], R], shares: Sequence[S]) -> list[R]:
             p.join()
             recv.close()
         raise
-    for p, recv in procs:
+    # the watchdog: a worker that has sent nothing long after this share ended (a hang, e.g. a
+    # thread pool that did not survive the fork) is killed and its share run here instead
+    wait = max(WATCHDOG_MIN_S, WATCHDOG_FACTOR * (time.monotonic() - t0))
+    deadline = time.monotonic() + wait
+    for s, (p, recv) in zip(shares[1:], procs):
+        if not recv.poll(max(0.0, deadline - time.monotonic())):
+            p.kill()
+            p.join()
+            recv.close()
+            print(f"cadgen: a worker process sent no result within {wait:.0f} s after this "
+                  "process's own share; its share ran here instead", file=sys.stderr)
+            out.append(work(s))
+            continue
         try:
             ok, payload = pickle.loads(recv.recv_bytes())
         except EOFError:

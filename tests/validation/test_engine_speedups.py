@@ -183,6 +183,38 @@ def _forked_shares_case():
         np.testing.assert_allclose(lf, floor, atol=1e-12)
 
 
+def test_a_hung_worker_is_killed_and_its_share_run_here():
+    _in_fresh_process("_hung_worker_case")
+
+
+def _hung_worker_case():
+    import contextlib
+    import io
+    import os
+    import time
+
+    from cadgen.validation import parallel
+    os.environ["CADGEN_JOBS"] = "3"
+    parallel.WATCHDOG_MIN_S, parallel.WATCHDOG_FACTOR = 2.0, 1.0
+    here = os.getpid()
+    seen = []
+
+    def work(k):
+        if k == 2 and os.getpid() != here:
+            time.sleep(600)               # a worker that never answers
+        seen.append((k, os.getpid() == here))
+        return k * 10
+
+    err = io.StringIO()
+    t0 = time.monotonic()
+    with contextlib.redirect_stderr(err):
+        assert parallel.run_shares(work, [0, 1, 2]) == [0, 10, 20]
+    assert time.monotonic() - t0 < 60
+    # share 1 came from its worker; share 2's worker was killed and the share ran here
+    assert seen == [(0, True), (2, True)]
+    assert err.getvalue().count("\n") == 1 and "its share ran here instead" in err.getvalue()
+
+
 def test_split_balances_and_is_deterministic():
     costs = [5.0, 1.0, 1.0, 1.0, 1.0, 1.0, 4.0]
     shares = split(costs, 2)
