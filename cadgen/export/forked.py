@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import os
 import sys
+import time
 
 from ..limits import jobs
 
@@ -46,12 +47,21 @@ def enabled() -> bool:
     return multiprocessing.parent_process() is None
 
 
+#: a child still running this long after :func:`finish` began to wait (at least WATCHDOG_MIN_S
+#: seconds, or WATCHDOG_FACTOR times the parent's own work since the child started) is killed
+#: and its stage run in the parent: the same bytes, later, and one warning line on stderr
+WATCHDOG_MIN_S = 120.0
+WATCHDOG_FACTOR = 20.0
+
+
 class Job:
-    """A stage started by :func:`start`: ``fn`` and the child's pid (None: not forked)."""
+    """A stage started by :func:`start`: ``fn``, the child's pid (None: not forked) and when it
+    started."""
 
     def __init__(self, fn):
         self.fn = fn
         self.pid: int | None = None
+        self.t0 = time.monotonic()
 
 
 def _die_with_parent() -> None:
@@ -97,17 +107,38 @@ def start(fn, fork: bool) -> Job:
 
 
 def finish(job: Job) -> None:
-    """Wait for the job's child; when it was not forked or did not exit 0, run ``fn()`` here."""
+    """Wait for the job's child; when it was not forked, did not exit 0, or hung (the
+    watchdog: :data:`WATCHDOG_MIN_S`, :data:`WATCHDOG_FACTOR`), run ``fn()`` here."""
     if job.pid is not None:
         pid, job.pid = job.pid, None
+        wait = max(WATCHDOG_MIN_S, WATCHDOG_FACTOR * (time.monotonic() - job.t0))
         try:
-            _, status = os.waitpid(pid, 0)
+            status = _wait(pid, wait)
         except BaseException:             # interrupted: the child goes too
             _kill(pid)
             raise
-        if os.waitstatus_to_exitcode(status) == 0:
+        if status is None:
+            _kill(pid)
+            print(f"cadgen: a forked build stage was still running {wait:.0f} s later; it ran "
+                  "here instead", file=sys.stderr)
+        elif os.waitstatus_to_exitcode(status) == 0:
             return
     job.fn()
+
+
+def _wait(pid: int, timeout: float) -> int | None:
+    """The child's wait status, or None when it is still running after ``timeout`` s."""
+    deadline = time.monotonic() + timeout
+    nap = 0.002
+    while True:
+        done, status = os.waitpid(pid, os.WNOHANG)
+        if done:
+            return status
+        left = deadline - time.monotonic()
+        if left <= 0:
+            return None
+        time.sleep(min(nap, left))
+        nap = min(nap * 2, 0.05)
 
 
 def cancel(job: Job) -> None:

@@ -1,5 +1,5 @@
 """Stages in forked children (cadgen/export/forked.py): a failed child is redone in the parent
-(and its error raised there, with its type), OCCT works in a child once the pool is made
+(and its error raised there, with its type), so is a hung one (killed by the watchdog), OCCT works in a child once the pool is made
 without threads, forking is refused where the pool already had threads, and a forked build
 writes the same bytes as a serial one (CADGEN_JOBS=1)."""
 import os
@@ -40,6 +40,33 @@ def test_a_failing_child_is_redone_in_the_parent(tmp_path, monkeypatch):
     with pytest.raises(DesignError) as exc:
         forked.finish(job)
     assert exc.value.key == "hardware.x"
+
+
+@two_cpus
+def test_a_hung_child_is_killed_and_its_stage_run_in_the_parent(tmp_path, monkeypatch, capsys):
+    import time
+
+    from cadgen.export import forked
+    monkeypatch.setattr(forked, "WATCHDOG_MIN_S", 1.0)
+    monkeypatch.setattr(forked, "WATCHDOG_FACTOR", 1.0)
+    parent = os.getpid()
+    runs = tmp_path / "runs"
+
+    def stage():
+        if os.getpid() != parent:
+            time.sleep(600)               # a child that never ends
+        runs.write_text(f"{os.getpid()}\n")
+
+    t0 = time.monotonic()
+    job = forked.start(stage, True)
+    pid = job.pid
+    forked.finish(job)
+    assert time.monotonic() - t0 < 30
+    assert int(runs.read_text()) == parent
+    with pytest.raises(ChildProcessError):            # the child was killed and reaped
+        os.waitpid(pid, os.WNOHANG)
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "it ran here instead" in err
 
 
 def test_cadgen_jobs_1_and_no_fork_run_in_this_process(monkeypatch):
