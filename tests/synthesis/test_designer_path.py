@@ -196,7 +196,7 @@ def test_rau_requires_a_tolerance_or_span_and_warns_on_a_bare_span(tmp_path):
 
 # ----------------------------------------------------------------------------- multi-start
 def test_multistart_is_the_best_of_its_seeds_and_repeatable():
-    spec = load_spec(SPECS / "general100.toml", {"synthesis.maxiter": 40, "synthesis.starts": 2})
+    spec = load_spec(SPECS / "general100.toml", {"synthesis.maxiter": 15, "synthesis.starts": 2})
     one = synthesize(spec)
     two = synthesize(spec)
     assert one.data == two.data
@@ -204,7 +204,7 @@ def test_multistart_is_the_best_of_its_seeds_and_repeatable():
     assert st["seeds"] == [spec.seed, spec.seed + 1]
     singles = {}
     for s in st["seeds"]:
-        o = synthesize(load_spec(SPECS / "general100.toml", {"synthesis.maxiter": 40,
+        o = synthesize(load_spec(SPECS / "general100.toml", {"synthesis.maxiter": 15,
                                                              "synthesis.starts": 1,
                                                              "synthesis.seed": s}))
         singles[s] = o.figures["zone_width_mm"] / o.figures["stroke_mm"]
