@@ -195,13 +195,16 @@ def _hung_worker_case():
 
     from cadgen.validation import parallel
     os.environ["CADGEN_JOBS"] = "3"
-    parallel.WATCHDOG_MIN_S, parallel.WATCHDOG_FACTOR = 2.0, 1.0
+    # the answering worker has the caller's 0.5 s share and the 5 s wait to answer: no flake
+    parallel.WATCHDOG_MIN_S, parallel.WATCHDOG_FACTOR = 5.0, 1.0
     here = os.getpid()
     seen = []
 
     def work(k):
         if k == 2 and os.getpid() != here:
             time.sleep(600)               # a worker that never answers
+        if k == 0:
+            time.sleep(0.5)
         seen.append((k, os.getpid() == here))
         return k * 10
 
