@@ -20,8 +20,16 @@ __all__ = ["write_json", "write_svg", "write_junit"]
 
 
 def write_json(report: CheckReport, path: Path) -> None:
-    """``report.to_dict()`` as JSON (atomically: a reader never sees half a file)."""
-    atomic_write(Path(path), json.dumps(report.to_dict(), indent=1, allow_nan=False))
+    """``report.to_dict()`` as JSON (atomically: a reader never sees half a file), without the
+    clock: the timings and the seconds among the query statistics change from run to run, and
+    the file is the same bytes for the same design and versions (the times are printed, and are
+    in ``report.timings`` and the JUnit file)."""
+    d = report.to_dict()
+    d.pop("timings", None)
+    for holder in (d.get("info") or {}, d.get("motion") or {}):
+        if isinstance(holder.get("stats"), dict):
+            holder["stats"] = {k: v for k, v in holder["stats"].items() if not k.endswith("_s")}
+    atomic_write(Path(path), json.dumps(d, indent=1, allow_nan=False))
 
 
 def write_svg(report: CheckReport, path: Path) -> None:

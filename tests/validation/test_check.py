@@ -101,6 +101,21 @@ def test_every_design_passes(path, out, capsys):
     assert int(suite.get("failures")) == 0
 
 
+def test_check_json_is_the_same_bytes_twice(out, monkeypatch):
+    """check.json carries no clock (the timings and the seconds of the query statistics are
+    left out), so two checks of one design in one process setting give the same bytes."""
+    monkeypatch.setenv("CADGEN_JOBS", "1")
+    path = ROOT / "designs" / "chebyshev.toml"
+    runs = []
+    for _ in range(2):
+        assert main(["check", str(path), "-o", str(out), "--poses", "24"]) == 0
+        runs.append((out / load_design(path).name / "check.json").read_bytes())
+    assert runs[0] == runs[1]
+    d = json.loads(runs[0])
+    assert "timings" not in d and d["info"]["stats"]["n_distance"] >= 0
+    assert not [k for k in {**d["info"]["stats"], **d["motion"]["stats"]} if k.endswith("_s")]
+
+
 # ----------------------------------------------------------------------------- bad designs
 def test_each_bad_design_fails_with_the_right_pair(bad_reports):
     for name, (d, lay, rep) in bad_reports.items():
