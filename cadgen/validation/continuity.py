@@ -38,11 +38,12 @@ from .bodies import Body
 from .meshes import rigid_inverse
 
 __all__ = ["Motion", "rate_bounds", "bounds_from", "fine_params", "certify_pair", "Certificate",
-           "speed_bound", "relative_rates", "speeds", "RigidGroups", "group_bounds"]
+           "near_bounds", "far_triangles", "NEAR_GAP", "speed_bound", "relative_rates", "speeds", "RigidGroups", "group_bounds"]
 
 K_SUB = 4            # interior samples per interval for the speed bound
 MAX_PIECES = 3000    # subdivisions per pair before an interval is left uncertified
 STATIC = 1e-12       # mm per rad: below this the relative pose does not change
+NEAR_GAP = 0.5       # mm above the threshold: what the near triangles' bound keeps (near_bounds)
 
 
 @dataclass(frozen=True)
@@ -224,32 +225,117 @@ def rate_bounds(motion: Motion, a: str, b: str, body_b: Body, s0: np.ndarray, s1
     return bounds_from(T[a].reshape(shape), T[b].reshape(shape), body_b, h)
 
 
+def near_bounds(a: Body, b: Body, Ta: np.ndarray, Tb: np.ndarray, h: np.ndarray, D: np.ndarray,
+                gap: float) -> np.ndarray:
+    """Motion bounds (mm) of only b's triangles that can come within ``gap`` of a, over each
+    interval (transforms ``Ta``, ``Tb`` (m, K + 3, 4, 4) at its :func:`fine_params`, ``D`` the
+    bounds of all of b): inf where the argument below does not apply.
+
+    It applies to a planar relative motion (b turns about a's z axis and keeps its height) where
+    a's mesh keeps out of a cylinder about its z axis through its bounding-sphere centre over
+    b's height (a ring, an internal gear): every triangle of a is at least ``R`` from that
+    axis segment (:func:`~cadgen.validation.queries._axial_min`, a bound per triangle), so a
+    point of b at radius rho from the axis is at least ``R - rho`` from a. A point moves at
+    most D / 2 from the nearer end of an interval, so a triangle of b whose vertices are, at
+    both ends, within ``R - gap - D / 2`` of the axis stays ``gap`` or more from a over the
+    interval (the radius is convex: a triangle's largest is at a vertex). The other triangles
+    ("near") move, relative to a, about the instantaneous centre c of the interval's middle
+    sample at speed ``|v_c| + |omega| max|p - c|`` over their vertices (:func:`speeds`), far
+    less than b's fastest point when they lie near c (the teeth in mesh about the pitch
+    point). So the distance over the interval is at least min(gap, (d_0 + d_1 - D_near) / 2)."""
+    m = len(h)
+    out = np.full(m, np.inf)
+    far = far_triangles(a, b, Ta, Tb, D, gap)
+    if far is None:
+        return out
+    V, F = b.vertices, np.asarray(b.mesh.faces)
+    rates = relative_rates(Ta, Tb, h)
+    mid = rates[0].shape[1] // 2
+    for k in range(m):
+        near = np.unique(F[~far[k]])
+        if not len(near):
+            out[k] = 0.0
+            continue
+        P = V[near]
+        A2, v2 = rates[0][k, mid, :2, :2], rates[1][k, mid, :2]
+        try:
+            c2 = np.linalg.solve(A2, -v2)
+        except np.linalg.LinAlgError:
+            c2 = 0.5 * (P[:, :2].min(axis=0) + P[:, :2].max(axis=0))
+        c = np.array([c2[0], c2[1], 0.5 * (P[:, 2].min() + P[:, 2].max())])
+        rxy = float(np.hypot(P[:, 0] - c[0], P[:, 1] - c[1]).max())
+        r3 = float(np.linalg.norm(P - c, axis=1).max())
+        sp = speeds(tuple(x[k:k + 1] for x in rates), c, rxy, r3)
+        out[k] = float(_displacement(sp, h[k:k + 1])[0])
+    return out
+
+
+def far_triangles(a: Body, b: Body, Ta: np.ndarray, Tb: np.ndarray, D: np.ndarray,
+                  gap: float) -> np.ndarray | None:
+    """(m, faces) mask of b's triangles that stay ``gap`` or more from a over each interval
+    (:func:`near_bounds`), or None where the argument does not apply."""
+    from .queries import _axial_min
+    M = rigid_inverse(Ta.reshape(-1, 4, 4)) @ Tb.reshape(-1, 4, 4)
+    if not len(M) or np.abs(M[:, 2, 2] - 1.0).max() > 1e-12 or np.ptp(M[:, 2, 3]) > 1e-9:
+        return None
+    p = a.sphere_centre[:2]
+    tz = float(M[0, 2, 3])
+    faces = np.ascontiguousarray(np.asarray(a.mesh.faces), dtype=np.int64)
+    R = float(_axial_min(a.vertices, faces, np.eye(3), np.zeros(3), float(p[0]), float(p[1]), 0.0,
+                         b.z_range[0] + tz, b.z_range[1] + tz))
+    if not R > gap:
+        return None
+    M = M.reshape(Ta.shape)
+    V, F = b.vertices, np.asarray(b.mesh.faces)
+    out = np.empty((len(D), len(F)), bool)
+    for k in range(len(D)):
+        rho = np.zeros(len(V))
+        for j in (1, K_SUB + 1):                     # the interval's ends
+            w = V[:, :2] @ M[k, j, :2, :2].T + M[k, j, :2, 3] - p
+            rho = np.maximum(rho, np.hypot(w[:, 0], w[:, 1]))
+        out[k] = (rho < R - gap - D[k] / 2)[F].all(axis=1)
+    return out
+
+
 def certify_pair(motion: Motion, a: Body, b: Body, s: np.ndarray, d: np.ndarray, ok: np.ndarray,
                  period: float | None, thr: float, measure: Callable[[np.ndarray, np.ndarray], float],
                  lower: Callable[[np.ndarray, np.ndarray], np.ndarray],
-                 D: np.ndarray | None = None) -> Certificate:
+                 D: np.ndarray | None = None, gap: float | None = None) -> Certificate:
     """Certify the intervals between consecutive distinct parameters ``s`` (sorted; ``d`` lower
     bounds of the distance there, ``ok`` the poses that pass) against ``thr`` (mm; contact when
     0). ``measure(Ta, Tb)`` is the exact distance with a and b placed by (4, 4) transforms,
     ``lower(Ta, Tb)`` cheap lower bounds for (m, 4, 4) stacks. ``D``: the motion bounds of the
     intervals when already known (the closing one last). The pieces are halved level by level,
-    every level's midpoints placed by one call of ``motion.at``."""
+    every level's midpoints placed by one call of ``motion.at``. ``gap`` (mm, above ``thr``):
+    when the bounds are computed here, an interval may use the bound of only b's triangles
+    that can come within ``thr + gap`` of a (:func:`near_bounds`); its distance is then at
+    least min(thr + gap, that bound)."""
     n = len(s)
-    s0, s1 = list(s[:-1]), list(s[1:])
-    d0, d1 = list(d[:-1]), list(d[1:])
-    k0, k1 = list(range(n - 1)), list(range(1, n))
+    s, d = np.asarray(s, float), np.asarray(d, float)
+    k0 = np.arange(n - 1 if period is None or n < 1 else n)
+    k1 = (k0 + 1) % max(n, 1)
+    s0, s1, d0, d1 = s[k0], s[k1], d[k0], d[k1]
     if period is not None and n >= 1:
-        s0.append(s[-1]); s1.append(s[0] + period); d0.append(d[-1]); d1.append(d[0])
-        k0.append(n - 1); k1.append(0)
-    s0, s1, d0, d1 = map(np.asarray, (s0, s1, d0, d1))
+        s1[-1] = s[0] + period                      # the closing interval
     ok = np.asarray(ok, bool)
-    use = ok[np.asarray(k0, int)] & ok[np.asarray(k1, int)] if len(k0) else np.zeros(0, bool)
+    use = ok[k0] & ok[k1]
+    cap = np.full(len(s0), np.inf)      # a bound from the near triangles holds up to this
     if D is not None and len(D) == len(s0):
         D = np.asarray(D, float)
     else:
         D = np.zeros(len(s0))
         if use.any():
-            D[use] = rate_bounds(motion, a.name, b.name, b, s0[use], s1[use])
+            S, h = fine_params(s0[use], s1[use])
+            T = motion.at([a.name, b.name], S.ravel())
+            shape = (len(h), K_SUB + 3, 4, 4)
+            Ta, Tb = T[a.name].reshape(shape), T[b.name].reshape(shape)
+            D[use] = Du = bounds_from(Ta, Tb, b, h)
+            if gap is not None and gap > 0:
+                Dn = near_bounds(a, b, Ta, Tb, h, Du, max(thr, 0.0) + gap)
+                better = Dn < Du
+                idx = np.flatnonzero(use)[better]
+                D[idx] = Dn[better]
+                cap[idx] = max(thr, 0.0) + gap
     strict = thr <= 0
 
     def good(x):
@@ -270,7 +356,7 @@ def certify_pair(motion: Motion, a: Body, b: Body, s: np.ndarray, d: np.ndarray,
     bound0 = 0.5 * (d0 + d1 - D)
     ok0 = moving & ((bound0 > thr) if strict else (bound0 >= thr))
     if ok0.any():
-        least = min(least, float(bound0[ok0].min()))
+        least = min(least, float(np.minimum(bound0, cap)[ok0].min()))
     # pieces: (lo, hi, d_lo, d_hi, rate, interval)
     pieces = [(s0[k], s1[k], d0[k], d1[k], D[k] / width[k], int(k)) for k in np.flatnonzero(moving & ~ok0)]
     subdivided = set()
@@ -280,7 +366,7 @@ def certify_pair(motion: Motion, a: Body, b: Body, s: np.ndarray, d: np.ndarray,
             lo, hi, dl, dh, rate, k = pc
             bound = 0.5 * (dl + dh - rate * (hi - lo))
             if good(bound):
-                least = min(least, bound)
+                least = min(least, bound, cap[k])
             elif budget <= 0 or hi - lo < 1e-10:
                 uncert.append((lo, hi))
             else:

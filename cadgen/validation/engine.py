@@ -66,7 +66,7 @@ from dataclasses import replace
 import numpy as np
 
 from .bodies import Body, Pair
-from .continuity import Motion, bounds_from, certify_pair, fine_params, group_bounds, RigidGroups
+from .continuity import NEAR_GAP, Motion, bounds_from, certify_pair, fine_params, group_bounds, RigidGroups
 from .least import LEAST_REL, beside, distinct, measure_least
 from .least import least_free as least_free_per_pose
 from .meshes import fcl_transform, rigid_inverse
@@ -254,7 +254,12 @@ def _one_pair(pair, by_name, placed, inv, Ts, poses, u, vol_zero, distance_margi
     horizon = (pair.min_clearance or 0.0) + u + distance_margin
     M_all = inv[pair.a] @ Ts[pair.b]  # b in a's frame
     keys = np.round(M_all[:, :3, :4] / _DEDUP_QUANTUM).astype(np.int64)
-    _axial(A, B, M_all, lb, q, pruned)
+    # a pair whose relative pose never changes (a fastener and its link, two parts fixed
+    # together, a pin co-rotated in its bore) is one geometry: measured once, the same answer
+    # at every pose
+    static = n > 0 and bool((keys == keys[0]).all())
+    if not static:
+        _axial(A, B, M_all, lb, q, pruned)
     volume = np.zeros(n)
     distance = lb["lb"].copy()
     exact = np.zeros(n, dtype=bool)
@@ -304,7 +309,11 @@ def _one_pair(pair, by_name, placed, inv, Ts, poses, u, vol_zero, distance_margi
             distance[i] = d
 
     P = -math.inf  # max over measured poses j of d_j + cumD[j]: the motion bound
-    for i in np.flatnonzero(maybe | near):
+    if static:
+        measure(0)
+        volume[:], distance[:], exact[:], contact[:] = volume[0], distance[0], True, contact[0]
+        pruned["repeated_relative_pose"] += n - 1
+    for i in np.flatnonzero(maybe | near) if not static else ():
         if cumD is not None and P - cumD[i] > horizon:
             distance[i] = max(distance[i], P - cumD[i])
             pruned["by_motion_bound"] += 1
@@ -431,7 +440,7 @@ def _between(rep: PairReport, motion: Motion, A: Body, B: Body, pair: Pair, pose
         return lower_bounds(place(A, Ta), A.sphere_radius, place(B, Tb), B.sphere_radius)["lb"]
 
     cert = certify_pair(motion, A, B, s, rep.distance[idx], ~fail[idx], period, thr, measure_T, lower_T,
-                        D=D if D is not None and len(idx) == len(poses) else None)
+                        D=D if D is not None and len(idx) == len(poses) else None, gap=NEAR_GAP)
     # the least distance, measured: at the worst pose, at the midpoints of the two intervals
     # beside it (where the motion bound leaves room for a nearer point there) and at the
     # certificate's midpoints

@@ -139,3 +139,114 @@ def test_rigid_groups_share_the_leaders_rates_and_give_the_pairs_own_bound():
                 assert shared == pytest.approx(own, rel=1e-9, abs=1e-12), (planar, a, b)
         assert group_bounds(fine, "tilted", "other", body) is None
         assert len(fine["rates"]) == 2                     # (link, other) and (other, link)
+
+
+def _rolling(bump_tip: float, step_deg: float = 6.0):
+    """A Cardan-like pair: a disc of radius 9.5 whose centre runs on a circle of 10 mm and turns
+    back by the same angle (it rolls on a 10 mm pitch circle inside a 20 mm one) inside a ring
+    of inner radius 20 with one bump, 0.2 mm wide, whose tip is at ``bump_tip`` mm from the
+    ring's axis, half way between two poses (3 deg). The disc's rim reaches 19.5 mm from the
+    axis in the direction of its centre, about 19.5 - 10.26 x^2 at x rad beside it. Returns
+    the bodies, the motion and the poses."""
+    ring = trimesh.creation.annulus(20.0, 24.0, height=4.0, sections=1024)
+    bump = trimesh.creation.box(extents=(21.0 - bump_tip, 0.2, 4.0))
+    bump.apply_translation(((21.0 + bump_tip) / 2, 0.0, 0.0))
+    bump.apply_transform(trimesh.transformations.rotation_matrix(math.radians(step_deg / 2), [0, 0, 1]))
+    disc = trimesh.creation.annulus(7.0, 9.5, height=3.0, sections=1024)     # a wheel with a bore
+    A = Body(name="ring", mesh=trimesh.util.concatenate([ring, bump]))
+    B = Body(name="disc", mesh=disc)
+
+    def at(names, x):
+        x = np.asarray(x, float)
+        T = _rz(-x)
+        T[:, 0, 3], T[:, 1, 3] = 10 * np.cos(x), 10 * np.sin(x)
+        return {k: (T if k == "disc" else np.broadcast_to(np.eye(4), x.shape + (4, 4)).copy())
+                for k in names}
+    s = np.radians(np.arange(0.0, 360.0, step_deg))
+    return A, B, Motion(params=s, at=at, period=2 * math.pi), s
+
+
+def _fcl_distance(A, B):
+    import fcl
+    from cadgen.validation.meshes import fcl_transform
+    oa, ob = fcl.CollisionObject(A.bvh, fcl.Transform()), fcl.CollisionObject(B.bvh, fcl.Transform())
+
+    def measure(Ta, Tb):
+        oa.setTransform(fcl_transform(Ta))
+        ob.setTransform(fcl_transform(Tb))
+        return max(float(fcl.distance(oa, ob, fcl.DistanceRequest(), fcl.DistanceResult())), 0.0)
+    return measure
+
+
+def _certify(A, B, mo, s, gap):
+    from cadgen.validation.continuity import certify_pair
+    measure = _fcl_distance(A, B)
+    T = mo.at(["ring", "disc"], s)
+    d = np.array([measure(T["ring"][i], T["disc"][i]) for i in range(len(s))])
+    return certify_pair(mo, A, B, s, d, np.ones(len(s), bool), 2 * math.pi, 0.0, measure,
+                        lambda Ta, Tb: np.zeros(len(Ta)), gap=gap), d
+
+
+def test_near_triangles_bound_covers_their_true_motion_and_the_others_stay_away():
+    """near_bounds over each interval: the triangles it leaves out (far_triangles) stay at
+    least the gap from the ring at every one of 61 samples (fcl distance of those triangles
+    alone), and its bound is at least the true largest displacement of the other triangles'
+    vertices from either end (dense sampling), within 20 % of it; for this rolling wheel it is
+    well below the whole wheel's bound (the points near the instantaneous centre move slowly)."""
+    import fcl
+    from cadgen.validation.continuity import bounds_from, far_triangles, fine_params, near_bounds
+    from cadgen.validation.meshes import bvh_of, fcl_transform
+    A, B, mo, s = _rolling(19.49)
+    gap = 0.5
+    s0, s1 = s, np.r_[s[1:], s[0] + 2 * math.pi]
+    S, h = fine_params(s0, s1)
+    T = mo.at(["ring", "disc"], S.ravel())
+    shape = (len(s0), S.shape[1], 4, 4)
+    Ta, Tb = T["ring"].reshape(shape), T["disc"].reshape(shape)
+    D = bounds_from(Ta, Tb, B, h)
+    Dn = near_bounds(A, B, Ta, Tb, h, D, gap)
+    far = far_triangles(A, B, Ta, Tb, D, gap)
+    # the near triangles span about +-46 deg of the rim beside the pitch point (rim radius
+    # sqrt(190.25 + 190 cos phi) >= 19.49 - 0.5 - D / 2): at most 8.6 mm from the
+    # instantaneous centre, against 19.5 mm for the whole wheel
+    assert np.all(np.isfinite(Dn)) and np.all(Dn < 0.6 * D)
+    V, F = B.vertices, np.asarray(B.mesh.faces)
+    ring = fcl.CollisionObject(A.bvh, fcl.Transform())
+    for k in (0, 1, 7, 30, 59):
+        x = np.linspace(s0[k], s1[k], 61)
+        Tk = mo.at(["disc"], x)["disc"]
+        P = np.einsum("sij,vj->svi", Tk[:, :3, :3], V) + Tk[:, None, :3, 3]    # (samples, v, 3)
+        near = np.unique(F[~far[k]])
+        moved = max(np.linalg.norm(P[:, near] - P[0, near], axis=2).max(),
+                    np.linalg.norm(P[:, near] - P[-1, near], axis=2).max())
+        assert moved <= Dn[k] <= 1.2 * moved, k
+        used, local = np.unique(F[far[k]], return_inverse=True)
+        rest = fcl.CollisionObject(bvh_of(V[used], local.reshape(-1, 3)), fcl.Transform())
+        for Tj in Tk:
+            rest.setTransform(fcl_transform(Tj))
+            d = fcl.distance(ring, rest, fcl.DistanceRequest(), fcl.DistanceResult())
+            assert d >= gap, (k, d)
+
+
+def test_near_triangles_certificate_finds_the_contact_between_poses_and_certifies_a_clear_one():
+    """With the near-triangle bound the certificate still finds a contact that lies strictly
+    between two poses (the bump reaches 0.01 mm into the disc's path half way between them,
+    which the poses clear by about 0.013 mm), and certifies the same pair with a bump that
+    clears it by 0.02 mm, with fewer distance queries than the
+    whole disc's bound needs and a least bound no larger than the least distance that dense
+    sampling measures."""
+    A, B, mo, s = _rolling(19.49)
+    cert, d = _certify(A, B, mo, s, gap=0.5)
+    assert d.min() > 0.005                               # every pose is clear
+    assert cert.found is not None and not cert.certified
+    assert abs(math.degrees(cert.found[0]) - 3.0) < 2.0
+    A, B, mo, s = _rolling(19.52)
+    plain, _ = _certify(A, B, mo, s, gap=None)
+    near, _ = _certify(A, B, mo, s, gap=0.5)
+    assert plain.certified and near.certified
+    assert near.n_queries < plain.n_queries
+    measure = _fcl_distance(A, B)
+    x = np.radians(np.linspace(0.0, 6.0, 601))
+    T = mo.at(["ring", "disc"], x)
+    true_min = min(measure(T["ring"][i], T["disc"][i]) for i in range(len(x)))
+    assert 0.0 < near.least_bound <= true_min
