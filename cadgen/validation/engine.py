@@ -71,7 +71,7 @@ from .least import LEAST_REL, beside, distinct, measure_least
 from .least import least_free as least_free_per_pose
 from .meshes import fcl_transform, rigid_inverse
 from .parallel import jobs, run_shares, split
-from .queries import Queries, axial_bound, axis_of_rotation, lower_bounds, place
+from .queries import Queries, axial_bound, axis_of_rotation, lower_bounds, place, refiner
 from .reports import Check, MotionReport, PairReport, pair_report
 
 __all__ = ["Body", "Pair", "Motion", "check_motion", "check_motion_plain"]
@@ -322,8 +322,11 @@ def _one_pair(pair, by_name, placed, inv, Ts, poses, u, vol_zero, distance_margi
         if cumD is not None:
             P = max(P, distance[i] + cumD[i])
     pruned["lower_bound_only"] += int(np.count_nonzero(~exact))
-    # the reported least distance is measured: branch and bound over the poses
-    measure_least(distance, exact, u, measure, cumD)
+    # the reported least distance is measured: branch and bound over the poses, a pose's
+    # tighter bound tried before it is measured (every pose not measured is known apart here:
+    # its boxes apart, or the motion bound from a measured pose)
+    refine = None if static else refiner(A, B, Ts[pair.a], Ts[pair.b], M_all, lb["z"], q.inner_radii)
+    measure_least(distance, exact, u, measure, cumD, refine)
     exact_at[(pair.a, pair.b)] = (measure, cumD)
     rep = pair_report(pair, poses, volume, distance, exact, contact, u, vol_zero)
     if motion is not None:

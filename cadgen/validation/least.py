@@ -31,20 +31,30 @@ def propagate(distance: np.ndarray, exact: np.ndarray, cumD: np.ndarray | None) 
     np.copyto(distance, np.maximum(distance, lbp), where=~exact)
 
 
-def measure_least(distance: np.ndarray, exact: np.ndarray, u: float, measure, cumD=None) -> None:
+def measure_least(distance: np.ndarray, exact: np.ndarray, u: float, measure, cumD=None,
+                  refine=None) -> None:
     """Measure poses (``measure(i)`` fills ``distance[i]`` and ``exact[i]``) until no pose whose
     distance is only a lower bound could be below the least measured one by more than
-    max(u, 1 %)."""
+    max(u, LEAST_REL of it). ``refine(idx)``: tighter lower bounds at poses idx, tried once on
+    the candidates before any of them is measured (:func:`~cadgen.validation.queries.refiner`)."""
     if not exact.any():
         measure(int(np.argmin(distance)))
-    for _ in range(LEAST_MEASURES):
+    tried = np.zeros(len(distance), bool)
+    n_measured = 0
+    while n_measured < LEAST_MEASURES:
         propagate(distance, exact, cumD)
         best = float(np.min(distance[exact]))
         eps = max(u, LEAST_REL * best)
         cand = np.flatnonzero(~exact & (distance < best - eps))
         if not len(cand):
             return
+        if refine is not None and not tried[cand].all():
+            new = cand[~tried[cand]]
+            tried[new] = True
+            distance[new] = np.maximum(distance[new], refine(new))
+            continue
         measure(int(cand[np.argmin(distance[cand])]))
+        n_measured += 1
     propagate(distance, exact, cumD)
 
 

@@ -1,6 +1,6 @@
 """Query internals of the validation engine: the cheap lower bounds that prune pair-poses
 (world bounding spheres and boxes of every body at every pose: numpy, and a small numba loop
-for the boxes) and the
+for the boxes; the per-pose layer and ring bounds of :func:`refiner`) and the
 exact queries with their counters (fcl collide and distance, manifold3d intersection volume,
 winding-number containment).
 
@@ -20,7 +20,7 @@ from numba import njit
 
 from .bodies import Body
 
-__all__ = ["Placed", "place", "lower_bounds", "Queries", "axis_of_rotation", "axial_bound"]
+__all__ = ["Placed", "place", "lower_bounds", "Queries", "axis_of_rotation", "axial_bound", "refiner"]
 
 
 @dataclass(frozen=True)
@@ -158,6 +158,7 @@ class Queries:
         self.geom: dict[int, int] = {}
         self.memo: dict[tuple, float] = {}
         self.n_memo = 0
+        self.inner_radii: dict = {}   # (mesh, z window) -> inner radius (refiner)
         self.n = {"collide": 0, "distance": 0, "intersection": 0, "winding": 0}
         self.t = {"collide": 0.0, "distance": 0.0, "intersection": 0.0, "winding": 0.0, "bracket": 0.0}
 
@@ -361,3 +362,143 @@ def axial_bound(A: Body, B: Body, M0: np.ndarray, p: np.ndarray) -> float:
         return float(_axial_min(outer.vertices, faces, Ro, to, float(p[0]), float(p[1]), r, z0, z1))
     vb = B.vertices @ R.T + t
     return max(one(vb, A, I, z), one(A.vertices, B, R, t))
+
+
+@njit(cache=True)
+def _xy_gaps(pa, pb, Ra, ta, Rb, tb):
+    """Per pose k: the separation of the convex polygons ``pa``, ``pb`` (m, 2) placed by the 2x2
+    rotations ``R*[k]`` and translations ``t*[k]``, along the normals of all their edges, both
+    ways: a lower bound of their distance (no distance is shorter than its projection on a
+    line), exact when the nearest features include an edge; <= 0 when they may overlap."""
+    n = Ra.shape[0]
+    out = np.empty(n)
+    ma, mb = pa.shape[0], pb.shape[0]
+    wa = np.empty((ma, 2))
+    wb = np.empty((mb, 2))
+    for k in range(n):
+        for j in range(ma):
+            wa[j, 0] = Ra[k, 0, 0] * pa[j, 0] + Ra[k, 0, 1] * pa[j, 1] + ta[k, 0]
+            wa[j, 1] = Ra[k, 1, 0] * pa[j, 0] + Ra[k, 1, 1] * pa[j, 1] + ta[k, 1]
+        for j in range(mb):
+            wb[j, 0] = Rb[k, 0, 0] * pb[j, 0] + Rb[k, 0, 1] * pb[j, 1] + tb[k, 0]
+            wb[j, 1] = Rb[k, 1, 0] * pb[j, 0] + Rb[k, 1, 1] * pb[j, 1] + tb[k, 1]
+        best = -np.inf
+        for which in range(2):
+            P = wa if which == 0 else wb
+            m = P.shape[0]
+            for e in range(m):
+                dx = P[(e + 1) % m, 0] - P[e, 0]
+                dy = P[(e + 1) % m, 1] - P[e, 1]
+                L = np.sqrt(dx * dx + dy * dy)
+                if L == 0.0:
+                    continue
+                nx, ny = dy / L, -dx / L
+                amin, amax, bmin, bmax = np.inf, -np.inf, np.inf, -np.inf
+                for j in range(ma):
+                    v = nx * wa[j, 0] + ny * wa[j, 1]
+                    amin, amax = min(amin, v), max(amax, v)
+                for j in range(mb):
+                    v = nx * wb[j, 0] + ny * wb[j, 1]
+                    bmin, bmax = min(bmin, v), max(bmax, v)
+                best = max(best, bmin - amax, amin - bmax)
+        out[k] = best
+    return out
+
+
+#: directions of the outer polygons of the layer bound (:func:`outer_polygon`)
+OUTER_SIDES = 32
+
+
+def outer_polygon(hull_xy: np.ndarray, m: int = OUTER_SIDES) -> np.ndarray:
+    """The m-gon (m, 2) of the supporting lines of a convex polygon in m evenly spread
+    directions: it holds the polygon (an intersection of half-planes that hold it), within
+    r (1 / cos(pi / m) - 1) of a circle of radius r."""
+    th = 2 * math.pi * np.arange(m) / m
+    u = np.stack([np.cos(th), np.sin(th)], -1)
+    h = (hull_xy @ u.T).max(axis=0)
+    u1, h1 = np.roll(u, -1, axis=0), np.roll(h, -1)
+    det = u[:, 0] * u1[:, 1] - u[:, 1] * u1[:, 0]
+    return np.stack([(h * u1[:, 1] - h1 * u[:, 1]) / det, (u[:, 0] * h1 - u1[:, 0] * h) / det], -1)
+
+
+def _z_up_or_down(T: np.ndarray) -> bool:
+    """Whether every rotation of ``T`` (n, 4, 4) keeps the z axis on +-z."""
+    return bool(np.abs(np.abs(T[:, 2, 2]) - 1.0).max() <= 1e-12 and not np.any(T[:, 2, :2])
+                and not np.any(T[:, :2, 2]))
+
+
+def refiner(A: Body, B: Body, TA: np.ndarray, TB: np.ndarray, M_all: np.ndarray, zsep: np.ndarray,
+            cache: dict):
+    """A tighter lower bound of the pair's distance at given poses, ``f(idx) -> (k,)`` (mm; 0
+    where neither applies); cheap, for the poses whose bound is about to be measured.
+
+    * Layers: where the world boxes are apart in z by ``zsep[i] > 0`` and both bodies keep their
+      z axis on +-z, their xy projections lie in the placed outer polygons of their xy hulls
+      (:func:`outer_polygon`); the two sets are at least ``hypot(xy gap, zsep)`` apart, the xy
+      gap from :func:`_xy_gaps` (a plate over a bolt head).
+    * Rings: b's points lie within ``rho_max = |c - p| + r`` of a's z axis through a's
+      bounding-sphere centre p (c b's sphere centre in a's frame, r its xy radius, or its 3-D
+      one when b's z axis is not a's), and every triangle of a is at least ``R`` from that axis
+      over b's height (:func:`_axial_min`, per triangle), so the distance is at least
+      ``R - rho_max`` (a spacer orbiting inside a ring gear); and the same the other way round.
+      ``R`` is kept in ``cache`` per mesh and height window.
+
+    Only a distance bound: it says nothing of one body inside the other, so the engine uses it
+    only where the pose is already known to be apart."""
+    layer = bool((zsep > 0).any()) and _z_up_or_down(TA) and _z_up_or_down(TB)
+    state: dict = {}
+
+    def outer(body: Body) -> np.ndarray:
+        key = ("outer", id(body.hull_xy))
+        P = cache.get(key)
+        if P is None:
+            P = cache[key] = outer_polygon(body.hull_xy)
+        return P
+
+    def rings() -> np.ndarray:
+        out = np.full(len(M_all), -np.inf)
+        for outer_b, inner, M in ((A, B, M_all), (B, A, None)):
+            M = rigid_inverse_many(M_all) if M is None else M
+            planar = bool(np.abs(np.abs(M[:, 2, 2]) - 1.0).max() <= 1e-12)
+            c = M[:, :3, :3] @ inner.sphere_centre + M[:, :3, 3]
+            if planar:
+                za, zb = inner.z_range[0] * M[:, 2, 2] + M[:, 2, 3], inner.z_range[1] * M[:, 2, 2] + M[:, 2, 3]
+                z0, z1, r = float(np.minimum(za, zb).min()), float(np.maximum(za, zb).max()), inner.radius_xy
+            else:
+                z0, z1 = float((c[:, 2] - inner.sphere_radius).min()), float((c[:, 2] + inner.sphere_radius).max())
+                r = inner.sphere_radius
+            p = outer_b.sphere_centre[:2]
+            key = (id(outer_b.mesh), round(z0, 6), round(z1, 6))
+            R = cache.get(key)
+            if R is None:
+                faces = np.ascontiguousarray(np.asarray(outer_b.mesh.faces), dtype=np.int64)
+                R = cache[key] = float(_axial_min(outer_b.vertices, faces, np.eye(3), np.zeros(3),
+                                                  float(p[0]), float(p[1]), 0.0, z0, z1))
+            out = np.maximum(out, R - r - np.hypot(c[:, 0] - p[0], c[:, 1] - p[1]))
+        return out
+
+    def f(idx: np.ndarray) -> np.ndarray:
+        idx = np.asarray(idx, dtype=np.int64)
+        if "ring" not in state:
+            state["ring"] = rings()
+        best = np.maximum(state["ring"][idx], 0.0)
+        if layer:
+            sel = idx[zsep[idx] > 0]
+            if len(sel):
+                g = _xy_gaps(outer(A), outer(B), np.ascontiguousarray(TA[sel, :2, :2]),
+                             np.ascontiguousarray(TA[sel, :2, 3]), np.ascontiguousarray(TB[sel, :2, :2]),
+                             np.ascontiguousarray(TB[sel, :2, 3]))
+                lay = np.zeros(len(idx))
+                lay[zsep[idx] > 0] = np.hypot(np.maximum(g, 0.0), zsep[sel])
+                best = np.maximum(best, lay)
+        return best
+    return f
+
+
+def rigid_inverse_many(T: np.ndarray) -> np.ndarray:
+    out = np.zeros_like(T)
+    Rt = np.swapaxes(T[:, :3, :3], 1, 2)
+    out[:, :3, :3] = Rt
+    out[:, :3, 3] = -(Rt @ T[:, :3, 3][..., None])[..., 0]
+    out[:, 3, 3] = 1.0
+    return out
