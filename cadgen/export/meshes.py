@@ -4,10 +4,11 @@ OCCT keeps the finest triangulation stored on a shape and silently reuses it for
 export; every mesh here is made after ``BRepTools.Clean_s`` removed any stored triangulation,
 at exactly the design's ``checks.mesh_linear`` / ``checks.mesh_angular_deg``.
 
-Knows: OCCT tessellation (BRepMesh), prisms closed by construction from a meshed section,
-trimesh clean-up, and the ``part-<mesh key>.npz`` / ``.stl`` files of the part cache. May import
-:mod:`cadgen.hardware.specs`, :mod:`cadgen.export.cache`, the ground floor, and lazily OCP,
-build123d and trimesh.
+Knows: OCCT tessellation (BRepMesh, its torus bands re-meshed by :mod:`cadgen.export.torus`),
+prisms closed by construction from a meshed section, trimesh clean-up, and the
+``part-<mesh key>.npz`` / ``.stl`` files of the part cache. May import
+:mod:`cadgen.hardware.specs`, :mod:`cadgen.export.cache`, :mod:`cadgen.export.torus`, the
+ground floor, and lazily OCP, build123d and trimesh.
 """
 from __future__ import annotations
 
@@ -17,9 +18,10 @@ import math
 import numpy as np
 
 from ..fileio import atomic_write
-from ..hardware.specs import GearSpec, PlateSpec, SpacerSpec, StandardSpec
+from ..hardware.specs import GearSpec, PlateSpec, SpacerSpec
+from .torus import remesh_band
 
-__all__ = ["cached_mesh", "face_triangles", "mesh_key", "mesh_prism", "mesh_revolved", "mesh_shape",
+__all__ = ["cached_mesh", "face_triangles", "mesh_key", "mesh_prism", "mesh_shape",
            "mesh_tolerance", "part_mesh", "store_mesh", "to_trimesh"]
 
 
@@ -74,7 +76,10 @@ def _mesh_clean(w, linear: float, angular_rad: float) -> None:
 def mesh_shape(shape, linear: float, angular_rad: float):
     """(vertices (n, 3), faces (m, 3)) of an OCCT shape at exactly this tolerance.
 
-    Clears any triangulation stored on the shape first (OCCT would reuse a finer one).
+    Clears any triangulation stored on the shape first (OCCT would reuse a finer one). A torus
+    band (an edge fillet turned all round) is meshed afresh between OCCT's boundary vertices
+    (:func:`~cadgen.export.torus.remesh_band`: OCCT cuts one into four times the triangles its
+    tolerances need).
     """
     from OCP.TopAbs import TopAbs_FACE
     from OCP.TopExp import TopExp_Explorer
@@ -85,9 +90,13 @@ def mesh_shape(shape, linear: float, angular_rad: float):
     verts, faces, off = [], [], 0
     exp = TopExp_Explorer(w, TopAbs_FACE)
     while exp.More():
-        vt = face_triangles(TopoDS.Face_s(exp.Current()))
+        fw = TopoDS.Face_s(exp.Current())
+        vt = face_triangles(fw)
         if vt is not None:
             v, t = vt
+            band = remesh_band(fw, v, t, linear, angular_rad)    # a torus band: fewer triangles
+            if band is not None:
+                v, t = band
             verts.append(v)
             faces.append(t + off)
             off += len(v)
@@ -127,85 +136,11 @@ def mesh_prism(part, linear: float, angular_rad: float):
     return verts, faces
 
 
-def mesh_revolved(part, linear: float, angular_rad: float):
-    """Mesh of a solid of revolution about its z axis (a bearing ring) from its meridian section.
-
-    The section by the half-plane y = 0, x > 0 is cut into chords within ``linear / 2`` of each
-    edge and turning by at most ``angular_rad`` (``GCPnts_TangentialDeflection``), chained into
-    one closed profile and turned about z in N steps, N the least with
-    ``r_max (1 - cos(pi / N)) <= linear / 2`` and ``2 pi / N <= angular_rad``. Every vertex lies
-    on the surface and every point of the mesh within ``linear`` of it; the mesh is closed by
-    construction. Used because OCCT's mesher cuts a torus (a ring's 0.3 mm edge fillet) into
-    10368 triangles at 5 degrees, and at coarser angles leaves it farther from the surface than
-    the linear deflection asked for (measured: 0.015-0.03 mm at 0.01 mm asked, 10-30 deg).
-    Returns None when the section is not one closed profile clear of the axis."""
-    from OCP.BRepAdaptor import BRepAdaptor_Curve
-    from OCP.BRepAlgoAPI import BRepAlgoAPI_Section
-    from OCP.GCPnts import GCPnts_TangentialDeflection
-    from OCP.gp import gp_Dir, gp_Pln, gp_Pnt
-    from OCP.TopAbs import TopAbs_EDGE
-    from OCP.TopExp import TopExp_Explorer
-    from OCP.TopoDS import TopoDS
-    w = part.wrapped if hasattr(part, "wrapped") else part
-    sec = BRepAlgoAPI_Section(w, gp_Pln(gp_Pnt(0.0, 0.0, 0.0), gp_Dir(0.0, 1.0, 0.0)))
-    sec.Build()
-    if not sec.IsDone():
-        return None
-    runs = []
-    exp = TopExp_Explorer(sec.Shape(), TopAbs_EDGE)
-    while exp.More():
-        d = GCPnts_TangentialDeflection(BRepAdaptor_Curve(TopoDS.Edge_s(exp.Current())), angular_rad,
-                                        linear / 2)
-        pts = np.array([d.Value(i).Coord() for i in range(1, d.NbPoints() + 1)])[:, [0, 2]]
-        if len(pts) >= 2 and pts[:, 0].mean() > 0:
-            runs.append(pts)
-        exp.Next()
-    if not runs:
-        return None
-    loop = list(runs.pop(0))
-    while runs:                                      # chain the edges end to end
-        end = loop[-1]
-        for j, r in enumerate(runs):
-            if np.abs(r[0] - end).max() < 1e-6:
-                loop.extend(r[1:])
-                break
-            if np.abs(r[-1] - end).max() < 1e-6:
-                loop.extend(r[::-1][1:])
-                break
-        else:
-            return None
-        runs.pop(j)
-    prof = np.array(loop)
-    if np.abs(prof[0] - prof[-1]).max() >= 1e-6 or len(prof) < 4:
-        return None
-    prof = prof[:-1]
-    r, z = prof[:, 0], prof[:, 1]
-    if r.min() <= linear:
-        return None
-    n = max(3, math.ceil(2 * math.pi / angular_rad - 1e-9),
-            math.ceil(math.pi / math.acos(1.0 - linear / 2 / r.max()) - 1e-9))
-    th = 2 * math.pi * np.arange(n) / n
-    verts = np.stack([np.outer(r, np.cos(th)), np.outer(r, np.sin(th)),
-                      np.repeat(z[:, None], n, axis=1)], axis=-1).reshape(-1, 3)
-    p, k = np.meshgrid(np.arange(len(prof)), np.arange(n), indexing="ij")
-    a, b = p * n + k, ((p + 1) % len(prof)) * n + k
-    c, d = ((p + 1) % len(prof)) * n + (k + 1) % n, p * n + (k + 1) % n
-    faces = np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3), np.stack([a, c, d], -1).reshape(-1, 3)])
-    tri = verts[faces]
-    if np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum() < 0:
-        faces = faces[:, ::-1]                       # outward
-    return verts, faces
-
-
 def part_mesh(part, spec, linear: float, angular_rad: float):
-    """(vertices, faces) of a part at this tolerance: prisms from their section, bearing rings
-    by revolution of theirs, else BRepMesh."""
+    """(vertices, faces) of a part at this tolerance: prisms from their section, else BRepMesh
+    (its torus bands meshed afresh, :func:`~cadgen.export.torus.remesh_band`)."""
     if isinstance(spec, (PlateSpec, SpacerSpec)) or (isinstance(spec, GearSpec) and spec.kind == "planet"):
         return mesh_prism(part, linear, angular_rad)
-    if isinstance(spec, StandardSpec) and spec.kind in ("bearing_inner", "bearing_outer"):
-        m = mesh_revolved(part, linear, angular_rad)
-        if m is not None:
-            return m
     return mesh_shape(part, linear, angular_rad)
 
 

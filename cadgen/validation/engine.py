@@ -310,8 +310,11 @@ def _one_pair(pair, by_name, placed, inv, Ts, poses, u, vol_zero, distance_margi
 
     P = -math.inf  # max over measured poses j of d_j + cumD[j]: the motion bound
     if static:
-        measure(0)
-        volume[:], distance[:], exact[:], contact[:] = volume[0], distance[0], True, contact[0]
+        # measured where the bounds are least (the branch and bound's first pose): fcl, not
+        # the bracket, wherever any pose's bound comes within the horizon
+        i0 = int(np.argmin(lb["lb"]))
+        measure(i0)
+        volume[:], distance[:], exact[:], contact[:] = volume[i0], distance[i0], True, contact[i0]
         pruned["repeated_relative_pose"] += n - 1
     for i in np.flatnonzero(maybe | near) if not static else ():
         if cumD is not None and P - cumD[i] > horizon:
