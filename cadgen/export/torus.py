@@ -60,9 +60,9 @@ def remesh_band(face_w, v: np.ndarray, t: np.ndarray, linear: float, angular_rad
     lo, hi = bnd[np.abs(wb - w0) < 1e-7], bnd[np.abs(wb - w1) < 1e-7]
     if len(lo) + len(hi) != len(bnd) or len(lo) < 3 or len(hi) < 3 or w1 - w0 < 1e-6:
         return None
-    for ring in (lo, hi):                                    # each a full circle
-        g = np.diff(np.sort(u[ring]))
-        if max(g.max(), 2 * math.pi - (np.sort(u[ring])[-1] - np.sort(u[ring])[0])) > math.pi / 2:
+    for ring in (lo, hi):         # each a full circle: no gap wider than two edge steps
+        us = np.sort(u[ring])
+        if max(np.diff(us).max(), 2 * math.pi - (us[-1] - us[0])) > min(2 * angular_rad, math.pi / 4):
             return None
     # the rows across, then the steps round each row
     step_w = min(angular_rad, 2 * math.acos(max(-1.0, 1 - linear / 2 / r)))

@@ -72,3 +72,22 @@ def test_torus_band_rows_step_within_the_angular_tolerance():
         assert 19 <= len(zs) <= 20                     # 18 steps over the quarter circle
         assert len(t) < 0.4 * len(t0)
     assert n == 4
+
+
+def test_a_torus_face_that_is_no_full_band_keeps_occts_mesh():
+    """Half a torus (turned 180 deg: its boundary is two minor circles, no band between two
+    circles of constant minor angle) and a full torus (no boundary): both left to OCCT, and the
+    solids' meshes still closed."""
+    from build123d import Torus
+    from OCP.BRepAdaptor import BRepAdaptor_Surface
+    from OCP.GeomAbs import GeomAbs_Torus
+    from cadgen.export.torus import remesh_band
+    linear, angular = 0.01, math.radians(5.0)
+    for solid in (Torus(10.0, 2.0, major_angle=180.0), Torus(10.0, 2.0)):
+        _mesh_clean(solid.wrapped, linear, angular)
+        faces = [f for f in solid.faces() if BRepAdaptor_Surface(f.wrapped).GetType() == GeomAbs_Torus]
+        assert faces
+        for f in faces:
+            v, t = face_triangles(f.wrapped)
+            assert remesh_band(f.wrapped, v, t, linear, angular) is None
+        assert to_trimesh(*mesh_shape(solid, linear, angular)).is_volume
