@@ -96,7 +96,9 @@ class Assembly:
 
 def mesh_tolerance(design) -> float:
     """Largest distance (mm) of a mesh from its true surface: the chordal tolerance
-    ``checks.mesh_linear`` (the angular tolerance only ever makes the mesh finer)."""
+    ``checks.mesh_linear``: by construction for prisms and re-meshed torus bands, by OCCT's
+    deflection for the other faces (measured at the default angular tolerance; at coarse ones
+    OCCT was found to leave tori farther out, see docs/check.md)."""
     return float(design.checks.mesh_linear)
 
 
