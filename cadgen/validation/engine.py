@@ -294,7 +294,8 @@ def _one_pair(pair, by_name, placed, inv, Ts, poses, u, vol_zero, distance_margi
             # fcl distance is 0 exactly when the surfaces meet: the same exact test as
             # collide, and as cheap when they do (0.05 ms); when they do not, the
             # distance is needed anyway, so a collide first would be wasted
-            d = q.distance(oa, ob, far=bool(lb["lb"][i] > horizon))
+            far = bool(lb["lb"][i] > horizon)
+            d = q.distance(oa, ob, far=far, lower=float(lb["lb"][i]) if far else 0.0)
             hit = d <= 0.0
         if maybe[i] and not hit and lb["b_in_a"][i]:
             hit = q.inside(A, B, M)

@@ -178,10 +178,13 @@ class Queries:
         self.n["collide"] += 1
         return hit
 
-    def distance(self, oa, ob, far: bool = False) -> float:
+    def distance(self, oa, ob, far: bool = False, lower: float = 0.0) -> float:
         """fcl's distance of the two objects' meshes (0 when they touch or overlap), memoised
         per pair of meshes and placements. ``far``: the caller's bounds put the pair apart by
-        more than any threshold; the bracket (:meth:`_bracket_distance`) is tried first."""
+        more than any threshold; the bracket (:meth:`_bracket_distance`) is tried first.
+        ``lower``: the caller's lower bound of this distance; the answer is never below it (the
+        bracket's low end can be, by up to its width t: the answer then stays within t of the
+        distance, and never under a bound the caller already has)."""
         key = None
         ga, gb = self.geom.get(id(oa)), self.geom.get(id(ob))
         if ga is not None and gb is not None:
@@ -189,7 +192,7 @@ class Queries:
             d = self.memo.get(key)
             if d is not None:
                 self.n_memo += 1
-                return d
+                return max(d, lower)
         t0 = time.perf_counter()
         d = self._bracket_distance(oa, ob) if far and self.bracket_tol is not None else None
         if d is not None:
@@ -202,7 +205,7 @@ class Queries:
         d = max(float(d), 0.0)
         if key is not None:
             self.memo[key] = d
-        return d
+        return max(d, lower)
 
     def _bracket_distance(self, oa, ob) -> float | None:
         """The meshes' distance from two cheap bounds, when they agree to ``bracket_tol``; else

@@ -91,6 +91,40 @@ def test_bracket_never_exceeds_the_mesh_distance_and_is_within_t_of_it():
     assert q._bracket_distance(oa, ob) == pytest.approx(5.5, abs=1e-9)
 
 
+def test_a_far_distance_is_never_below_the_callers_bound():
+    """The bracket's low end can fall below a bound the engine already has (two faceted
+    cylinders side by side: the gap of their circumscribed circles): a far distance is then
+    raised to that bound, so it stays in [d - t, d] of fcl's mesh distance d and a verdict does
+    not depend on whether fcl or the bracket measured it. Without the raise some of these 1500
+    placements come out below the bound."""
+    from cadgen.validation.queries import lower_bounds, place
+    rng = np.random.default_rng(0)
+    A = Body(name="a", mesh=trimesh.creation.cylinder(radius=5.0, height=4.0, sections=64))
+    B = Body(name="b", mesh=trimesh.creation.cylinder(radius=3.0, height=4.0, sections=48))
+    q = Queries(bracket_tol=T_MESH)
+    oa, ob = q.obj(A, 0), q.obj(B, 1)
+    below = 0
+    for _ in range(1500):
+        Ta, Tb = np.eye(4), np.eye(4)
+        for T in (Ta, Tb):
+            c, s_ = math.cos(rng.uniform(0, 2 * math.pi)), math.sin(rng.uniform(0, 2 * math.pi))
+            T[:2, :2] = [[c, -s_], [s_, c]] / np.hypot(c, s_)
+        r, th = rng.uniform(8.5, 20.0), rng.uniform(0, 2 * math.pi)
+        Tb[:2, 3] = (r * math.cos(th), r * math.sin(th))
+        lb = float(lower_bounds(place(A, Ta[None]), A.sphere_radius, place(B, Tb[None]),
+                                B.sphere_radius)["lb"][0])
+        oa.setTransform(fcl_transform(Ta))
+        ob.setTransform(fcl_transform(Tb))
+        q.memo.clear()
+        low = q._bracket_distance(oa, ob)
+        below += low is not None and low < lb
+        got = q.distance(oa, ob, far=True, lower=lb)
+        ref = max(float(fcl.distance(oa, ob, fcl.DistanceRequest(), fcl.DistanceResult())), 0.0)
+        assert lb <= got <= ref + 1e-9
+        assert got >= ref - T_MESH - 1e-9
+    assert below > 0                  # the case arises: the raise is what holds the first assert
+
+
 def _turning_assembly(n=120):
     """A crank turning over a base with a pin riding in the crank's bore and a post on the base:
     free pairs far apart, a joint pair, a pair that comes near."""
