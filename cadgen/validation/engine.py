@@ -317,14 +317,15 @@ def _one_pair(pair, by_name, placed, inv, Ts, poses, u, vol_zero, distance_margi
         measure(i0)
         volume[:], distance[:], exact[:], contact[:] = volume[i0], distance[i0], True, contact[i0]
         pruned["repeated_relative_pose"] += n - 1
-    for i in np.flatnonzero(maybe | near) if not static else ():
-        if cumD is not None and P - cumD[i] > horizon:
-            distance[i] = max(distance[i], P - cumD[i])
-            pruned["by_motion_bound"] += 1
-            continue
-        measure(int(i))
-        if cumD is not None:
-            P = max(P, distance[i] + cumD[i])
+    else:
+        for i in np.flatnonzero(maybe | near):
+            if cumD is not None and P - cumD[i] > horizon:
+                distance[i] = max(distance[i], P - cumD[i])
+                pruned["by_motion_bound"] += 1
+                continue
+            measure(int(i))
+            if cumD is not None:
+                P = max(P, distance[i] + cumD[i])
     pruned["lower_bound_only"] += int(np.count_nonzero(~exact))
     # the reported least distance is measured: branch and bound over the poses, a pose's
     # tighter bound tried before it is measured (every pose not measured is known apart here:

@@ -6,7 +6,7 @@ winding-number containment).
 
 Part of the generic engine: it knows bodies (:class:`~cadgen.validation.bodies.Body`) and
 transforms, never a linkage. It may import numpy, numba, python-fcl and
-:mod:`cadgen.validation.bodies`.
+:mod:`cadgen.validation.bodies` and :mod:`cadgen.validation.meshes`.
 """
 from __future__ import annotations
 
@@ -19,8 +19,9 @@ import numpy as np
 from numba import njit
 
 from .bodies import Body
+from .meshes import rigid_inverse
 
-__all__ = ["Placed", "place", "lower_bounds", "Queries", "axis_of_rotation", "axial_bound", "refiner"]
+__all__ = ["Placed", "place", "lower_bounds", "Queries", "axis_of_rotation", "axial_bound", "inner_radius", "refiner"]
 
 
 @dataclass(frozen=True)
@@ -279,7 +280,7 @@ def axis_of_rotation(M: np.ndarray, tol: float = 1e-7) -> np.ndarray | None:
     """The point (x, y) of a's frame whose z axis b turns about, when the relative poses ``M``
     (n, 4, 4; b in a's frame) are one pose turned about that axis: ``M_i = Rz_p(phi_i) M_0``;
     None otherwise (or when b does not turn)."""
-    N = M @ rigid_inverse_one(M[0])
+    N = M @ rigid_inverse(M[0])
     if np.abs(N[:, 2, :3] - [0.0, 0.0, 1.0]).max() > tol or np.abs(N[:, :2, 2]).max() > tol \
             or np.abs(N[:, 2, 3]).max() > tol:
         return None
@@ -297,13 +298,6 @@ def axis_of_rotation(M: np.ndarray, tol: float = 1e-7) -> np.ndarray | None:
     if np.abs(pred - N[:, :2, 3]).max() > tol * max(1.0, float(np.abs(p).max())):
         return None
     return p
-
-
-def rigid_inverse_one(T: np.ndarray) -> np.ndarray:
-    out = np.eye(4)
-    out[:3, :3] = T[:3, :3].T
-    out[:3, 3] = -T[:3, :3].T @ T[:3, 3]
-    return out
 
 
 @njit(cache=True)
@@ -345,6 +339,16 @@ def _axial_min(verts, faces, R, t, px, py, r, z0, z1):
         if d < best:
             best = d
     return best
+
+
+def inner_radius(body: Body, z0: float, z1: float) -> float:
+    """The least distance (mm, a bound per triangle) of the body's triangles from the segment
+    z0..z1 of its z axis through its bounding-sphere centre: nothing of the body is nearer to
+    that segment (a ring's inner radius over that height; 0 or less for a body across its axis)."""
+    p = body.sphere_centre[:2]
+    faces = np.ascontiguousarray(np.asarray(body.mesh.faces), dtype=np.int64)
+    return float(_axial_min(body.vertices, faces, np.eye(3), np.zeros(3), float(p[0]), float(p[1]),
+                            0.0, z0, z1))
 
 
 def axial_bound(A: Body, B: Body, M0: np.ndarray, p: np.ndarray) -> float:
@@ -461,7 +465,7 @@ def refiner(A: Body, B: Body, TA: np.ndarray, TB: np.ndarray, M_all: np.ndarray,
     def rings() -> np.ndarray:
         out = np.full(len(M_all), -np.inf)
         for outer_b, inner, M in ((A, B, M_all), (B, A, None)):
-            M = rigid_inverse_many(M_all) if M is None else M
+            M = rigid_inverse(M_all) if M is None else M
             planar = bool(np.abs(np.abs(M[:, 2, 2]) - 1.0).max() <= 1e-12)
             c = M[:, :3, :3] @ inner.sphere_centre + M[:, :3, 3]
             if planar:
@@ -474,9 +478,7 @@ def refiner(A: Body, B: Body, TA: np.ndarray, TB: np.ndarray, M_all: np.ndarray,
             key = (id(outer_b.mesh), round(z0, 6), round(z1, 6))
             R = cache.get(key)
             if R is None:
-                faces = np.ascontiguousarray(np.asarray(outer_b.mesh.faces), dtype=np.int64)
-                R = cache[key] = float(_axial_min(outer_b.vertices, faces, np.eye(3), np.zeros(3),
-                                                  float(p[0]), float(p[1]), 0.0, z0, z1))
+                R = cache[key] = inner_radius(outer_b, z0, z1)
             out = np.maximum(out, R - r - np.hypot(c[:, 0] - p[0], c[:, 1] - p[1]))
         return out
 
@@ -496,12 +498,3 @@ def refiner(A: Body, B: Body, TA: np.ndarray, TB: np.ndarray, M_all: np.ndarray,
                 best = np.maximum(best, lay)
         return best
     return f
-
-
-def rigid_inverse_many(T: np.ndarray) -> np.ndarray:
-    out = np.zeros_like(T)
-    Rt = np.swapaxes(T[:, :3, :3], 1, 2)
-    out[:, :3, :3] = Rt
-    out[:, :3, 3] = -(Rt @ T[:, :3, 3][..., None])[..., 0]
-    out[:, 3, 3] = 1.0
-    return out
