@@ -21,7 +21,8 @@ from numba import njit
 from .bodies import Body
 from .meshes import rigid_inverse
 
-__all__ = ["Placed", "place", "lower_bounds", "Queries", "axis_of_rotation", "axial_bound", "inner_radius", "refiner"]
+__all__ = ["Placed", "place", "lower_bounds", "Queries", "plane_apart", "axis_of_rotation", "axial_bound", "inner_radius",
+           "refiner"]
 
 
 @dataclass(frozen=True)
@@ -160,7 +161,7 @@ class Queries:
         self.memo: dict[tuple, float] = {}
         self.n_memo = 0
         self.inner_radii: dict = {}   # (mesh, z window) -> inner radius (refiner)
-        self.n = {"collide": 0, "distance": 0, "intersection": 0, "winding": 0}
+        self.n = {"collide": 0, "distance": 0, "intersection": 0, "winding": 0, "plane_apart": 0}
         self.t = {"collide": 0.0, "distance": 0.0, "intersection": 0.0, "winding": 0.0, "bracket": 0.0}
 
     def obj(self, body: Body, slot: int) -> fcl.CollisionObject:
@@ -251,8 +252,15 @@ class Queries:
         return lower
 
     def volume(self, a: Body, b: Body, M: np.ndarray) -> float:
+        """The volume (mm^3) of the intersection of a and b (b placed in a's frame by ``M``):
+        exactly 0 where a plane normal to one of a's or b's frame axes separates their convex
+        hulls (bodies stacked face to face: a spacer on a plate), else manifold3d's boolean;
+        nan when either mesh is not watertight."""
         if a.manifold is None or b.manifold is None:
             return math.nan
+        if plane_apart(a.hull, b.hull, M):
+            self.n["plane_apart"] += 1
+            return 0.0
         t0 = time.perf_counter()
         v = (a.manifold ^ b.manifold.transform(M[:3, :4])).volume()
         self.t["intersection"] += time.perf_counter() - t0
@@ -274,6 +282,19 @@ class Queries:
         out.update({f"t_{k}_s": v for k, v in self.t.items()})
         out["wall_s"] = wall
         return out
+
+
+def plane_apart(hull_a: np.ndarray, hull_b: np.ndarray, M: np.ndarray) -> bool:
+    """Whether a plane normal to one of a's or b's frame axes separates the two convex hulls
+    (vertices (k, 3) in each body's frame; ``M`` places b in a's frame), touching allowed: the
+    extents along that axis overlap by nothing (a computed gap of 0 or more). Each mesh lies in
+    its hull, so their solids then share no volume: an intersection volume of exactly 0."""
+    R, t = M[:3, :3], M[:3, 3]
+    wb = hull_b @ R.T + t
+    if ((wb.min(axis=0) >= hull_a.max(axis=0)) | (wb.max(axis=0) <= hull_a.min(axis=0))).any():
+        return True
+    wa = (hull_a - t) @ R                      # a in b's frame
+    return bool(((wa.min(axis=0) >= hull_b.max(axis=0)) | (wa.max(axis=0) <= hull_b.min(axis=0))).any())
 
 
 def axis_of_rotation(M: np.ndarray, tol: float = 1e-7) -> np.ndarray | None:

@@ -3,7 +3,9 @@ pair turning about a common axis never exceeds an fcl distance in any rotation; 
 check turns about their own axes (pins, spacers, bearing rings, keyed shafts outside their
 keyseat) are surfaces of revolution on their meshes; a keyed shaft co-rotated with its
 retaining ring gives the distances fcl measures on the parts as they move, and a partner that
-reaches the keyseat's slab is checked as it moves."""
+reaches the keyseat's slab is checked as it moves; the separating plane that gives stacked bodies an
+intersection volume of 0 without a boolean never finds one where manifold3d measures a
+volume."""
 from __future__ import annotations
 
 import math
@@ -16,7 +18,7 @@ import trimesh
 from cadgen.design.schema import load_design
 from cadgen.validation import Body, assemble, assembly_transforms, poses_of, run_motion
 from cadgen.validation.assembly import is_revolved, unrevolved_slabs
-from cadgen.validation.queries import axial_bound, axis_of_rotation
+from cadgen.validation.queries import Queries, axial_bound, axis_of_rotation, plane_apart
 
 from conftest import ROOT
 
@@ -154,3 +156,46 @@ def test_keyed_shaft_and_its_ring_measured_once_equal_fcl_as_they_move(tmp_path_
     assert np.all(pr2.distance_exact) and np.ptp(pr2.distance) > 0        # measured as it moves
     assert pr2.distance == pytest.approx(pr.distance, abs=u)
     assert [c.passed for c in pr2.checks] == [c.passed for c in pr.checks]
+
+
+def test_a_separating_plane_never_hides_an_intersection_volume():
+    """Spacers (tubes) and plates placed at random, many of them face to face (the stacked
+    case the shortcut is for), some sunk into each other by 0.05 mm, some tilted: wherever
+    plane_apart finds a plane, manifold3d's boolean measures no volume; where they overlap by
+    0.05 mm it finds none; and Queries.volume gives the boolean's value wherever it finds none."""
+    rng = np.random.default_rng(7)
+    plate = trimesh.creation.box(extents=(40.0, 30.0, 6.0))
+    tube = trimesh.creation.annulus(r_min=3.0, r_max=6.0, height=5.0, sections=40)
+    A, B = Body(name="plate", mesh=plate), Body(name="tube", mesh=tube)
+    q = Queries()
+    n_apart = n_overlap = 0
+    for k in range(120):
+        c, s = math.cos(rng.uniform(0, 2 * math.pi)), math.sin(rng.uniform(0, 2 * math.pi))
+        M = np.array([[c, -s, 0, rng.uniform(-25, 25)], [s, c, 0, rng.uniform(-20, 20)],
+                      [0, 0, 1, 0], [0, 0, 0, 1.0]])
+        case = k % 4
+        if case == 0:
+            M[2, 3] = 3.0 + 2.5               # on the plate's top face, touching
+        elif case == 1:
+            M[2, 3] = -3.0 - 2.5              # under it, touching
+        elif case == 2:                       # sunk 0.05 mm into it, over the plate
+            M[:2, 3] = rng.uniform(-13, 13), rng.uniform(-8, 8)
+            M[2, 3] = 3.0 + 2.5 - 0.05
+        else:                                 # tilted by up to 3 deg about x, resting near the top
+            a = math.radians(rng.uniform(-3, 3))
+            M[:3, :3] = M[:3, :3] @ np.array([[1, 0, 0], [0, math.cos(a), -math.sin(a)],
+                                              [0, math.sin(a), math.cos(a)]])
+            M[2, 3] = 3.0 + 2.5 + rng.uniform(-0.2, 0.4)
+        boolean = float((A.manifold ^ B.manifold.transform(M[:3, :4])).volume())
+        apart = plane_apart(A.hull, B.hull, M)
+        if apart:
+            n_apart += 1
+            assert abs(boolean) < 1e-9, (k, boolean)
+        if case == 2:
+            assert not apart
+            if boolean > 1e-3:
+                n_overlap += 1
+        v = q.volume(A, B, M)
+        assert v == (0.0 if apart else pytest.approx(boolean, abs=1e-12))
+    assert n_apart >= 60 and n_overlap >= 15      # both ways exercised
+    assert q.n["plane_apart"] == n_apart
