@@ -372,9 +372,19 @@ def _fine_transforms(motion: Motion, names: list, n: int) -> dict:
     if motion.period is not None and len(s) > 1:
         s0, s1 = s, np.r_[s[1:], s[0] + motion.period]
     S, h = fine_params(s0, s1)
-    T = motion.at(names, S.ravel()) if len(s0) else {}
     shape = (len(s0), S.shape[1] if len(s0) else 0, 4, 4)
-    T = {k: v.reshape(shape) for k, v in T.items()}
+    flat = S.ravel()
+    known = set(names)
+
+    def one(name: str) -> np.ndarray:
+        if name not in known:
+            raise KeyError(name)
+        if not len(s0):
+            return np.zeros(shape)
+        return motion.at([name], flat)[name].reshape(shape)
+    # computed where first looked up (in the share whose pairs need it): a pair whose relative
+    # pose never changes needs none, and most co-rotated aliases are in such pairs only
+    T = _Lazy(one)
     # bodies fixed to one another (a link and its fasteners) share their relative rates
     return {"h": h, "T": T, "distinct": distinct(np.asarray(motion.params, float)),
             "groups": RigidGroups(T), "rates": {}}

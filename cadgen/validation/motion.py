@@ -137,13 +137,22 @@ def run_motion(asm: Assembly, theta: np.ndarray, *, dedup: bool = True):
                 ka, kb = use(a, T[a]), use(b, T[b])
             new_pairs.append(replace(pr, a=ka, b=kb))
 
+        last: dict = {}
+
         def at(names, s):
-            Ts = assembly_transforms(asm, np.asarray(s, float))
+            # the parts' transforms at s, kept for the next call at the same parameters (the
+            # engine asks for the fine samples' transforms one body at a time)
+            s = np.asarray(s, float)
+            sk = s.tobytes()
+            Ts = last.get(sk)
+            if Ts is None:
+                last.clear()
+                Ts = last[sk] = assembly_transforms(asm, s)
             out = {}
             for key in names:
                 part_, partner = recipe[key]
                 M = Ts[part_]
-                out[key] = M if partner is None else M @ rz(z_angle(Ts[partner]) - z_angle(M))
+                out[key] = M.copy() if partner is None else M @ rz(z_angle(Ts[partner]) - z_angle(M))
             return out
 
         pair_params = {}
