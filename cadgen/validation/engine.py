@@ -260,6 +260,8 @@ def _one_pair(pair, by_name, placed, inv, Ts, poses, u, vol_zero, distance_margi
     static = n > 0 and bool((keys == keys[0]).all())
     if not static:
         _axial(A, B, M_all, lb, q, pruned)
+    elif n and float(lb["lb"].min()) <= horizon:
+        _axial_static(A, B, M_all[0], lb, q, pruned)
     volume = np.zeros(n)
     distance = lb["lb"].copy()
     exact = np.zeros(n, dtype=bool)
@@ -294,7 +296,8 @@ def _one_pair(pair, by_name, placed, inv, Ts, poses, u, vol_zero, distance_margi
             # fcl distance is 0 exactly when the surfaces meet: the same exact test as
             # collide, and as cheap when they do (0.05 ms); when they do not, the
             # distance is needed anyway, so a collide first would be wasted
-            far = bool(lb["lb"][i] > horizon)
+            # a joint's distance is its reported radial clearance: fcl's, never the bracket's
+            far = bool(lb["lb"][i] > horizon) and pair.kind != "joint"
             d = q.distance(oa, ob, far=far, lower=float(lb["lb"][i]) if far else 0.0)
             hit = d <= 0.0
         if maybe[i] and not hit and lb["b_in_a"][i]:
@@ -357,6 +360,28 @@ def _axial(A: Body, B: Body, M_all: np.ndarray, lb: dict, q: Queries, pruned: di
     if lb["b_in_a"].any() and q.inside(A, B, M_all[0]):
         return
     if lb["a_in_b"].any() and q.inside(B, A, rigid_inverse(M_all[:1])[0]):
+        return
+    pruned["by_axial_bound"] = pruned.get("by_axial_bound", 0) + int(np.count_nonzero(lb["lb"] < ab))
+    lb["lb"] = np.maximum(lb["lb"], ab)
+    lb["b_in_a"] = np.zeros_like(lb["b_in_a"])
+    lb["a_in_b"] = np.zeros_like(lb["a_in_b"])
+
+
+def _axial_static(A: Body, B: Body, M: np.ndarray, lb: dict, q: Queries, pruned: dict) -> None:
+    """Raise the lower bounds of a pair whose relative pose ``M`` never changes (a bearing in
+    its housing, a shaft inside a ring gear: boxes that nest) by the axial bound about the z axis
+    of a's frame through either body's bounding-sphere centre (one body in a cylinder about it,
+    the other's triangles outside), the larger of the two; as in :func:`_axial`, only where
+    neither body is inside the other (one winding test). A far pair then gets the bracket
+    (:meth:`~cadgen.validation.queries.Queries.distance` with this lower bound) instead of fcl's
+    distance over many equidistant triangles (a ring's teeth around a shaft)."""
+    pb = M[:3, :3] @ B.sphere_centre + M[:3, 3]
+    ab = max(axial_bound(A, B, M, A.sphere_centre[:2]), axial_bound(A, B, M, pb[:2]))
+    if not ab > float(lb["lb"].min()):
+        return
+    if lb["b_in_a"].any() and q.inside(A, B, M):
+        return
+    if lb["a_in_b"].any() and q.inside(B, A, rigid_inverse(M[None])[0]):
         return
     pruned["by_axial_bound"] = pruned.get("by_axial_bound", 0) + int(np.count_nonzero(lb["lb"] < ab))
     lb["lb"] = np.maximum(lb["lb"], ab)

@@ -196,7 +196,7 @@ class Queries:
                 self.n_memo += 1
                 return max(d, lower)
         t0 = time.perf_counter()
-        d = self._bracket_distance(oa, ob) if far and self.bracket_tol is not None else None
+        d = self._bracket_distance(oa, ob, lower) if far and self.bracket_tol is not None else None
         if d is not None:
             self.t["bracket"] += time.perf_counter() - t0
             self.n_bracket += 1
@@ -209,9 +209,10 @@ class Queries:
             self.memo[key] = d
         return max(d, lower)
 
-    def _bracket_distance(self, oa, ob) -> float | None:
+    def _bracket_distance(self, oa, ob, lower: float = 0.0) -> float | None:
         """The meshes' distance from two cheap bounds, when they agree to ``bracket_tol``; else
-        None (fcl's mesh distance then).
+        None (fcl's mesh distance then). ``lower``: a lower bound the caller has (an axial
+        bound: a part inside a ring, which no projection on one line separates).
 
         U: the distance of two points ON the meshes, found by alternating nearest-point queries
         (the point of a's mesh nearest to b's centre, the point of b's mesh nearest to it, and
@@ -224,7 +225,7 @@ class Queries:
         settles far pairs whose nearest features face each other (parallel end faces: the
         costly case of fcl's BVH distance) at a fraction of the cost (about 0.5 ms against
         2-6 ms); where the alternation finds a local, not the global, nearest pair the bounds
-        disagree and fcl decides."""
+        disagree and fcl decides. L is the larger of that gap and the caller's ``lower``."""
         A, B = self.body_of.get(id(oa)), self.body_of.get(id(ob))
         if A is None or B is None:
             return None
@@ -246,7 +247,7 @@ class Queries:
         n = (b - a) / upper
         hi_a = float((A.vertices @ (Ra.T @ n)).max() + n @ ta)
         lo_b = float((B.vertices @ (Rb.T @ n)).min() + n @ tb)
-        lower = lo_b - hi_a
+        lower = max(lo_b - hi_a, lower)
         if upper - lower > self.bracket_tol or lower <= 0.0:
             return None
         return lower

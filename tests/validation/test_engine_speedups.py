@@ -1,6 +1,6 @@
 """The engine's speed devices give the answers of the plain ways: the bracket of an upper and a
-lower bound against fcl's mesh distance, and the pairs checked in forked shares against one
-process."""
+lower bound against fcl's mesh distance (with the axial bound for a part fixed inside a ring),
+and the pairs checked in forked shares against one process."""
 from __future__ import annotations
 
 import math
@@ -123,6 +123,73 @@ def test_a_far_distance_is_never_below_the_callers_bound():
         assert lb <= got <= ref + 1e-9
         assert got >= ref - T_MESH - 1e-9
     assert below > 0                  # the case arises: the raise is what holds the first assert
+
+
+def _toothed_ring(r_root=20.0, r_tip=21.5, r_out=30.0, teeth=24, h=6.0) -> trimesh.Trimesh:
+    """An internal-gear-like ring: a star-shaped bore (tips at r_root, roots at r_tip), so that
+    many triangles are about equally near a shaft inside it."""
+    from shapely.geometry import Polygon
+    k = np.arange(2 * teeth)
+    r = np.where(k % 2 == 0, r_root, r_tip)
+    a = math.pi * k / teeth
+    inner = np.c_[r * np.cos(a), r * np.sin(a)]
+    c = np.linspace(0.0, 2 * math.pi, 96, endpoint=False)
+    outer = np.c_[r_out * np.cos(c), r_out * np.sin(c)]
+    ring = trimesh.creation.extrude_polygon(Polygon(outer, [inner]), height=h)
+    ring.apply_translation((0.0, 0.0, -h / 2))
+    return ring
+
+
+def test_a_fixed_pair_inside_a_ring_is_bracketed_by_the_axial_bound_within_t_of_fcl():
+    """A shaft inside a toothed ring, fixed to it (one relative pose over the motion): no box
+    or projection separates them, the axial bound does; the reported distance then lies in
+    [d - t, d] of fcl's mesh distance d when far (the bracket), equals d when near (fcl), and a
+    block buried in the ring's material is still found inside it (contact)."""
+    rng = np.random.default_rng(3)
+    ring = Body(name="ring", mesh=_toothed_ring())
+    shaft = Body(name="shaft", mesh=trimesh.creation.cylinder(radius=5.0, height=10.0, sections=40))
+    block = Body(name="block", mesh=trimesh.creation.box(extents=(1.0, 1.0, 1.0)))
+    n = 6
+    common = np.stack([_random_rigid(rng, 30.0) for _ in range(n)])   # both move together
+    bracketed = near = 0
+    for k in range(40):
+        off = np.eye(4)
+        # the last one 0.2 mm from a tooth tip: near, measured by fcl
+        r, th = (rng.uniform(0.0, 14.5), rng.uniform(0.0, 2 * math.pi)) if k < 39 else (14.8, 0.0)
+        off[:3, 3] = (r * math.cos(th), r * math.sin(th), rng.uniform(-1.0, 1.0))
+        c, s_ = math.cos(th), math.sin(th)
+        off[:2, :2] = [[c, -s_], [s_, c]]
+        T = {"ring": common, "shaft": common @ off}
+        rep = check_motion([ring, shaft], T, [Pair(a="ring", b="shaft", kind="free", min_clearance=0.3)],
+                           poses_deg=np.arange(n, dtype=float), mesh_tolerance=T_MESH)
+        got = rep.pairs[0].distance
+        assert np.ptp(got) == 0.0
+        ref = _mesh_distance(ring.mesh, shaft.mesh, off)
+        assert ref - T_MESH - 1e-9 <= got[0] <= ref + 1e-9, (k, got[0], ref)
+        if ref > 0.3 + 3 * T_MESH:
+            bracketed += rep.stats["pruned_by_axial_bound"] > 0
+        else:
+            near += 1
+            assert got[0] == pytest.approx(ref, abs=1e-9)          # measured by fcl
+    assert bracketed >= 30 and near >= 1
+    off = np.eye(4)
+    off[:3, 3] = (25.0, 0.0, 0.0)                                   # inside the ring's solid
+    rep = check_motion([ring, block], {"ring": common, "block": common @ off},
+                       [Pair(a="ring", b="block", kind="free", min_clearance=0.3)],
+                       poses_deg=np.arange(n, dtype=float), mesh_tolerance=T_MESH)
+    assert rep.pairs[0].contact.all() and rep.stats["pruned_by_axial_bound"] == 0
+    assert not rep.pairs[0].passed
+
+
+def _mesh_distance(ma, mb, M):
+    objs = []
+    for m, T in ((ma, np.eye(4)), (mb, M)):
+        bvh = fcl.BVHModel()
+        bvh.beginModel(len(m.vertices), len(m.faces))
+        bvh.addSubModel(np.asarray(m.vertices, float), np.asarray(m.faces, np.int64))
+        bvh.endModel()
+        objs.append(fcl.CollisionObject(bvh, fcl_transform(T)))
+    return max(float(fcl.distance(*objs, fcl.DistanceRequest(), fcl.DistanceResult())), 0.0)
 
 
 def _turning_assembly(n=120):

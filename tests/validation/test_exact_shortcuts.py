@@ -153,7 +153,9 @@ def test_keyed_shaft_and_its_ring_measured_once_equal_fcl_as_they_move(tmp_path_
     monkeypatch.setattr("cadgen.validation.motion.slab_gap", lambda *a, **k: -math.inf)
     rep2, _ = run_motion(asm, th)
     pr2 = _pair(rep2, ring, shaft)
-    assert np.all(pr2.distance_exact) and np.ptp(pr2.distance) > 0        # measured as it moves
+    # measured as it moves: no pose repeats the relative pose of another (co-rotated: all do)
+    assert np.all(pr2.distance_exact)
+    assert rep2.stats["pruned_repeated_relative_pose"] == 0 < rep.stats["pruned_repeated_relative_pose"]
     assert pr2.distance == pytest.approx(pr.distance, abs=u)
     assert [c.passed for c in pr2.checks] == [c.passed for c in pr.checks]
 
