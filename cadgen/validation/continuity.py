@@ -24,7 +24,7 @@ out (not certified). Pieces whose relative pose does not change (a pin co-rotate
 need no distance: the geometry is the same.
 
 Part of the generic engine: bodies, transforms and a callable giving transforms at any
-parameter; never a linkage. May import numpy and the engine modules.
+parameter; never a linkage. May import numpy, numba and the engine modules.
 """
 from __future__ import annotations
 
@@ -33,6 +33,7 @@ from dataclasses import dataclass
 from typing import Callable, Mapping
 
 import numpy as np
+from numba import njit
 
 from .bodies import Body
 from .meshes import rigid_inverse
@@ -190,7 +191,38 @@ def group_bounds(fine: dict, a: str, b: str, body_b: Body) -> np.ndarray | None:
         rates = fine["rates"][(la, lb)] = relative_rates(fine["T"][la], fine["T"][lb], fine["h"])
     rxy, r3 = _radius_xy(body_b)
     p = Cb[:3, :3] @ body_b.sphere_centre + Cb[:3, 3]
-    return _displacement(speeds(rates, p, rxy, r3, Q=Ca[:3, :3], flip=sa * sb), fine["h"])
+    dR, dt, om, rzz = rates
+    # speeds() and _displacement() in one compiled pass (about 0.4 ms of numpy calls a pair)
+    return _speeds_displacement(dR, dt, om, rzz, np.ascontiguousarray(p, dtype=np.float64), rxy, r3,
+                                np.ascontiguousarray(Ca[:3, :3], dtype=np.float64), float(sa * sb),
+                                np.asarray(fine["h"], dtype=np.float64), K_SUB)
+
+
+@njit(cache=True)
+def _speeds_displacement(dR, dt, om, rzz, c, rxy, r3, Q, flip, h, ksub):
+    """:func:`_displacement` of :func:`speeds` (with ``Q`` and ``flip``), fused."""
+    m, k = dt.shape[0], dt.shape[1]
+    out = np.empty(m)
+    sp = np.empty(k)
+    for i in range(m):
+        for j in range(k):
+            vx = dR[i, j, 0, 0] * c[0] + dR[i, j, 0, 1] * c[1] + dR[i, j, 0, 2] * c[2] + dt[i, j, 0]
+            vy = dR[i, j, 1, 0] * c[0] + dR[i, j, 1, 1] * c[1] + dR[i, j, 1, 2] * c[2] + dt[i, j, 1]
+            vz = dR[i, j, 2, 0] * c[0] + dR[i, j, 2, 1] * c[1] + dR[i, j, 2, 2] * c[2] + dt[i, j, 2]
+            o0, o1, o2 = om[i, j, 0], om[i, j, 1], om[i, j, 2]
+            a0 = o0 * Q[0, 0] + o1 * Q[1, 0] + o2 * Q[2, 0]      # omega in the reference's frame
+            a1 = o0 * Q[0, 1] + o1 * Q[1, 1] + o2 * Q[2, 1]
+            planar = abs(flip * rzz[i, j] - 1.0) < 1e-9 and abs(a0) + abs(a1) < 1e-9
+            lever = rxy if planar else r3
+            sp[j] = np.sqrt(vx * vx + vy * vy + vz * vz) + np.sqrt(o0 * o0 + o1 * o1 + o2 * o2) * lever
+        top = sp[0]
+        for j in range(1, k):
+            top = max(top, sp[j])
+        d2 = 0.0
+        for j in range(k - 2):
+            d2 = max(d2, abs(sp[j + 2] - 2.0 * sp[j + 1] + sp[j]))
+        out[i] = (top + d2 / 4) * (ksub * h[i])
+    return out
 
 
 def fine_params(s0: np.ndarray, s1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -298,7 +298,8 @@ def _one_pair(pair, by_name, placed, inv, Ts, poses, u, vol_zero, distance_margi
             # distance is needed anyway, so a collide first would be wasted
             # a joint's distance is its reported radial clearance: fcl's, never the bracket's
             far = bool(lb["lb"][i] > horizon) and pair.kind != "joint"
-            d = q.distance(oa, ob, far=far, lower=float(lb["lb"][i]) if far else 0.0)
+            d = q.distance(oa, ob, far=far, lower=float(lb["lb"][i]) if far else 0.0,
+                           more=(lambda: _axial_pair(A, B, M)) if static else None)
             hit = d <= 0.0
         if maybe[i] and not hit and lb["b_in_a"][i]:
             hit = q.inside(A, B, M)
@@ -367,6 +368,14 @@ def _axial(A: Body, B: Body, M_all: np.ndarray, lb: dict, q: Queries, pruned: di
     lb["a_in_b"] = np.zeros_like(lb["a_in_b"])
 
 
+def _axial_pair(A: Body, B: Body, M: np.ndarray) -> float:
+    """The axial bound of A and B (B placed in A's frame by ``M``) about the z axes of A's frame
+    through either body's bounding-sphere centre, the larger: a bound on the distance of the
+    surfaces (not on nesting: a caller whose boxes may nest must test that)."""
+    pb = M[:3, :3] @ B.sphere_centre + M[:3, 3]
+    return max(axial_bound(A, B, M, A.sphere_centre[:2]), axial_bound(A, B, M, pb[:2]))
+
+
 def _axial_static(A: Body, B: Body, M: np.ndarray, lb: dict, q: Queries, pruned: dict) -> None:
     """Raise the lower bounds of a pair whose relative pose ``M`` never changes (a bearing in
     its housing, a shaft inside a ring gear: boxes that nest) by the axial bound about the z axis
@@ -375,8 +384,7 @@ def _axial_static(A: Body, B: Body, M: np.ndarray, lb: dict, q: Queries, pruned:
     neither body is inside the other (one winding test). A far pair then gets the bracket
     (:meth:`~cadgen.validation.queries.Queries.distance` with this lower bound) instead of fcl's
     distance over many equidistant triangles (a ring's teeth around a shaft)."""
-    pb = M[:3, :3] @ B.sphere_centre + M[:3, 3]
-    ab = max(axial_bound(A, B, M, A.sphere_centre[:2]), axial_bound(A, B, M, pb[:2]))
+    ab = _axial_pair(A, B, M)
     if not ab > float(lb["lb"].min()):
         return
     if lb["b_in_a"].any() and q.inside(A, B, M):

@@ -46,7 +46,8 @@ def place(body: Body, T: np.ndarray) -> Placed:
     if np.abs(R[:, 2, 2] - 1.0).max() == 0.0 and not np.any(R[:, 2, :2]) and not np.any(R[:, :2, 2]):
         # rotations about z: x and y from the xy hull, z from the z extent (the same box; the
         # xy hull is small, so every pose directly)
-        lo, hi = _world_aabb_xy(R, t, body.hull_xy, body.z_range[0], body.z_range[1])
+        lo, hi = _world_aabb_xy(np.ascontiguousarray(R), np.ascontiguousarray(t), body.hull_xy,
+                                float(body.z_range[0]), float(body.z_range[1]))
         return Placed(centre, lo, hi, axis_xy=centre[:, :2], rxy=body.radius_xy)
     # poses with the same transform (a part at rest, a co-rotated pin) share one box
     uniq, inv = np.unique(T[:, :3, :].reshape(len(T), 12), axis=0, return_inverse=True)
@@ -57,16 +58,28 @@ def place(body: Body, T: np.ndarray) -> Placed:
     return Placed(centre, lo[inv], hi[inv])
 
 
+@njit(cache=True)
 def _world_aabb_xy(R, t, hxy, z0, z1):
-    """World AABBs (n, 3) under rotations about z: the xy hull's support along x and y (numpy:
-    the xy hull is small, and no compiled code to load)."""
-    w = R[:, :2, :2] @ hxy.T                                  # (n, 2, k)
-    lo = np.empty((len(R), 3))
-    hi = np.empty((len(R), 3))
-    lo[:, :2] = w.min(axis=2) + t[:, :2]
-    hi[:, :2] = w.max(axis=2) + t[:, :2]
-    lo[:, 2] = z0 + t[:, 2]
-    hi[:, 2] = z1 + t[:, 2]
+    """World AABBs (n, 3) under rotations about z: the xy hull's support along x and y, the z
+    extent shifted."""
+    n, k = R.shape[0], hxy.shape[0]
+    lo = np.empty((n, 3))
+    hi = np.empty((n, 3))
+    for i in range(n):
+        for ax in range(2):
+            r0, r1 = R[i, ax, 0], R[i, ax, 1]
+            mn = np.inf
+            mx = -np.inf
+            for j in range(k):
+                v = r0 * hxy[j, 0] + r1 * hxy[j, 1]
+                if v < mn:
+                    mn = v
+                if v > mx:
+                    mx = v
+            lo[i, ax] = mn + t[i, ax]
+            hi[i, ax] = mx + t[i, ax]
+        lo[i, 2] = z0 + t[i, 2]
+        hi[i, 2] = z1 + t[i, 2]
     return lo, hi
 
 
@@ -94,18 +107,47 @@ def _world_aabb(R, t, hull):
 def lower_bounds(pa: Placed, ra: float, pb: Placed, rb: float) -> dict[str, np.ndarray]:
     """Distance lower bounds over all poses, each (n,): sphere gap, box gap (or, for motions
     turning about z only, the gap of the vertical cylinders holding the meshes where it is
-    larger), z (layer) gap."""
-    sphere = np.linalg.norm(pa.centre - pb.centre, axis=1) - ra - rb
-    sep = np.maximum(pb.lo - pa.hi, pa.lo - pb.hi)  # (n, 3) per-axis box separation
-    box = np.linalg.norm(np.maximum(sep, 0.0), axis=1)
-    if pa.axis_xy is not None and pb.axis_xy is not None:
-        # two vertical cylinders holding the meshes: radial gap and z gap
-        radial = np.maximum(np.linalg.norm(pa.axis_xy - pb.axis_xy, axis=1) - pa.rxy - pb.rxy, 0.0)
-        box = np.maximum(box, np.hypot(radial, np.maximum(sep[:, 2], 0.0)))
-    a_in_b = np.all((pa.lo >= pb.lo) & (pa.hi <= pb.hi), axis=1)
-    b_in_a = np.all((pb.lo >= pa.lo) & (pb.hi <= pa.hi), axis=1)
-    return {"sphere": sphere, "box": box, "z": sep[:, 2], "lb": np.maximum(sphere, box),
-            "a_in_b": a_in_b, "b_in_a": b_in_a}
+    larger), z (layer) gap; and whether a's box lies in b's (``a_in_b``) and b's in a's. One
+    compiled loop over the poses (numpy took about 0.4 ms a pair at 360 poses in 15 calls)."""
+    cyl = pa.axis_xy is not None and pb.axis_xy is not None
+    n = len(pa.centre)
+    axa = pa.axis_xy if cyl else np.zeros((n, 2))
+    axb = pb.axis_xy if cyl else np.zeros((n, 2))
+    sphere, box, z, lb, a_in_b, b_in_a = _bounds(pa.centre, pb.centre, float(ra), float(rb), pa.lo, pa.hi,
+                                                 pb.lo, pb.hi, axa, axb, float(pa.rxy), float(pb.rxy), cyl)
+    return {"sphere": sphere, "box": box, "z": z, "lb": lb, "a_in_b": a_in_b, "b_in_a": b_in_a}
+
+
+@njit(cache=True)
+def _bounds(ca, cb, ra, rb, alo, ahi, blo, bhi, axa, axb, rxa, rxb, cyl):
+    n = ca.shape[0]
+    sphere, box, zgap, lb = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    a_in_b, b_in_a = np.empty(n, np.bool_), np.empty(n, np.bool_)
+    for i in range(n):
+        dx, dy, dz = ca[i, 0] - cb[i, 0], ca[i, 1] - cb[i, 1], ca[i, 2] - cb[i, 2]
+        sphere[i] = np.sqrt(dx * dx + dy * dy + dz * dz) - ra - rb
+        s2 = 0.0
+        sz = 0.0
+        ab, ba = True, True
+        for k in range(3):
+            sep = max(blo[i, k] - ahi[i, k], alo[i, k] - bhi[i, k])   # per-axis box separation
+            if k == 2:
+                sz = sep
+            if sep > 0.0:
+                s2 += sep * sep
+            ab = ab and alo[i, k] >= blo[i, k] and ahi[i, k] <= bhi[i, k]
+            ba = ba and blo[i, k] >= alo[i, k] and bhi[i, k] <= ahi[i, k]
+        bx = np.sqrt(s2)
+        if cyl:
+            # two vertical cylinders holding the meshes: radial gap and z gap
+            ex, ey = axa[i, 0] - axb[i, 0], axa[i, 1] - axb[i, 1]
+            radial = max(np.sqrt(ex * ex + ey * ey) - rxa - rxb, 0.0)
+            zz = max(sz, 0.0)
+            bx = max(bx, np.sqrt(radial * radial + zz * zz))
+        box[i], zgap[i] = bx, sz
+        lb[i] = max(sphere[i], bx)
+        a_in_b[i], b_in_a[i] = ab, ba
+    return sphere, box, zgap, lb, a_in_b, b_in_a
 
 
 _POINT = fcl.CollisionObject(fcl.Sphere(0.0), fcl.Transform())
@@ -180,13 +222,15 @@ class Queries:
         self.n["collide"] += 1
         return hit
 
-    def distance(self, oa, ob, far: bool = False, lower: float = 0.0) -> float:
+    def distance(self, oa, ob, far: bool = False, lower: float = 0.0, more=None) -> float:
         """fcl's distance of the two objects' meshes (0 when they touch or overlap), memoised
         per pair of meshes and placements. ``far``: the caller's bounds put the pair apart by
         more than any threshold; the bracket (:meth:`_bracket_distance`) is tried first.
         ``lower``: the caller's lower bound of this distance; the answer is never below it (the
         bracket's low end can be, by up to its width t: the answer then stays within t of the
-        distance, and never under a bound the caller already has)."""
+        distance, and never under a bound the caller already has). ``more``: a callable giving
+        a dearer lower bound, asked only where the bracket fails with ``lower`` (it is then
+        tried once more with the larger of the two)."""
         key = None
         ga, gb = self.geom.get(id(oa)), self.geom.get(id(ob))
         if ga is not None and gb is not None:
@@ -197,6 +241,11 @@ class Queries:
                 return max(d, lower)
         t0 = time.perf_counter()
         d = self._bracket_distance(oa, ob, lower) if far and self.bracket_tol is not None else None
+        if d is None and far and more is not None and self.bracket_tol is not None:
+            extra = float(more())
+            if extra > lower:
+                lower = extra
+                d = self._bracket_distance(oa, ob, lower)
         if d is not None:
             self.t["bracket"] += time.perf_counter() - t0
             self.n_bracket += 1
@@ -216,8 +265,9 @@ class Queries:
 
         U: the distance of two points ON the meshes, found by alternating nearest-point queries
         (the point of a's mesh nearest to b's centre, the point of b's mesh nearest to it, and
-        so on, twice: fcl point-to-mesh queries), an upper bound. L: the gap of the two meshes'
-        projections on the line through those points, ``min_b n.b - max_a n.a`` over the
+        so on, twice: fcl point-to-mesh queries), an upper bound.
+        L: the gap of the two meshes' projections on the line through those points,
+        ``min_b n.b - max_a n.a`` over the
         vertices (a linear function over triangles is extreme at a vertex), a lower bound,
         since no distance is shorter than its projection. The meshes' distance lies in [L, U];
         when U - L <= ``bracket_tol`` (the engine passes the mesh tolerance t) L is returned: a

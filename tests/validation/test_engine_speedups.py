@@ -125,6 +125,54 @@ def test_a_far_distance_is_never_below_the_callers_bound():
     assert below > 0                  # the case arises: the raise is what holds the first assert
 
 
+@pytest.mark.parametrize("turn_about_z_only", [False, True])
+def test_lower_bounds_are_the_boxes_of_the_placed_vertices_and_below_fcl(turn_about_z_only):
+    """The compiled bounds over many poses against the placed meshes themselves: the box gap
+    and nesting equal those of the world AABBs of the transformed vertices, the z gap their
+    z separation, the sphere gap the centres' distance less the radii; every bound at most
+    fcl's mesh distance (at most 0 where the meshes touch)."""
+    from cadgen.validation.queries import lower_bounds, place
+    rng = np.random.default_rng(11)
+    bodies = _bodies()
+    n = 60
+    for ia, ib in ((0, 1), (2, 1), (2, 3), (4, 0), (3, 4)):
+        A, B = bodies[ia], bodies[ib]
+        Ts = []
+        for _ in range(2):
+            T = np.stack([_random_rigid(rng, 14.0) for _ in range(n)])
+            if turn_about_z_only:
+                a = rng.uniform(0, 2 * math.pi, n)
+                T[:, :3, :3] = 0.0
+                T[:, 0, 0], T[:, 0, 1], T[:, 1, 0], T[:, 1, 1], T[:, 2, 2] = np.cos(a), -np.sin(a), np.sin(a), np.cos(a), 1.0
+            Ts.append(T)
+        Ta, Tb = Ts
+        pa, pb = place(A, Ta), place(B, Tb)
+        assert (pa.axis_xy is not None) == turn_about_z_only
+        lb = lower_bounds(pa, A.sphere_radius, pb, B.sphere_radius)
+        for i in range(n):
+            wa = A.vertices @ Ta[i, :3, :3].T + Ta[i, :3, 3]
+            wb = B.vertices @ Tb[i, :3, :3].T + Tb[i, :3, 3]
+            sep = np.maximum(wb.min(0) - wa.max(0), wa.min(0) - wb.max(0))
+            box = float(np.linalg.norm(np.maximum(sep, 0.0)))
+            assert lb["z"][i] == pytest.approx(sep[2], abs=1e-9)
+            if turn_about_z_only:
+                assert lb["box"][i] >= box - 1e-9
+            else:
+                assert lb["box"][i] == pytest.approx(box, abs=1e-9)
+            ca = Ta[i, :3, :3] @ A.sphere_centre + Ta[i, :3, 3]
+            cb = Tb[i, :3, :3] @ B.sphere_centre + Tb[i, :3, 3]
+            assert lb["sphere"][i] == pytest.approx(np.linalg.norm(ca - cb) - A.sphere_radius - B.sphere_radius, abs=1e-9)
+            assert lb["a_in_b"][i] == bool(np.all((wa.min(0) >= wb.min(0) - 1e-9) & (wa.max(0) <= wb.max(0) + 1e-9)))
+            assert lb["b_in_a"][i] == bool(np.all((wb.min(0) >= wa.min(0) - 1e-9) & (wb.max(0) <= wa.max(0) + 1e-9)))
+            d = _mesh_distance_placed(A.mesh, Ta[i], B.mesh, Tb[i])
+            assert lb["lb"][i] <= d + 1e-9
+            assert lb["lb"][i] == pytest.approx(max(lb["sphere"][i], lb["box"][i]), abs=0)
+
+
+def _mesh_distance_placed(ma, Ta, mb, Tb):
+    return _mesh_distance(ma, mb, np.linalg.inv(Ta) @ Tb)
+
+
 def _toothed_ring(r_root=20.0, r_tip=21.5, r_out=30.0, teeth=24, h=6.0) -> trimesh.Trimesh:
     """An internal-gear-like ring: a star-shaped bore (tips at r_root, roots at r_tip), so that
     many triangles are about equally near a shaft inside it."""
@@ -143,8 +191,9 @@ def _toothed_ring(r_root=20.0, r_tip=21.5, r_out=30.0, teeth=24, h=6.0) -> trime
 def test_a_fixed_pair_inside_a_ring_is_bracketed_by_the_axial_bound_within_t_of_fcl():
     """A shaft inside a toothed ring, fixed to it (one relative pose over the motion): no box
     or projection separates them, the axial bound does; the reported distance then lies in
-    [d - t, d] of fcl's mesh distance d when far (the bracket), equals d when near (fcl), and a
-    block buried in the ring's material is still found inside it (contact)."""
+    [d - t, d] of fcl's mesh distance d when far (the bracket), equals d when near (fcl); below
+    the ring, apart by more than the boxes' z gap, the same without fcl; and a block buried in
+    the ring's material is still found inside it (contact)."""
     rng = np.random.default_rng(3)
     ring = Body(name="ring", mesh=_toothed_ring())
     shaft = Body(name="shaft", mesh=trimesh.creation.cylinder(radius=5.0, height=10.0, sections=40))
@@ -172,6 +221,26 @@ def test_a_fixed_pair_inside_a_ring_is_bracketed_by_the_axial_bound_within_t_of_
             near += 1
             assert got[0] == pytest.approx(ref, abs=1e-9)          # measured by fcl
     assert bracketed >= 30 and near >= 1
+    # below the ring: the boxes are apart by the z gap only, far less than the distance, which
+    # the axial bound (asked for once the bracket fails with the box gap) settles without fcl,
+    # for a shaft meshed to the tolerance (the bound takes it as the cylinder through its
+    # vertices: within its facets' sagitta, here 0.0015 mm)
+    shaft = Body(name="shaft", mesh=trimesh.creation.cylinder(radius=5.0, height=10.0, sections=128))
+    turn = np.tile(np.eye(4), (n, 1, 1))                  # both turning about z: boxes apart in z
+    a = rng.uniform(0.0, 2 * math.pi, n)
+    turn[:, 0, 0], turn[:, 0, 1], turn[:, 1, 0], turn[:, 1, 1] = np.cos(a), -np.sin(a), np.sin(a), np.cos(a)
+    turn[:, :3, 3] = rng.uniform(-30.0, 30.0, (n, 3))
+    for k in range(12):
+        off = np.eye(4)
+        r, th = rng.uniform(0.0, 12.0), rng.uniform(0.0, 2 * math.pi)
+        off[:3, 3] = (r * math.cos(th), r * math.sin(th), -(3.0 + 5.0 + rng.uniform(0.5, 4.0)))
+        rep = check_motion([ring, shaft], {"ring": turn, "shaft": turn @ off},
+                           [Pair(a="ring", b="shaft", kind="free", min_clearance=0.3)],
+                           poses_deg=np.arange(n, dtype=float), mesh_tolerance=T_MESH)
+        got, ref = rep.pairs[0].distance[0], _mesh_distance(ring.mesh, shaft.mesh, off)
+        assert rep.stats["pruned_by_axial_bound"] == 0            # the boxes alone made it far
+        assert ref - T_MESH - 1e-9 <= got <= ref + 1e-9, (k, got, ref)
+        assert rep.stats["n_distance"] == 0 and rep.stats["n_distance_bracketed"] == 1, (k, r, off[2, 3], got, ref)
     off = np.eye(4)
     off[:3, 3] = (25.0, 0.0, 0.0)                                   # inside the ring's solid
     rep = check_motion([ring, block], {"ring": common, "block": common @ off},
