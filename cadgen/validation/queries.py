@@ -265,7 +265,7 @@ class Queries:
 
         U: the distance of two points ON the meshes, found by alternating nearest-point queries
         (the point of a's mesh nearest to b's centre, the point of b's mesh nearest to it, and
-        so on, twice: fcl point-to-mesh queries), an upper bound.
+        so on, twice, or until a point repeats: fcl point-to-mesh queries), an upper bound.
         L: the gap of the two meshes' projections on the line through those points,
         ``min_b n.b - max_a n.a`` over the
         vertices (a linear function over triangles is extreme at a vertex), a lower bound,
@@ -287,8 +287,13 @@ class Queries:
         for _ in range(2):
             if b is None:
                 return None
-            a = _nearest_on(oa, A.bvh, b, self.points, pa)
-            b = _nearest_on(ob, B.bvh, a, self.points, pb) if a is not None else None
+            a1 = _nearest_on(oa, A.bvh, b, self.points, pa)
+            if a1 is None:
+                return None
+            if np.array_equal(a1, a):
+                break          # a fixed point: the next query would return b again
+            a = a1
+            b = _nearest_on(ob, B.bvh, a, self.points, pb)
         if b is None:
             return None
         upper = math.dist(a, b)
