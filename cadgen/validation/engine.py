@@ -3,9 +3,9 @@
 The engine is this module and its helpers :mod:`~cadgen.validation.meshes` (conversions,
 watertight), :mod:`~cadgen.validation.bodies` (Body, Pair), :mod:`~cadgen.validation.queries`
 (lower bounds, exact queries), :mod:`~cadgen.validation.reports` (Check, PairReport,
-MotionReport, the verdict rules) and :mod:`~cadgen.validation.backlash`. They may import numpy,
-trimesh, manifold3d, python-fcl and each other, never kinematics, design, hardware, export or a
-CAD kernel (an import-linter contract).
+MotionReport, the verdict rules) and :mod:`~cadgen.validation.backlash`. They may import
+numpy, numba, trimesh, manifold3d, python-fcl and each other, never kinematics, design,
+hardware, export or a CAD kernel (an import-linter contract).
 
 This module knows no linkages. It sees rigid bodies (a triangle mesh in the body's own frame),
 one 4x4 homogeneous transform per body per sampled pose (body frame -> world), and a list of
@@ -64,6 +64,7 @@ from typing import Mapping, Sequence
 from dataclasses import replace
 
 import numpy as np
+from numba import njit
 
 from .bodies import Body, Pair
 from .continuity import NEAR_GAP, Motion, bounds_from, certify_pair, fine_params, group_bounds, RigidGroups
@@ -120,11 +121,7 @@ def _validate(
         if not np.all(np.isfinite(T)):
             bad = np.flatnonzero(~np.isfinite(T).all(axis=(1, 2)))
             raise ValueError(f"transforms[{name!r}] is not finite at pose indices {bad[:10].tolist()}")
-        R = T[:, :3, :3]
-        orth = np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max(axis=(1, 2))
-        det = np.linalg.det(R)
-        last = np.abs(T[:, 3] - np.array([0.0, 0.0, 0.0, 1.0])).max(axis=1)
-        bad = np.flatnonzero((orth > _RIGID_TOL) | (np.abs(det - 1) > _RIGID_TOL) | (last > 0))
+        bad = np.flatnonzero(_not_rigid(np.ascontiguousarray(T), _RIGID_TOL))
         if len(bad):
             raise ValueError(
                 f"transforms[{name!r}] is not a rigid transform at pose indices {bad[:10].tolist()}"
@@ -137,6 +134,26 @@ def _validate(
             raise ValueError(f"pair ({p.a}, {p.b}) is listed twice")
         seen.add(key)
     return by_name, Ts, poses
+
+
+@njit(cache=True)
+def _not_rigid(T, tol):
+    """Per pose: R^T R - I or det R - 1 beyond ``tol`` in some entry, or a last row that is not
+    (0, 0, 0, 1) (one compiled pass; the engine validates every body's transforms)."""
+    n = T.shape[0]
+    out = np.zeros(n, np.bool_)
+    for i in range(n):
+        worst = 0.0
+        for a in range(3):
+            for b in range(3):
+                g = T[i, 0, a] * T[i, 0, b] + T[i, 1, a] * T[i, 1, b] + T[i, 2, a] * T[i, 2, b]
+                worst = max(worst, abs(g - (1.0 if a == b else 0.0)))
+        det = (T[i, 0, 0] * (T[i, 1, 1] * T[i, 2, 2] - T[i, 1, 2] * T[i, 2, 1])
+               - T[i, 0, 1] * (T[i, 1, 0] * T[i, 2, 2] - T[i, 1, 2] * T[i, 2, 0])
+               + T[i, 0, 2] * (T[i, 1, 0] * T[i, 2, 1] - T[i, 1, 1] * T[i, 2, 0]))
+        last = T[i, 3, 0] != 0.0 or T[i, 3, 1] != 0.0 or T[i, 3, 2] != 0.0 or T[i, 3, 3] != 1.0
+        out[i] = worst > tol or abs(det - 1.0) > tol or last
+    return out
 
 
 # --------------------------------------------------------------------------------------------

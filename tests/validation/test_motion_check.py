@@ -405,6 +405,17 @@ def test_bad_input_is_named():
     skew[1, 0, 0] = 2.0
     with pytest.raises(ValueError, match=r"not a rigid transform at pose indices \[1\]"):
         check_motion([A, B], {"a": fixed(3), "b": skew}, [pair], **kw)
+    mirror = fixed(3)
+    mirror[2, 2, 2] = -1.0                       # orthogonal, but a reflection (det -1)
+    with pytest.raises(ValueError, match=r"not a rigid transform at pose indices \[2\]"):
+        check_motion([A, B], {"a": fixed(3), "b": mirror}, [pair], **kw)
+    proj = fixed(3)
+    proj[0, 3, 0] = 1e-3                         # a last row that is not (0, 0, 0, 1)
+    with pytest.raises(ValueError, match=r"not a rigid transform at pose indices \[0\]"):
+        check_motion([A, B], {"a": proj, "b": fixed(3)}, [pair], **kw)
+    ok = fixed(3)
+    ok[1, :2, :2] = [[math.cos(0.3), -math.sin(0.3)], [math.sin(0.3), math.cos(0.3)]]
+    check_motion([A, B], {"a": fixed(3), "b": ok}, [pair], **kw)     # a rotation is rigid
     with pytest.raises(ValueError, match="duplicate body name 'a'"):
         check_motion([A, A], {"a": fixed(3)}, [], **kw)
     with pytest.raises(ValueError, match="needs min_clearance"):
