@@ -450,3 +450,15 @@ def test_rotational_backlash_on_the_cropped_gear_equals_the_whole_mesh():
     assert res == rotational_backlash(hub, T, shaft, Tb, p, z, reach=cropped, **kw)
     truth = math.asin((w / 2) / math.hypot(x0, k / 2)) - math.atan2(k / 2, x0)
     assert res.ccw_rad == pytest.approx(truth - 0.02, abs=1e-4)
+    # the kept set against each triangle's distance from the axis (the z axis through p in the
+    # hub's frame: the distance of p from the triangle's plan, shapely): every triangle within
+    # 8 mm is kept, every one left out is farther
+    from shapely.geometry import Point, Polygon
+    from cadgen.validation.backlash import _within
+    pl = np.linalg.inv(T)[:3, :3] @ p + np.linalg.inv(T)[:3, 3]
+    tri = hub.triangles
+    keep = _within(np.ascontiguousarray(tri), pl[None], z[None], 8.0)
+    far = np.array([Polygon(t[:, :2]).buffer(0).distance(Point(pl[:2])) if Polygon(t[:, :2]).area > 0
+                    else min(Point(v[:2]).distance(Point(pl[:2])) for v in t) for t in tri])
+    assert keep[far <= 8.0].all() and (far[~keep] > 8.0).all()
+    assert 0 < keep.sum() < 0.5 * len(tri)
