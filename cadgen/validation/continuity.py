@@ -266,7 +266,7 @@ def near_bounds(a: Body, b: Body, Ta: np.ndarray, Tb: np.ndarray, h: np.ndarray,
     It applies to a planar relative motion (b turns about a's z axis and keeps its height) where
     a's mesh keeps out of a cylinder about its z axis through its bounding-sphere centre over
     b's height (a ring, an internal gear): every triangle of a is at least ``R`` from that
-    axis segment (:func:`~cadgen.validation.queries.inner_radius`, a bound per triangle), so a
+    axis segment (:func:`~cadgen.validation.axial.inner_radius`, a bound per triangle), so a
     point of b at radius rho from the axis is at least ``R - rho`` from a. A point moves at
     most D / 2 from the nearer end of an interval, so a triangle of b whose vertices are, at
     both ends, within ``R - gap - D / 2`` of the axis stays ``gap`` or more from a over the
@@ -306,7 +306,7 @@ def far_triangles(a: Body, b: Body, Ta: np.ndarray, Tb: np.ndarray, D: np.ndarra
                   gap: float) -> np.ndarray | None:
     """(m, faces) mask of b's triangles that stay ``gap`` or more from a over each interval
     (:func:`near_bounds`), or None where the argument does not apply."""
-    from .queries import inner_radius
+    from .axial import inner_radius
     M = rigid_inverse(Ta.reshape(-1, 4, 4)) @ Tb.reshape(-1, 4, 4)
     if not len(M) or np.abs(M[:, 2, 2] - 1.0).max() > 1e-12 or np.ptp(M[:, 2, 3]) > 1e-9:
         return None

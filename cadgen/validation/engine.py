@@ -25,7 +25,7 @@ How it stays fast (docs/check.md says more):
   at once with numpy from the bounding spheres and the world axis-aligned boxes of the convex
   hulls (for planar layers, the box gap along z is the layer gap; for motions turning about z,
   also the gap of the vertical cylinders holding the meshes), and for a pair turning about a
-  common z axis the axial bound (:func:`~cadgen.validation.queries.axial_bound`, the same at
+  common z axis the axial bound (:func:`~cadgen.validation.axial.axial_bound`, the same at
   every angle). Where it is positive the pair cannot touch: the volume is exactly 0 and no
   mesh query runs;
 * where contact cannot be excluded, one exact fcl query settles contact: ``distance`` is 0
@@ -72,7 +72,8 @@ from .least import LEAST_REL, beside, distinct, measure_least
 from .least import least_free as least_free_per_pose
 from .meshes import fcl_transform, rigid_inverse
 from .parallel import jobs, run_shares, split
-from .queries import Queries, axial_bound, axis_of_rotation, lower_bounds, place, refiner
+from .axial import pair_bound, raise_fixed, raise_turning
+from .queries import Queries, lower_bounds, place, refiner
 from .reports import Check, MotionReport, PairReport, pair_report
 
 __all__ = ["Body", "Pair", "Motion", "check_motion", "check_motion_plain"]
@@ -276,9 +277,9 @@ def _one_pair(pair, by_name, placed, inv, Ts, poses, u, vol_zero, distance_margi
     # at every pose
     static = n > 0 and bool((keys == keys[0]).all())
     if not static:
-        _axial(A, B, M_all, lb, q, pruned)
+        raise_turning(A, B, M_all, lb, q, pruned)
     elif n and float(lb["lb"].min()) <= horizon:
-        _axial_static(A, B, M_all[0], lb, q, pruned)
+        raise_fixed(A, B, M_all[0], lb, q, pruned)
     volume = np.zeros(n)
     distance = lb["lb"].copy()
     exact = np.zeros(n, dtype=bool)
@@ -316,7 +317,7 @@ def _one_pair(pair, by_name, placed, inv, Ts, poses, u, vol_zero, distance_margi
             # a joint's distance is its reported radial clearance: fcl's, never the bracket's
             far = bool(lb["lb"][i] > horizon) and pair.kind != "joint"
             d = q.distance(oa, ob, far=far, lower=float(lb["lb"][i]) if far else 0.0,
-                           more=(lambda: _axial_pair(A, B, M)) if static else None)
+                           more=(lambda: pair_bound(A, B, M)) if static else None)
             hit = d <= 0.0
         if maybe[i] and not hit and lb["b_in_a"][i]:
             hit = q.inside(A, B, M)
@@ -360,58 +361,6 @@ def _one_pair(pair, by_name, placed, inv, Ts, poses, u, vol_zero, distance_margi
                        None if own else fine)
 
     return rep
-
-
-def _axial(A: Body, B: Body, M_all: np.ndarray, lb: dict, q: Queries, pruned: dict) -> None:
-    """Raise the lower bounds of a pair whose relative motion is one pose turned about a z axis
-    of a's frame (a part turning about the axis of a fixed one) by the bound that holds in every
-    rotation about it (:func:`~cadgen.validation.queries.axial_bound`). The bound excludes
-    contact of the surfaces, not one body inside the other: where the boxes nest, one winding
-    test at the first pose decides (with no contact in any rotation, inside once is inside at
-    every pose), and a body inside keeps the plain bounds."""
-    p = axis_of_rotation(M_all)
-    if p is None:
-        return
-    ab = axial_bound(A, B, M_all[0], p)
-    if not ab > float(lb["lb"].min()):
-        return
-    if lb["b_in_a"].any() and q.inside(A, B, M_all[0]):
-        return
-    if lb["a_in_b"].any() and q.inside(B, A, rigid_inverse(M_all[:1])[0]):
-        return
-    pruned["by_axial_bound"] = pruned.get("by_axial_bound", 0) + int(np.count_nonzero(lb["lb"] < ab))
-    lb["lb"] = np.maximum(lb["lb"], ab)
-    lb["b_in_a"] = np.zeros_like(lb["b_in_a"])
-    lb["a_in_b"] = np.zeros_like(lb["a_in_b"])
-
-
-def _axial_pair(A: Body, B: Body, M: np.ndarray) -> float:
-    """The axial bound of A and B (B placed in A's frame by ``M``) about the z axes of A's frame
-    through either body's bounding-sphere centre, the larger: a bound on the distance of the
-    surfaces (not on nesting: a caller whose boxes may nest must test that)."""
-    pb = M[:3, :3] @ B.sphere_centre + M[:3, 3]
-    return max(axial_bound(A, B, M, A.sphere_centre[:2]), axial_bound(A, B, M, pb[:2]))
-
-
-def _axial_static(A: Body, B: Body, M: np.ndarray, lb: dict, q: Queries, pruned: dict) -> None:
-    """Raise the lower bounds of a pair whose relative pose ``M`` never changes (a bearing in
-    its housing, a shaft inside a ring gear: boxes that nest) by the axial bound about the z axis
-    of a's frame through either body's bounding-sphere centre (one body in a cylinder about it,
-    the other's triangles outside), the larger of the two; as in :func:`_axial`, only where
-    neither body is inside the other (one winding test). A far pair then gets the bracket
-    (:meth:`~cadgen.validation.queries.Queries.distance` with this lower bound) instead of fcl's
-    distance over many equidistant triangles (a ring's teeth around a shaft)."""
-    ab = _axial_pair(A, B, M)
-    if not ab > float(lb["lb"].min()):
-        return
-    if lb["b_in_a"].any() and q.inside(A, B, M):
-        return
-    if lb["a_in_b"].any() and q.inside(B, A, rigid_inverse(M[None])[0]):
-        return
-    pruned["by_axial_bound"] = pruned.get("by_axial_bound", 0) + int(np.count_nonzero(lb["lb"] < ab))
-    lb["lb"] = np.maximum(lb["lb"], ab)
-    lb["b_in_a"] = np.zeros_like(lb["b_in_a"])
-    lb["a_in_b"] = np.zeros_like(lb["a_in_b"])
 
 
 def _fine_transforms(motion: Motion, names: list, n: int) -> dict:

@@ -1,12 +1,13 @@
 """Query internals of the validation engine: the cheap lower bounds that prune pair-poses
-(world bounding spheres and boxes of every body at every pose: numpy, and a small numba loop
-for the boxes; the per-pose layer and ring bounds of :func:`refiner`) and the
-exact queries with their counters (fcl collide and distance, manifold3d intersection volume,
-winding-number containment).
+(world bounding spheres and boxes of every body at every pose, compiled loops; the per-pose
+layer and ring bounds of :func:`refiner`) and the exact queries with their counters (fcl
+collide and distance, the bracket, manifold3d intersection volume or the separating plane that
+makes it 0, winding-number containment).
 
 Part of the generic engine: it knows bodies (:class:`~cadgen.validation.bodies.Body`) and
 transforms, never a linkage. It may import numpy, numba, python-fcl and
-:mod:`cadgen.validation.bodies` and :mod:`cadgen.validation.meshes`.
+:mod:`cadgen.validation.bodies`, :mod:`cadgen.validation.meshes` and
+:mod:`cadgen.validation.axial`.
 """
 from __future__ import annotations
 
@@ -18,11 +19,11 @@ import fcl
 import numpy as np
 from numba import njit
 
+from .axial import inner_radius
 from .bodies import Body
 from .meshes import rigid_inverse
 
-__all__ = ["Placed", "place", "lower_bounds", "Queries", "plane_apart", "axis_of_rotation", "axial_bound", "inner_radius",
-           "refiner"]
+__all__ = ["Placed", "place", "lower_bounds", "Queries", "plane_apart", "refiner"]
 
 
 @dataclass(frozen=True)
@@ -353,101 +354,6 @@ def plane_apart(hull_a: np.ndarray, hull_b: np.ndarray, M: np.ndarray) -> bool:
     return bool(((wa.min(axis=0) >= hull_b.max(axis=0)) | (wa.max(axis=0) <= hull_b.min(axis=0))).any())
 
 
-def axis_of_rotation(M: np.ndarray, tol: float = 1e-7) -> np.ndarray | None:
-    """The point (x, y) of a's frame whose z axis b turns about, when the relative poses ``M``
-    (n, 4, 4; b in a's frame) are one pose turned about that axis: ``M_i = Rz_p(phi_i) M_0``;
-    None otherwise (or when b does not turn)."""
-    N = M @ rigid_inverse(M[0])
-    if np.abs(N[:, 2, :3] - [0.0, 0.0, 1.0]).max() > tol or np.abs(N[:, :2, 2]).max() > tol \
-            or np.abs(N[:, 2, 3]).max() > tol:
-        return None
-    c, s = N[:, 0, 0], N[:, 1, 0]
-    turn = np.hypot(1 - c, s) > 1e-3
-    if not turn.any():
-        return None
-    # (I - R) p = t for every pose that turns: least squares, then every pose checked
-    A = np.zeros((2 * int(turn.sum()), 2))
-    A[0::2, 0], A[0::2, 1] = 1 - c[turn], s[turn]
-    A[1::2, 0], A[1::2, 1] = -s[turn], 1 - c[turn]
-    rhs = N[turn, :2, 3].reshape(-1)
-    p = np.linalg.lstsq(A, rhs, rcond=None)[0]
-    pred = np.stack([(1 - c) * p[0] + s * p[1], -s * p[0] + (1 - c) * p[1]], -1)
-    if np.abs(pred - N[:, :2, 3]).max() > tol * max(1.0, float(np.abs(p).max())):
-        return None
-    return p
-
-
-@njit(cache=True)
-def _axial_min(verts, faces, R, t, px, py, r, z0, z1):
-    """min over the triangles (``faces`` into ``verts``, placed by R, t) of
-    sqrt(max(rho - r, 0)^2 + zgap^2): rho the triangle's least distance from the z axis through
-    (px, py) (0 when its xy projection holds the axis), zgap its z gap to [z0, z1]."""
-    n = verts.shape[0]
-    w = np.empty((n, 3))
-    for i in range(n):
-        for k in range(3):
-            w[i, k] = R[k, 0] * verts[i, 0] + R[k, 1] * verts[i, 1] + R[k, 2] * verts[i, 2] + t[k]
-    best = np.inf
-    for f in range(faces.shape[0]):
-        i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
-        zlo = min(w[i0, 2], w[i1, 2], w[i2, 2])
-        zhi = max(w[i0, 2], w[i1, 2], w[i2, 2])
-        dz = max(zlo - z1, z0 - zhi, 0.0)
-        if dz >= best:
-            continue
-        ax, ay = w[i0, 0] - px, w[i0, 1] - py
-        bx, by = w[i1, 0] - px, w[i1, 1] - py
-        cx, cy = w[i2, 0] - px, w[i2, 1] - py
-        s1 = ax * by - ay * bx
-        s2 = bx * cy - by * cx
-        s3 = cx * ay - cy * ax
-        if (s1 >= 0 and s2 >= 0 and s3 >= 0) or (s1 <= 0 and s2 <= 0 and s3 <= 0):
-            rho = 0.0
-        else:
-            rho = np.inf
-            for (ux, uy, vx, vy) in ((ax, ay, bx, by), (bx, by, cx, cy), (cx, cy, ax, ay)):
-                ex, ey = vx - ux, vy - uy
-                den = max(ex * ex + ey * ey, 1e-300)
-                sp = min(max(-(ux * ex + uy * ey) / den, 0.0), 1.0)
-                qx, qy = ux + sp * ex, uy + sp * ey
-                rho = min(rho, np.sqrt(qx * qx + qy * qy))
-        dr = max(rho - r, 0.0)
-        d = np.sqrt(dr * dr + dz * dz)
-        if d < best:
-            best = d
-    return best
-
-
-def inner_radius(body: Body, z0: float, z1: float) -> float:
-    """The least distance (mm, a bound per triangle) of the body's triangles from the segment
-    z0..z1 of its z axis through its bounding-sphere centre: nothing of the body is nearer to
-    that segment (a ring's inner radius over that height; 0 or less for a body across its axis)."""
-    p = body.sphere_centre[:2]
-    faces = np.ascontiguousarray(np.asarray(body.mesh.faces), dtype=np.int64)
-    return float(_axial_min(body.vertices, faces, np.eye(3), np.zeros(3), float(p[0]), float(p[1]),
-                            0.0, z0, z1))
-
-
-def axial_bound(A: Body, B: Body, M0: np.ndarray, p: np.ndarray) -> float:
-    """A lower bound (mm) of the distance of A's and B's meshes (B placed in A's frame by ``M0``)
-    that holds in every rotation of B about A's z axis through ``p``: one body lies in the
-    cylinder {radius <= r, z in [z0, z1]} about that axis (its hull's largest radius and z
-    extent), every triangle of the other at radius >= rho_k (its projection's least distance
-    from the axis) and z in its own range; the two sets are at least
-    sqrt(max(rho_k - r, 0)^2 + zgap_k^2) apart. The larger of the two ways round."""
-    I, z = np.eye(3), np.zeros(3)
-    R, t = np.ascontiguousarray(M0[:3, :3]), np.ascontiguousarray(M0[:3, 3])
-
-    def one(inner: np.ndarray, outer: Body, Ro: np.ndarray, to: np.ndarray) -> float:
-        # the inner body's largest radius and z extent: over its vertices (as over its hull)
-        r = float(np.hypot(inner[:, 0] - p[0], inner[:, 1] - p[1]).max())
-        z0, z1 = float(inner[:, 2].min()), float(inner[:, 2].max())
-        faces = np.ascontiguousarray(np.asarray(outer.mesh.faces), dtype=np.int64)
-        return float(_axial_min(outer.vertices, faces, Ro, to, float(p[0]), float(p[1]), r, z0, z1))
-    vb = B.vertices @ R.T + t
-    return max(one(vb, A, I, z), one(A.vertices, B, R, t))
-
-
 @njit(cache=True)
 def _xy_gaps(pa, pb, Ra, ta, Rb, tb):
     """Per pose k: the separation of the convex polygons ``pa``, ``pb`` (m, 2) placed by the 2x2
@@ -523,8 +429,9 @@ def refiner(A: Body, B: Body, TA: np.ndarray, TB: np.ndarray, M_all: np.ndarray,
     * Rings: b's points lie within ``rho_max = |c - p| + r`` of a's z axis through a's
       bounding-sphere centre p (c b's sphere centre in a's frame, r its xy radius, or its 3-D
       one when b's z axis is not a's), and every triangle of a is at least ``R`` from that axis
-      over b's height (:func:`_axial_min`, per triangle), so the distance is at least
-      ``R - rho_max`` (a spacer orbiting inside a ring gear); and the same the other way round.
+      over b's height (:func:`~cadgen.validation.axial.inner_radius`, per triangle), so the
+      distance is at least ``R - rho_max`` (a spacer orbiting inside a ring gear); and the same
+      the other way round.
       ``R`` is kept in ``cache`` per mesh and height window.
 
     Only a distance bound: it says nothing of one body inside the other, so the engine uses it

@@ -18,7 +18,8 @@ import trimesh
 from cadgen.design.schema import load_design
 from cadgen.validation import Body, assemble, assembly_transforms, poses_of, run_motion
 from cadgen.validation.assembly import is_revolved, unrevolved_slabs
-from cadgen.validation.queries import Queries, axial_bound, axis_of_rotation, plane_apart
+from cadgen.validation.axial import axial_bound, axis_of_rotation
+from cadgen.validation.queries import Queries, plane_apart
 
 from conftest import ROOT
 
