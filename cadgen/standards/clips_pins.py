@@ -12,7 +12,9 @@ from the standards:
   table's least value) and the least land n beyond the groove, and the groove's axial load
   capacity F_N (kN) at the range's least shaft; sizes 1.9..15 (our pins of 3..16 mm). Rows
   1.9..10 were cross-checked against a manufacturer's reproduction of the table (Beneri's DIN
-  6799 data sheet); 12 and 15 (F_N left out: not cross-checked) are from the standard alone;
+  6799 data sheet), and row 12's d3, s and a (23.4, 1.3, 10.45) against the same sheet (the
+  part of it at hand ends there); the rest of row 12 and row 15 (F_N left out for both: not
+  cross-checked) are from the standard alone;
 - ISO 2338:1997 (parallel pins of unhardened steel and austenitic stainless steel), table 1:
   nominal diameter d (tolerance m6 for type A), end chamfer c (approximately) and the range of
   commercial lengths l; ISO 2338's steel is 125..245 HV30 (ISO 2338 clause 4), the least
