@@ -18,7 +18,12 @@ What bd_warehouse lacks is tabulated here by hand, with its source:
 - ISO 10511:2012 (prevailing torque type hexagon thin nuts with non-metallic insert), table 1:
   width across flats s, least width across corners e_min, greatest overall height h_max and
   least height of the metal (wrenching) part m_min, sizes M5..M12 (the threads of the ISO 7379
-  shoulder screws of 6.5..16 mm shoulders), see :data:`LOCKNUT_ISO10511`.
+  shoulder screws of 6.5..16 mm shoulders), see :data:`LOCKNUT_ISO10511`; s, h_max and m_min
+  cross-checked on 2026-12-23 against a published reproduction of DIN EN ISO 10511:2013
+  (fasten.it's table, as an open CAD library carries it), e_min being ISO 4032's for those s;
+- ISO 5753-1 table 1 (radial internal clearance of deep groove ball bearings, group N), bores
+  up to 30 mm, see :data:`RADIAL_CLEARANCE_CN`; checked on 2026-12-23 against two bearing
+  makers' reproductions of the table (the same figures).
 
 Every lookup raises :class:`cadgen.errors.ParameterError` naming the parameter and listing the
 nearest valid values. Imports the standard library and the ground floor only.
