@@ -54,6 +54,8 @@ class Body:
     #: vertices than the 3-D hull
     hull_xy: np.ndarray = field(init=False, repr=False, compare=False)
     z_range: tuple[float, float] = field(init=False, repr=False, compare=False)
+    #: the xy hull at both ends of the z extent (2k, 3): the same AABBs from the 3-D loop
+    prism_hull: np.ndarray = field(init=False, repr=False, compare=False)
     radius_xy: float = field(init=False, repr=False, compare=False)
     #: triangle corners (F, 3, 3), body frame, for winding-number containment tests
     triangles: np.ndarray = field(init=False, repr=False, compare=False)
@@ -92,6 +94,9 @@ class Body:
             hull_xy = verts[:, :2]
         object.__setattr__(self, "hull_xy", np.ascontiguousarray(hull_xy, dtype=np.float64))
         object.__setattr__(self, "z_range", (zlo, zhi))
+        k = len(hull_xy)
+        object.__setattr__(self, "prism_hull", np.ascontiguousarray(
+            np.c_[np.r_[hull_xy, hull_xy], np.r_[np.full(k, zlo), np.full(k, zhi)]], dtype=np.float64))
         # radius about the vertical axis through the sphere (box) centre holding the mesh
         object.__setattr__(self, "radius_xy",
                            float(np.sqrt(((hull_xy - centre[:2]) ** 2).sum(axis=1).max()) * (1 + 1e-12)))

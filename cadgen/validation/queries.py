@@ -45,10 +45,9 @@ def place(body: Body, T: np.ndarray) -> Placed:
     R, t = T[:, :3, :3], T[:, :3, 3]
     centre = R @ body.sphere_centre + t
     if np.abs(R[:, 2, 2] - 1.0).max() == 0.0 and not np.any(R[:, 2, :2]) and not np.any(R[:, :2, 2]):
-        # rotations about z: x and y from the xy hull, z from the z extent (the same box; the
-        # xy hull is small, so every pose directly)
-        lo, hi = _world_aabb_xy(np.ascontiguousarray(R), np.ascontiguousarray(t), body.hull_xy,
-                                float(body.z_range[0]), float(body.z_range[1]))
+        # rotations about z: x and y from the xy hull, z from the z extent (the same box from
+        # the xy hull at both ends of it, far fewer points than the 3-D hull; every pose directly)
+        lo, hi = _world_aabb(np.ascontiguousarray(R), np.ascontiguousarray(t), body.prism_hull)
         return Placed(centre, lo, hi, axis_xy=centre[:, :2], rxy=body.radius_xy)
     # poses with the same transform (a part at rest, a co-rotated pin) share one box
     uniq, inv = np.unique(T[:, :3, :].reshape(len(T), 12), axis=0, return_inverse=True)
@@ -57,31 +56,6 @@ def place(body: Body, T: np.ndarray) -> Placed:
     lo, hi = _world_aabb(Ru, tu, np.ascontiguousarray(body.hull))
     inv = inv.ravel()
     return Placed(centre, lo[inv], hi[inv])
-
-
-@njit(cache=True)
-def _world_aabb_xy(R, t, hxy, z0, z1):
-    """World AABBs (n, 3) under rotations about z: the xy hull's support along x and y, the z
-    extent shifted."""
-    n, k = R.shape[0], hxy.shape[0]
-    lo = np.empty((n, 3))
-    hi = np.empty((n, 3))
-    for i in range(n):
-        for ax in range(2):
-            r0, r1 = R[i, ax, 0], R[i, ax, 1]
-            mn = np.inf
-            mx = -np.inf
-            for j in range(k):
-                v = r0 * hxy[j, 0] + r1 * hxy[j, 1]
-                if v < mn:
-                    mn = v
-                if v > mx:
-                    mx = v
-            lo[i, ax] = mn + t[i, ax]
-            hi[i, ax] = mx + t[i, ax]
-        lo[i, 2] = z0 + t[i, 2]
-        hi[i, 2] = z1 + t[i, 2]
-    return lo, hi
 
 
 @njit(cache=True)

@@ -131,6 +131,7 @@ def test_lower_bounds_are_the_boxes_of_the_placed_vertices_and_below_fcl(turn_ab
     and nesting equal those of the world AABBs of the transformed vertices, the z gap their
     z separation, the sphere gap the centres' distance less the radii; every bound at most
     fcl's mesh distance (at most 0 where the meshes touch)."""
+    from _meshdist import mesh_distance   # (this module also runs alone in a subprocess)
     from cadgen.validation.queries import lower_bounds, place
     rng = np.random.default_rng(11)
     bodies = _bodies()
@@ -164,13 +165,9 @@ def test_lower_bounds_are_the_boxes_of_the_placed_vertices_and_below_fcl(turn_ab
             assert lb["sphere"][i] == pytest.approx(np.linalg.norm(ca - cb) - A.sphere_radius - B.sphere_radius, abs=1e-9)
             assert lb["a_in_b"][i] == bool(np.all((wa.min(0) >= wb.min(0) - 1e-9) & (wa.max(0) <= wb.max(0) + 1e-9)))
             assert lb["b_in_a"][i] == bool(np.all((wb.min(0) >= wa.min(0) - 1e-9) & (wb.max(0) <= wa.max(0) + 1e-9)))
-            d = _mesh_distance_placed(A.mesh, Ta[i], B.mesh, Tb[i])
+            d = mesh_distance(A.mesh, B.mesh, np.linalg.inv(Ta[i]) @ Tb[i])
             assert lb["lb"][i] <= d + 1e-9
             assert lb["lb"][i] == pytest.approx(max(lb["sphere"][i], lb["box"][i]), abs=0)
-
-
-def _mesh_distance_placed(ma, Ta, mb, Tb):
-    return _mesh_distance(ma, mb, np.linalg.inv(Ta) @ Tb)
 
 
 def _toothed_ring(r_root=20.0, r_tip=21.5, r_out=30.0, teeth=24, h=6.0) -> trimesh.Trimesh:
@@ -194,6 +191,7 @@ def test_a_fixed_pair_inside_a_ring_is_bracketed_by_the_axial_bound_within_t_of_
     [d - t, d] of fcl's mesh distance d when far (the bracket), equals d when near (fcl); below
     the ring, apart by more than the boxes' z gap, the same without fcl; and a block buried in
     the ring's material is still found inside it (contact)."""
+    from _meshdist import mesh_distance   # (this module also runs alone in a subprocess)
     rng = np.random.default_rng(3)
     ring = Body(name="ring", mesh=_toothed_ring())
     shaft = Body(name="shaft", mesh=trimesh.creation.cylinder(radius=5.0, height=10.0, sections=40))
@@ -213,7 +211,7 @@ def test_a_fixed_pair_inside_a_ring_is_bracketed_by_the_axial_bound_within_t_of_
                            poses_deg=np.arange(n, dtype=float), mesh_tolerance=T_MESH)
         got = rep.pairs[0].distance
         assert np.ptp(got) == 0.0
-        ref = _mesh_distance(ring.mesh, shaft.mesh, off)
+        ref = mesh_distance(ring.mesh, shaft.mesh, off)
         assert ref - T_MESH - 1e-9 <= got[0] <= ref + 1e-9, (k, got[0], ref)
         if ref > 0.3 + 3 * T_MESH:
             bracketed += rep.stats["pruned_by_axial_bound"] > 0
@@ -237,7 +235,7 @@ def test_a_fixed_pair_inside_a_ring_is_bracketed_by_the_axial_bound_within_t_of_
         rep = check_motion([ring, shaft], {"ring": turn, "shaft": turn @ off},
                            [Pair(a="ring", b="shaft", kind="free", min_clearance=0.3)],
                            poses_deg=np.arange(n, dtype=float), mesh_tolerance=T_MESH)
-        got, ref = rep.pairs[0].distance[0], _mesh_distance(ring.mesh, shaft.mesh, off)
+        got, ref = rep.pairs[0].distance[0], mesh_distance(ring.mesh, shaft.mesh, off)
         assert rep.stats["pruned_by_axial_bound"] == 0            # the boxes alone made it far
         assert ref - T_MESH - 1e-9 <= got <= ref + 1e-9, (k, got, ref)
         assert rep.stats["n_distance"] == 0 and rep.stats["n_distance_bracketed"] == 1, (k, r, off[2, 3], got, ref)
@@ -248,17 +246,6 @@ def test_a_fixed_pair_inside_a_ring_is_bracketed_by_the_axial_bound_within_t_of_
                        poses_deg=np.arange(n, dtype=float), mesh_tolerance=T_MESH)
     assert rep.pairs[0].contact.all() and rep.stats["pruned_by_axial_bound"] == 0
     assert not rep.pairs[0].passed
-
-
-def _mesh_distance(ma, mb, M):
-    objs = []
-    for m, T in ((ma, np.eye(4)), (mb, M)):
-        bvh = fcl.BVHModel()
-        bvh.beginModel(len(m.vertices), len(m.faces))
-        bvh.addSubModel(np.asarray(m.vertices, float), np.asarray(m.faces, np.int64))
-        bvh.endModel()
-        objs.append(fcl.CollisionObject(bvh, fcl_transform(T)))
-    return max(float(fcl.distance(*objs, fcl.DistanceRequest(), fcl.DistanceResult())), 0.0)
 
 
 def _turning_assembly(n=120):

@@ -21,6 +21,7 @@ from cadgen.validation.assembly import is_revolved, unrevolved_slabs
 from cadgen.validation.axial import axial_bound, axis_of_rotation
 from cadgen.validation.queries import Queries, plane_apart
 
+from _meshdist import mesh_distance
 from conftest import ROOT
 
 
@@ -31,17 +32,6 @@ def _turn(p, phi):
     P, Pi = np.eye(4), np.eye(4)
     P[:2, 3], Pi[:2, 3] = p, -np.asarray(p)
     return P @ R @ Pi
-
-
-def _fcl_distance(ma, mb, Mb):
-    objs = []
-    for m, T in ((ma, np.eye(4)), (mb, Mb)):
-        bvh = fcl.BVHModel()
-        bvh.beginModel(len(m.vertices), len(m.faces))
-        bvh.addSubModel(np.asarray(m.vertices, float), np.asarray(m.faces, np.int64))
-        bvh.endModel()
-        objs.append(fcl.CollisionObject(bvh, fcl.Transform(T[:3, :3], T[:3, 3])))
-    return max(fcl.distance(*objs, fcl.DistanceRequest(), fcl.DistanceResult()), 0.0)
 
 
 @pytest.mark.parametrize("inner_at, z_shift", [((9.0, 0.0), 0.0), ((5.0, 4.0), 3.5), ((0.0, 0.0), 6.0)])
@@ -56,7 +46,7 @@ def test_axial_bound_is_below_the_distance_in_every_rotation(inner_at, z_shift):
     M = np.stack([_turn(p, f) for f in phis])
     assert axis_of_rotation(M) == pytest.approx(p, abs=1e-9)
     bound = axial_bound(A, B, M[0], p)
-    truth = [_fcl_distance(ring, block, Mi) for Mi in M]
+    truth = [mesh_distance(ring, block, Mi) for Mi in M]
     assert bound <= min(truth) + 1e-9
     # and it is a useful bound: the block's far corner against the ring's inner polygon
     r_out = float(np.hypot(*(block.vertices[:, :2] - p).T).max())
@@ -148,7 +138,7 @@ def test_keyed_shaft_and_its_ring_measured_once_equal_fcl_as_they_move(tmp_path_
     u = rep.distance_uncertainty
     for i in range(len(th)):
         Mi = np.linalg.inv(T[ring][i]) @ T[shaft][i]
-        truth = _fcl_distance(asm.meshes[ring], asm.meshes[shaft], Mi)
+        truth = mesh_distance(asm.meshes[ring], asm.meshes[shaft], Mi)
         assert pr.distance[i] == pytest.approx(truth, abs=u)
     monkeypatch.setattr(keyed.SlabGuard, "gap", lambda *a, **k: -math.inf)
     monkeypatch.setattr("cadgen.validation.motion.slab_gap", lambda *a, **k: -math.inf)
