@@ -2,8 +2,9 @@
 
 The engine is this module and its helpers :mod:`~cadgen.validation.meshes` (conversions,
 watertight), :mod:`~cadgen.validation.bodies` (Body, Pair), :mod:`~cadgen.validation.queries`
-(lower bounds, exact queries), :mod:`~cadgen.validation.reports` (Check, PairReport,
-MotionReport, the verdict rules) and :mod:`~cadgen.validation.backlash`. They may import
+(lower bounds, exact queries), :mod:`~cadgen.validation.axial` (the axial bound),
+:mod:`~cadgen.validation.reports` (Check, PairReport, MotionReport, the verdict rules) and
+:mod:`~cadgen.validation.backlash`. They may import
 numpy, numba, trimesh, manifold3d, python-fcl and each other, never kinematics, design,
 hardware, export or a CAD kernel (an import-linter contract).
 
@@ -66,13 +67,13 @@ from dataclasses import replace
 import numpy as np
 from numba import njit
 
+from .axial import pair_bound, raise_fixed, raise_turning
 from .bodies import Body, Pair
 from .continuity import NEAR_GAP, Motion, bounds_from, certify_pair, fine_params, group_bounds, RigidGroups
 from .least import LEAST_REL, beside, distinct, measure_least
 from .least import least_free as least_free_per_pose
 from .meshes import fcl_transform, rigid_inverse
 from .parallel import jobs, run_shares, split
-from .axial import pair_bound, raise_fixed, raise_turning
 from .queries import Queries, lower_bounds, place, refiner
 from .reports import Check, MotionReport, PairReport, pair_report
 
