@@ -3,7 +3,7 @@ until it touches another (:func:`rotational_backlash`, a gear mesh's rotational 
 its arc on a pitch circle (:func:`circumferential_backlash`).
 
 Part of the generic engine: it knows bodies and transforms (mm, rad), never a linkage or a
-gear table. It may import numpy, numba, python-fcl and the engine modules
+gear table. It may import numpy, python-fcl and the engine modules
 :mod:`~cadgen.validation.bodies`, :mod:`~cadgen.validation.meshes` and
 :mod:`~cadgen.validation.reports`.
 """
@@ -15,7 +15,6 @@ from typing import Iterator
 
 import fcl
 import numpy as np
-from numba import njit
 
 from .bodies import Body
 from .meshes import bvh_of, fcl_transform
@@ -74,33 +73,20 @@ def _in_frame(T: np.ndarray, point: np.ndarray, axis: np.ndarray) -> tuple[np.nd
     return Rt @ (point - T[:3, 3]), Rt @ axis
 
 
-@njit(cache=True)
-def _within(tri, points, axes, radius):
-    """Per triangle: some vertex within ``radius`` plus the triangle's longest edge of one of
-    the axis lines (``points``, unit ``axes``, (m, 3) each)."""
-    n, m = tri.shape[0], points.shape[0]
-    keep = np.zeros(n, np.bool_)
-    for i in range(n):
-        edge = 0.0
-        for v in range(3):
-            w = (v + 2) % 3
-            dx = tri[i, v, 0] - tri[i, w, 0]
-            dy = tri[i, v, 1] - tri[i, w, 1]
-            dz = tri[i, v, 2] - tri[i, w, 2]
-            edge = max(edge, np.sqrt(dx * dx + dy * dy + dz * dz))
-        for j in range(m):
-            if keep[i]:
-                break
-            for v in range(3):
-                tx = tri[i, v, 0] - points[j, 0]
-                ty = tri[i, v, 1] - points[j, 1]
-                tz = tri[i, v, 2] - points[j, 2]
-                a = tx * axes[j, 0] + ty * axes[j, 1] + tz * axes[j, 2]
-                rx, ry, rz = tx - a * axes[j, 0], ty - a * axes[j, 1], tz - a * axes[j, 2]
-                if np.sqrt(rx * rx + ry * ry + rz * rz) - edge <= radius:
-                    keep[i] = True
-                    break
-    return keep
+def within(body: Body, points: np.ndarray, axes: np.ndarray, radius: float) -> np.ndarray:
+    """Per triangle of ``body``: whether some vertex lies within ``radius`` plus the triangle's
+    longest edge of one of the axis lines (``points``, unit ``axes``, (m, 3) each, body frame).
+    Each vertex's least distance from the lines is taken once (numpy, no compiled code to load
+    for a call made once per check)."""
+    V = np.asarray(body.mesh.vertices, dtype=np.float64)
+    F = np.asarray(body.mesh.faces)
+    tri = V[F]
+    edge = np.linalg.norm(tri - np.roll(tri, 1, axis=1), axis=2).max(axis=1)
+    near = np.full(len(V), np.inf)
+    for p, k in zip(points, axes):
+        t = V - p
+        near = np.minimum(near, np.linalg.norm(t - np.outer(t @ k, k), axis=1))
+    return near[F].min(axis=1) - edge <= radius
 
 
 @dataclass(frozen=True)
@@ -124,8 +110,7 @@ class Reach:
         """``T`` (m, 4, 4) places the body, ``points`` (m, 3) and the unit ``axis`` (3,) are in
         world coordinates: one axis per placement."""
         pb, kb = map(np.array, zip(*(_in_frame(Ti, pi, axis) for Ti, pi in zip(T, points))))
-        keep = _within(np.ascontiguousarray(body.triangles), np.ascontiguousarray(pb, dtype=np.float64),
-                       np.ascontiguousarray(kb, dtype=np.float64), float(radius))
+        keep = within(body, pb, kb, float(radius))
         bvh = None
         if keep.sum() <= 0.8 * len(keep):
             faces = np.asarray(body.mesh.faces)[keep]

@@ -191,7 +191,8 @@ def group_bounds(fine: dict, a: str, b: str, body_b: Body) -> np.ndarray | None:
         rates = fine["rates"][(la, lb)] = relative_rates(fine["T"][la], fine["T"][lb], fine["h"])
     rxy, r3 = _radius_xy(body_b)
     p = Cb[:3, :3] @ body_b.sphere_centre + Cb[:3, 3]
-    dR, dt, om, rzz = rates
+    c = np.ascontiguousarray                  # one compiled specialization
+    dR, dt, om, rzz = (c(x, dtype=np.float64) for x in rates)
     # speeds() and _displacement() in one compiled pass (about 0.4 ms of numpy calls a pair)
     return _speeds_displacement(dR, dt, om, rzz, np.ascontiguousarray(p, dtype=np.float64), rxy, r3,
                                 np.ascontiguousarray(Ca[:3, :3], dtype=np.float64), float(sa * sb),

@@ -65,7 +65,6 @@ from typing import Mapping, Sequence
 from dataclasses import replace
 
 import numpy as np
-from numba import njit
 
 from .axial import pair_bound, raise_fixed, raise_turning
 from .bodies import Body, Pair
@@ -123,12 +122,26 @@ def _validate(
         if not np.all(np.isfinite(T)):
             bad = np.flatnonzero(~np.isfinite(T).all(axis=(1, 2)))
             raise ValueError(f"transforms[{name!r}] is not finite at pose indices {bad[:10].tolist()}")
-        bad = np.flatnonzero(_not_rigid(np.ascontiguousarray(T), _RIGID_TOL))
-        if len(bad):
-            raise ValueError(
-                f"transforms[{name!r}] is not a rigid transform at pose indices {bad[:10].tolist()}"
-            )
         Ts[name] = T
+    if Ts:
+        # rigid: R^T R = I and det R = 1 to _RIGID_TOL, last row (0, 0, 0, 1); all bodies at once
+        # (one array pass, not a dozen small calls per body)
+        names = list(Ts)
+        A = np.stack([Ts[k] for k in names])                      # (bodies, n, 4, 4)
+        R = A[..., :3, :3]
+        orth = np.zeros(R.shape[:-2])
+        for a in range(3):                          # |R^T R - I| entry by entry (no einsum)
+            for b in range(a, 3):
+                g = R[..., 0, a] * R[..., 0, b] + R[..., 1, a] * R[..., 1, b] + R[..., 2, a] * R[..., 2, b]
+                orth = np.maximum(orth, np.abs(g - (1.0 if a == b else 0.0)))
+        det = (R[..., 0, 0] * (R[..., 1, 1] * R[..., 2, 2] - R[..., 1, 2] * R[..., 2, 1])
+               - R[..., 0, 1] * (R[..., 1, 0] * R[..., 2, 2] - R[..., 1, 2] * R[..., 2, 0])
+               + R[..., 0, 2] * (R[..., 1, 0] * R[..., 2, 1] - R[..., 1, 1] * R[..., 2, 0]))
+        last = np.abs(A[..., 3, :] - np.array([0.0, 0.0, 0.0, 1.0])).max(axis=-1)
+        bad = (orth > _RIGID_TOL) | (np.abs(det - 1) > _RIGID_TOL) | (last > 0)
+        for j in np.flatnonzero(bad.any(axis=1)):
+            raise ValueError(f"transforms[{names[j]!r}] is not a rigid transform at pose indices "
+                             f"{np.flatnonzero(bad[j])[:10].tolist()}")
     seen = set()
     for p in pairs:
         key = frozenset((p.a, p.b))
@@ -136,26 +149,6 @@ def _validate(
             raise ValueError(f"pair ({p.a}, {p.b}) is listed twice")
         seen.add(key)
     return by_name, Ts, poses
-
-
-@njit(cache=True)
-def _not_rigid(T, tol):
-    """Per pose: R^T R - I or det R - 1 beyond ``tol`` in some entry, or a last row that is not
-    (0, 0, 0, 1) (one compiled pass; the engine validates every body's transforms)."""
-    n = T.shape[0]
-    out = np.zeros(n, np.bool_)
-    for i in range(n):
-        worst = 0.0
-        for a in range(3):
-            for b in range(3):
-                g = T[i, 0, a] * T[i, 0, b] + T[i, 1, a] * T[i, 1, b] + T[i, 2, a] * T[i, 2, b]
-                worst = max(worst, abs(g - (1.0 if a == b else 0.0)))
-        det = (T[i, 0, 0] * (T[i, 1, 1] * T[i, 2, 2] - T[i, 1, 2] * T[i, 2, 1])
-               - T[i, 0, 1] * (T[i, 1, 0] * T[i, 2, 2] - T[i, 1, 2] * T[i, 2, 0])
-               + T[i, 0, 2] * (T[i, 1, 0] * T[i, 2, 1] - T[i, 1, 1] * T[i, 2, 0]))
-        last = T[i, 3, 0] != 0.0 or T[i, 3, 1] != 0.0 or T[i, 3, 2] != 0.0 or T[i, 3, 3] != 1.0
-        out[i] = worst > tol or abs(det - 1.0) > tol or last
-    return out
 
 
 # --------------------------------------------------------------------------------------------

@@ -86,10 +86,14 @@ def lower_bounds(pa: Placed, ra: float, pb: Placed, rb: float) -> dict[str, np.n
     compiled loop over the poses (numpy took about 0.4 ms a pair at 360 poses in 15 calls)."""
     cyl = pa.axis_xy is not None and pb.axis_xy is not None
     n = len(pa.centre)
-    axa = pa.axis_xy if cyl else np.zeros((n, 2))
-    axb = pb.axis_xy if cyl else np.zeros((n, 2))
-    sphere, box, z, lb, a_in_b, b_in_a = _bounds(pa.centre, pb.centre, float(ra), float(rb), pa.lo, pa.hi,
-                                                 pb.lo, pb.hi, axa, axb, float(pa.rxy), float(pb.rxy), cyl)
+    # C-contiguous float arrays throughout: one compiled specialization, one compile on a
+    # fresh numba cache
+    c = np.ascontiguousarray
+    axa = c(pa.axis_xy) if cyl else np.zeros((n, 2))
+    axb = c(pb.axis_xy) if cyl else np.zeros((n, 2))
+    sphere, box, z, lb, a_in_b, b_in_a = _bounds(c(pa.centre), c(pb.centre), float(ra), float(rb), c(pa.lo),
+                                                 c(pa.hi), c(pb.lo), c(pb.hi), axa, axb, float(pa.rxy),
+                                                 float(pb.rxy), bool(cyl))
     return {"sphere": sphere, "box": box, "z": z, "lb": lb, "a_in_b": a_in_b, "b_in_a": b_in_a}
 
 

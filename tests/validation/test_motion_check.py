@@ -454,10 +454,10 @@ def test_rotational_backlash_on_the_cropped_gear_equals_the_whole_mesh():
     # hub's frame: the distance of p from the triangle's plan, shapely): every triangle within
     # 8 mm is kept, every one left out is farther
     from shapely.geometry import Point, Polygon
-    from cadgen.validation.backlash import _within
+    from cadgen.validation.backlash import within
     pl = np.linalg.inv(T)[:3, :3] @ p + np.linalg.inv(T)[:3, 3]
     tri = hub.triangles
-    keep = _within(np.ascontiguousarray(tri), pl[None], z[None], 8.0)
+    keep = within(hub, pl[None], z[None], 8.0)
     far = np.array([Polygon(t[:, :2]).buffer(0).distance(Point(pl[:2])) if Polygon(t[:, :2]).area > 0
                     else min(Point(v[:2]).distance(Point(pl[:2])) for v in t) for t in tri])
     assert keep[far <= 8.0].all() and (far[~keep] > 8.0).all()
