@@ -270,10 +270,14 @@ def _one_pair(pair, by_name, placed, inv, Ts, poses, u, vol_zero, distance_margi
     # together, a pin co-rotated in its bore) is one geometry: measured once, the same answer
     # at every pose
     static = n > 0 and bool((keys == keys[0]).all())
+    # a fixed pair's axial bound: at once where its boxes come within the horizon, else asked
+    # for by the bracket only if it fails with the boxes' bound (``more`` below)
+    ask_axial = static
     if not static:
         raise_turning(A, B, M_all, lb, q, pruned)
     elif n and float(lb["lb"].min()) <= horizon:
         raise_fixed(A, B, M_all[0], lb, q, pruned)
+        ask_axial = False
     volume = np.zeros(n)
     distance = lb["lb"].copy()
     exact = np.zeros(n, dtype=bool)
@@ -311,7 +315,7 @@ def _one_pair(pair, by_name, placed, inv, Ts, poses, u, vol_zero, distance_margi
             # a joint's distance is its reported radial clearance: fcl's, never the bracket's
             far = bool(lb["lb"][i] > horizon) and pair.kind != "joint"
             d = q.distance(oa, ob, far=far, lower=float(lb["lb"][i]) if far else 0.0,
-                           more=(lambda: pair_bound(A, B, M)) if static else None)
+                           more=(lambda: pair_bound(A, B, M)) if ask_axial else None)
             hit = d <= 0.0
         if maybe[i] and not hit and lb["b_in_a"][i]:
             hit = q.inside(A, B, M)
