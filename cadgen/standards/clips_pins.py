@@ -29,7 +29,9 @@ from the standards:
   (the curve fits of a tube with d_i / D = 0), nominal stresses on the gross section: bending
   K_tg = 3 - 6.25 x + 41 x^2 - 45 x^3, torsion (the largest normal stress over the nominal
   shear 16 T / (pi D^3)) K_tg = 4 - 6.055 x + 32.764 x^2 - 38.33 x^3, x = d / D <= 0.4;
-  the same charts as Shigley's table A-15-10 / A-15-11 (there on the net section).
+  the same charts as Shigley's table A-15-10 / A-15-11 (there on the net section). Both fits
+  checked on 2026-12-23 against a published reproduction of Pilkey's tube fits (bending and
+  torsion of a tube with a transverse hole): at d_i / D = 0 the same coefficients.
 
 Every lookup raises :class:`cadgen.errors.ParameterError` naming the parameter and listing the
 nearest valid values. Imports the standard library and the ground floor only.
