@@ -80,7 +80,7 @@ def within(body: Body, points: np.ndarray, axes: np.ndarray, radius: float) -> n
     for a call made once per check)."""
     V = np.asarray(body.mesh.vertices, dtype=np.float64)
     F = np.asarray(body.mesh.faces)
-    tri = V[F]
+    tri = body.triangles
     edge = np.linalg.norm(tri - np.roll(tri, 1, axis=1), axis=2).max(axis=1)
     near = np.full(len(V), np.inf)
     for p, k in zip(points, axes):
