@@ -97,13 +97,15 @@ class Reach:
     ``radius`` from every axis (each of its points is within its longest edge of a vertex); the
     kept ones carry the body's own vertices in their own order, so a query against a body
     within r of one of the axes that finds a contact, or a distance below ``radius - r``, gets
-    the very answer of the whole mesh."""
+    the very answer of the whole mesh. ``faces``: the kept triangles' rows of the body's faces
+    (None with ``bvh``)."""
 
     name: str
     points: np.ndarray
     axes: np.ndarray
     radius: float
     bvh: object
+    faces: np.ndarray | None = None
 
     @classmethod
     def of(cls, body: Body, T: np.ndarray, points: np.ndarray, axis: np.ndarray, radius: float) -> "Reach":
@@ -111,12 +113,12 @@ class Reach:
         world coordinates: one axis per placement."""
         pb, kb = map(np.array, zip(*(_in_frame(Ti, pi, axis) for Ti, pi in zip(T, points))))
         keep = within(body, pb, kb, float(radius))
-        bvh = None
+        bvh = faces = None
         if keep.sum() <= 0.8 * len(keep):
             faces = np.asarray(body.mesh.faces)[keep]
             used, local = np.unique(faces, return_inverse=True)
             bvh = bvh_of(np.asarray(body.mesh.vertices)[used], local.reshape(faces.shape))
-        return cls(body.name, pb, kb, float(radius), bvh)
+        return cls(body.name, pb, kb, float(radius), bvh, faces)
 
     def covers(self, body: Body, T: np.ndarray, point: np.ndarray, axis: np.ndarray, radius: float) -> bool:
         """Whether it holds every triangle of ``body`` within ``radius`` of that axis (world)."""

@@ -2,7 +2,8 @@
 structures built once from it) and :class:`Pair` (two bodies to check, with thresholds).
 
 Part of the generic engine: it knows meshes (mm, the body's own frame), never a linkage. It may
-import numpy, trimesh, manifold3d, python-fcl and :mod:`cadgen.validation.meshes`.
+import numpy, trimesh, manifold3d, python-fcl, :mod:`cadgen.validation.meshes` and
+:mod:`cadgen.validation.nearest`.
 """
 from __future__ import annotations
 
@@ -16,6 +17,7 @@ import numpy as np
 import trimesh
 
 from .meshes import bvh_model, measurable_manifold
+from .nearest import triangle_spheres
 
 __all__ = ["Body", "Pair", "PairKind", "PAIR_KINDS"]
 
@@ -33,7 +35,8 @@ class Body:
 
     The collision structures are built once and shared by every check: the bounding sphere
     and the xy hull here; the fcl BVH, the manifold3d Manifold (and ``watertight``), the 3-D
-    convex hull and the triangle corners on first use (aliases share them).
+    convex hull, the triangle corners and the triangles' spheres on first use (aliases share
+    them).
     """
 
     name: str
@@ -60,6 +63,9 @@ class Body:
     radius_xy: float = field(init=False, repr=False, compare=False)
     #: triangle corners (F, 3, 3), body frame, for winding-number containment tests
     triangles: np.ndarray = field(init=False, repr=False, compare=False)
+    #: the triangles' corners, centroids and bounding radii, body frame, for the bracket's point
+    #: queries (:func:`cadgen.validation.nearest.nearest_point`: no BVH needed)
+    tri_near: tuple = field(init=False, repr=False, compare=False)
     watertight: bool = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -169,6 +175,7 @@ _LAZY = {
     "manifold": _manifold,
     "watertight": _manifold,
     "triangles": lambda b: {"triangles": np.asarray(b.mesh.vertices, dtype=np.float64)[np.asarray(b.mesh.faces)]},
+    "tri_near": lambda b: {"tri_near": triangle_spheres(b.mesh.vertices, b.mesh.faces)},
 }
 
 

@@ -71,7 +71,7 @@ from .bodies import Body, Pair
 from .continuity import NEAR_GAP, Motion, bounds_from, certify_pair, fine_params, group_bounds, RigidGroups
 from .least import LEAST_REL, beside, distinct, measure_least
 from .least import least_free as least_free_per_pose
-from .meshes import fcl_transform, rigid_inverse
+from .meshes import rigid_inverse
 from .parallel import jobs, run_shares, split
 from .queries import Queries, lower_bounds, place, refiner
 from .reports import Check, MotionReport, PairReport, pair_report
@@ -304,7 +304,7 @@ def _one_pair(pair, by_name, placed, inv, Ts, poses, u, vol_zero, distance_margi
             return
         done[k] = i
         M = M_all[i]
-        ob.setTransform(fcl_transform(M))
+        ob.place(M)
         if maybe[i] and collide_first:
             hit = q.collide(oa, ob)
             d = 0.0 if hit else q.distance(oa, ob)
@@ -417,7 +417,8 @@ def _pair_costs(pairs, Ts, by_name, u: float, margin: float) -> tuple[list[float
     moving pair 0.2 (1 + triangles / 10^4) ms more per pose where the bounding spheres come
     within its query horizon, up to 20 of them; a gear pair 25 times that (measured densely:
     0.5 s on cardan). With them, the meshes each pair uses, and the cost of a mesh's first use
-    in a share (its BVH, about 4 us per triangle)."""
+    in a share (its BVH, about 4 us per triangle: a pair that the brackets settle builds none,
+    but which pairs fcl must measure is not known before, so every pair counts it)."""
     centre = {}
     for name, T in Ts.items():
         centre[name] = T[:, :3, :3] @ by_name[name].sphere_centre + T[:, :3, 3]
@@ -466,7 +467,7 @@ def _between(rep: PairReport, motion: Motion, A: Body, B: Body, pair: Pair, pose
     oa, ob = q.obj(A, 0), q.obj(B, 1)
 
     def measure_T(Ta: np.ndarray, Tb: np.ndarray, far: bool = False) -> float:
-        ob.setTransform(fcl_transform(rigid_inverse(Ta[None])[0] @ Tb))
+        ob.place(rigid_inverse(Ta[None])[0] @ Tb)
         return q.distance(oa, ob, far=far, exact=_exact(pair))
 
     def lower_T(Ta: np.ndarray, Tb: np.ndarray) -> np.ndarray:
@@ -544,8 +545,8 @@ def check_motion_plain(
                     distance[i] = 0.0
                     contact[i] = True
                 else:
-                    oa.setTransform(fcl_transform(Ta))
-                    ob.setTransform(fcl_transform(Tb))
+                    oa.place(Ta)
+                    ob.place(Tb)
                     distance[i] = q.distance(oa, ob)
                     contact[i] = distance[i] == 0.0
         reports.append(pair_report(pair, poses, volume, distance, exact, contact, u, vol_zero))

@@ -28,7 +28,6 @@ import numpy as np
 import trimesh
 
 from .bodies import Body
-from .meshes import fcl_transform
 from .queries import Queries
 
 __all__ = ["slab_gap", "SlabGuard", "PRISM_SIDES"]
@@ -81,7 +80,7 @@ class SlabGuard:
         if inner.any():
             return 0.0
         oa, ob = q.obj(self.body, 0), q.obj(partner, 1)
-        oa.setTransform(fcl_transform(np.eye(4)))
-        ob.setTransform(fcl_transform(M))
+        oa.place(np.eye(4))
+        ob.place(M)
         return q.distance(oa, ob) - t
 

@@ -37,6 +37,7 @@ from .continuity import Motion
 from .engine import check_motion
 from .keyed import SlabGuard, slab_gap
 from .meshes import rigid_inverse
+from .nearest import triangle_spheres
 from .queries import Queries, lower_bounds, place
 
 __all__ = ["run_motion", "backlash_sweep", "fold_gear", "rz", "turned", "z_angle"]
@@ -228,8 +229,10 @@ def _crop_fixed_gear(bodies: dict, ka: str, kb: str, Ta: np.ndarray, Tb: np.ndar
     keys = np.unique(np.round(Tb[:, :3, 3] / 1e-9).astype(np.int64), axis=0, return_index=True)[1]
     reach = Reach.of(bodies[ka], Ta[keys], Tb[keys][:, :3, 3], z, r + CROP_MARGIN)
     if reach.bvh is not None:
+        # the cropped triangles serve fcl (the BVH) and the bracket's point queries alike
         ring = alias_body(bodies[ka], ka)
         object.__setattr__(ring, "bvh", reach.bvh)
+        object.__setattr__(ring, "tri_near", triangle_spheres(ring.mesh.vertices, reach.faces))
         bodies[ka] = ring
 
 

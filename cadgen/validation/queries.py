@@ -6,8 +6,8 @@ makes it 0, winding-number containment).
 
 Part of the generic engine: it knows bodies (:class:`~cadgen.validation.bodies.Body`) and
 transforms, never a linkage. It may import numpy, numba, python-fcl and
-:mod:`cadgen.validation.bodies`, :mod:`cadgen.validation.meshes` and
-:mod:`cadgen.validation.axial`.
+:mod:`cadgen.validation.bodies`, :mod:`cadgen.validation.meshes`,
+:mod:`cadgen.validation.nearest` and :mod:`cadgen.validation.axial`.
 """
 from __future__ import annotations
 
@@ -22,8 +22,9 @@ from numba import njit
 from .axial import inner_radius
 from .bodies import Body
 from .meshes import rigid_inverse
+from .nearest import nearest_point
 
-__all__ = ["Placed", "place", "lower_bounds", "Queries", "plane_apart", "refiner"]
+__all__ = ["Placed", "place", "lower_bounds", "Queries", "Slot", "plane_apart", "refiner"]
 
 
 @dataclass(frozen=True)
@@ -132,39 +133,60 @@ def _bounds(ca, cb, ra, rb, alo, ahi, blo, bhi, axa, axb, rxa, rxb, cyl):
     return sphere, box, zgap, lb, a_in_b, b_in_a
 
 
-_POINT = fcl.CollisionObject(fcl.Sphere(0.0), fcl.Transform())
-_NEAREST = fcl.DistanceRequest(enable_nearest_points=True)
+class Slot:
+    """A body placed for queries (:meth:`Queries.obj`): its rotation ``R`` (3, 3) and
+    translation ``t`` (3,), and the fcl object, made (with the body's BVH) on the first fcl
+    query and placed only when fcl is asked: the bracket reads the placement alone, so a body
+    that only brackets measure builds no BVH."""
+
+    __slots__ = ("body", "R", "t", "_obj", "_stale")
+
+    def __init__(self, body: Body) -> None:
+        self.body = body
+        self.R, self.t = np.eye(3), np.zeros(3)
+        self._obj = None
+        self._stale = True
+
+    def place(self, M: np.ndarray) -> None:
+        """Place the body by the 4x4 rigid transform ``M`` (body frame -> the query's frame)."""
+        M = np.asarray(M, dtype=np.float64)
+        self.R, self.t = np.ascontiguousarray(M[:3, :3]), np.ascontiguousarray(M[:3, 3])
+        self._stale = True
+
+    @property
+    def fcl(self) -> fcl.CollisionObject:
+        """The fcl object of the body's BVH at the current placement."""
+        if self._obj is None:
+            self._obj = fcl.CollisionObject(self.body.bvh, fcl.Transform())
+        if self._stale:
+            self._obj.setTransform(fcl.Transform(self.R, self.t))
+            self._stale = False
+        return self._obj
 
 
-def _nearest_on(o, bvh, p: np.ndarray, placed: dict, Rt: tuple | None = None) -> np.ndarray | None:
-    """The point of mesh ``bvh`` placed as fcl object ``o`` nearest to the world point ``p``,
-    or None. fcl reports the nearest points of a primitive and a mesh in local frames and in an
-    order of its own, so the mesh is placed relative to ``p`` (the point at the origin) and the
-    reported point that lies at the reported distance from ``p`` once placed is the one.
-    ``placed``: the caller's reusable fcl objects per BVH; ``Rt``: o's rotation and translation
-    when the caller has them."""
-    R, t = Rt if Rt is not None else (np.asarray(o.getRotation()), np.asarray(o.getTranslation()))
-    m = placed.get(id(bvh))
-    if m is None or m[0] is not bvh:
-        m = placed[id(bvh)] = (bvh, fcl.CollisionObject(bvh, fcl.Transform()))
-    m[1].setTransform(fcl.Transform(R, t - p))
-    res = fcl.DistanceResult()
-    d = float(fcl.distance(_POINT, m[1], _NEAREST, res))
+def _nearest_on(o: Slot, p: np.ndarray) -> np.ndarray | None:
+    """The point of ``o``'s mesh, as placed, nearest to the point ``p`` (both in the query's
+    frame; :func:`~cadgen.validation.nearest.nearest_point` in the body's frame), or None."""
+    q, d = nearest_point(o.body.tri_near, o.R.T @ (p - o.t))
     if not (d >= 0 and math.isfinite(d)):
         return None
     if d <= 0.0:
         return np.asarray(p, dtype=np.float64)
-    for c in res.nearest_points:
-        w = R @ c + t
-        if abs(math.dist(w, p) - d) <= 1e-9 * max(1.0, d):
-            return w
-    return None
+    return o.R @ q + o.t
 
 
-def _pose_key(o) -> bytes:
-    """An fcl object's placement, rotation and translation, to 1e-7 (the engine's quantum)."""
-    x = np.concatenate([np.ravel(o.getRotation()), np.ravel(o.getTranslation())])
+def _pose_key(o: Slot) -> bytes:
+    """A placement, rotation and translation, to 1e-7 (the engine's quantum)."""
+    x = np.concatenate([o.R.ravel(), o.t])
     return np.round(x / 1e-7).astype(np.int64).tobytes()
+
+
+def _geom_key(body: Body) -> int:
+    """Bodies whose meshes answer every query alike share a key: aliases of one part share
+    their collision structures (the ``_lazy`` store); a body given a BVH and triangles of its
+    own (a cropped gear) is keyed by that BVH."""
+    own = body.__dict__.get("bvh")
+    return id(own) if own is not None else id(body.__dict__.get("_lazy", body))
 
 
 #: relative width under which the bracket's two bounds are one value, the meshes' distance to
@@ -173,43 +195,40 @@ EXACT_REL = 1e-9
 
 
 class Queries:
-    """Per-call fcl objects (the BVHs are shared) and query counters."""
+    """Per-call placements of the bodies (:class:`Slot`; the BVHs are shared) and query
+    counters."""
 
     def __init__(self, bracket_tol: float | None = None) -> None:
-        self.objs: dict[tuple[str, int], fcl.CollisionObject] = {}
+        self.objs: dict[tuple[str, int], Slot] = {}
         #: with ``bracket_tol`` (mm), :meth:`distance` first tries the bracket of an upper and
         #: a lower bound (:meth:`_bracket_distance`) and keeps it when it is that tight
         self.bracket_tol = bracket_tol
-        self.body_of: dict[int, Body] = {}
-        self.points: dict = {}    # BVH -> an fcl object for point queries (_nearest_on)
         self.n_bracket = 0
-        #: object -> its BVH, and (BVH a, BVH b, both placements to 1e-7) -> distance: two
-        #: pairs of the same meshes in the same relative placement (instances of one part, a
-        #: pose measured twice) are measured once
-        self.geom: dict[int, int] = {}
+        #: (geometry a, geometry b, both placements to 1e-7) -> distance (:func:`_geom_key`):
+        #: two pairs of the same meshes in the same relative placement (instances of one part,
+        #: a pose measured twice) are measured once
         self.memo: dict[tuple, tuple[float, bool]] = {}  # -> (distance, to rounding)
         self.n_memo = 0
         self.inner_radii: dict = {}   # (mesh, z window) -> inner radius (refiner)
         self.n = {"collide": 0, "distance": 0, "intersection": 0, "winding": 0, "plane_apart": 0}
         self.t = {"collide": 0.0, "distance": 0.0, "intersection": 0.0, "winding": 0.0, "bracket": 0.0}
 
-    def obj(self, body: Body, slot: int) -> fcl.CollisionObject:
+    def obj(self, body: Body, slot: int) -> Slot:
+        """The body's placement handle for ``slot`` (0 or 1: the two sides of a pair)."""
         key = (body.name, slot)
         o = self.objs.get(key)
-        if o is None:
-            o = self.objs[key] = fcl.CollisionObject(body.bvh, fcl.Transform())
-            self.geom[id(o)] = id(body.bvh)
-            self.body_of[id(o)] = body
+        if o is None or o.body is not body:
+            o = self.objs[key] = Slot(body)
         return o
 
-    def collide(self, oa, ob) -> bool:
+    def collide(self, oa: Slot, ob: Slot) -> bool:
         t0 = time.perf_counter()
-        hit = fcl.collide(oa, ob, fcl.CollisionRequest(), fcl.CollisionResult()) > 0
+        hit = fcl.collide(oa.fcl, ob.fcl, fcl.CollisionRequest(), fcl.CollisionResult()) > 0
         self.t["collide"] += time.perf_counter() - t0
         self.n["collide"] += 1
         return hit
 
-    def distance(self, oa, ob, far: bool = False, lower: float = 0.0, more=None,
+    def distance(self, oa: Slot, ob: Slot, far: bool = False, lower: float = 0.0, more=None,
                  exact: bool = False) -> float:
         """fcl's distance of the two objects' meshes (0 when they touch or overlap), memoised
         per pair of meshes and placements. ``far``: the caller's bounds put the pair apart by
@@ -223,14 +242,11 @@ class Queries:
         near, and kept only when its two bounds agree to rounding (:data:`EXACT_REL`: faces
         that face each other, as two links' parallel faces across a joint, or a retaining ring
         0.05 mm below its link), and a memoised bracket is not reused."""
-        key = None
-        ga, gb = self.geom.get(id(oa)), self.geom.get(id(ob))
-        if ga is not None and gb is not None:
-            key = (ga, gb, _pose_key(oa), _pose_key(ob))
-            got = self.memo.get(key)
-            if got is not None and (got[1] or not exact):
-                self.n_memo += 1
-                return max(got[0], lower)
+        key = (_geom_key(oa.body), _geom_key(ob.body), _pose_key(oa), _pose_key(ob))
+        got = self.memo.get(key)
+        if got is not None and (got[1] or not exact):
+            self.n_memo += 1
+            return max(got[0], lower)
         t0 = time.perf_counter()
         tol = None
         if (far or exact) and self.bracket_tol is not None:
@@ -246,16 +262,16 @@ class Queries:
             self.n_bracket += 1
             tight = tol == 0.0
         else:
-            d = fcl.distance(oa, ob, fcl.DistanceRequest(), fcl.DistanceResult())
+            d = fcl.distance(oa.fcl, ob.fcl, fcl.DistanceRequest(), fcl.DistanceResult())
             self.t["distance"] += time.perf_counter() - t0
             self.n["distance"] += 1
             tight = True
         d = max(float(d), 0.0)
-        if key is not None:
-            self.memo[key] = (d, tight)
+        self.memo[key] = (d, tight)
         return max(d, lower)
 
-    def _bracket_distance(self, oa, ob, lower: float = 0.0, tol: float | None = None) -> float | None:
+    def _bracket_distance(self, oa: Slot, ob: Slot, lower: float = 0.0,
+                          tol: float | None = None) -> float | None:
         """The meshes' distance from two cheap bounds, when they agree to ``tol`` (default
         ``bracket_tol``; 0: to rounding, :data:`EXACT_REL` of the distance); else None (fcl's
         mesh distance then). ``lower``: a lower bound the caller has (an axial
@@ -263,7 +279,8 @@ class Queries:
 
         U: the distance of two points ON the meshes, found by alternating nearest-point queries
         (the point of a's mesh nearest to b's centre, the point of b's mesh nearest to it, and
-        so on, twice, or until a point repeats: fcl point-to-mesh queries), an upper bound.
+        so on, twice, or until a point repeats: compiled point-to-mesh queries,
+        :mod:`cadgen.validation.nearest`, which need no BVH), an upper bound.
         L: the gap of the two meshes' projections on the line through those points,
         ``min_b n.b - max_a n.a`` over the
         vertices (a linear function over triangles is extreme at a vertex), a lower bound,
@@ -274,24 +291,20 @@ class Queries:
         costly case of fcl's BVH distance) at a fraction of the cost (about 0.5 ms against
         2-6 ms); where the alternation finds a local, not the global, nearest pair the bounds
         disagree and fcl decides. L is the larger of that gap and the caller's ``lower``."""
-        A, B = self.body_of.get(id(oa)), self.body_of.get(id(ob))
-        if A is None or B is None:
-            return None
-        Ra, ta = np.asarray(oa.getRotation()), np.asarray(oa.getTranslation())
-        Rb, tb = np.asarray(ob.getRotation()), np.asarray(ob.getTranslation())
-        pa, pb = (Ra, ta), (Rb, tb)
-        a = _nearest_on(oa, A.bvh, Rb @ B.sphere_centre + tb, self.points, pa)
-        b = _nearest_on(ob, B.bvh, a, self.points, pb) if a is not None else None
+        A, B = oa.body, ob.body
+        Ra, ta, Rb, tb = oa.R, oa.t, ob.R, ob.t
+        a = _nearest_on(oa, Rb @ B.sphere_centre + tb)
+        b = _nearest_on(ob, a) if a is not None else None
         for _ in range(2):
             if b is None:
                 return None
-            a1 = _nearest_on(oa, A.bvh, b, self.points, pa)
+            a1 = _nearest_on(oa, b)
             if a1 is None:
                 return None
             if np.array_equal(a1, a):
                 break          # a fixed point: the next query would return b again
             a = a1
-            b = _nearest_on(ob, B.bvh, a, self.points, pb)
+            b = _nearest_on(ob, a)
         if b is None:
             return None
         upper = math.dist(a, b)

@@ -12,7 +12,6 @@ import trimesh
 
 from cadgen.errors import DesignError
 from cadgen.validation import Body, Motion, Pair, check_motion, manifold_to_trimesh, trimesh_to_manifold
-from cadgen.validation.meshes import fcl_transform
 from cadgen.validation.parallel import run_shares, split
 from cadgen.validation.queries import Queries
 
@@ -58,9 +57,9 @@ def _bracket_trials(seed: int, **kw):
         i, j = rng.choice(len(bodies), 2, replace=False)
         A, B = bodies[i], bodies[j]
         oa, ob = q.obj(A, 0), q.obj(B, 1)
-        oa.setTransform(fcl_transform(_random_rigid(rng, 30.0)))
-        ob.setTransform(fcl_transform(_random_rigid(rng, 30.0)))
-        ref = max(float(fcl.distance(oa, ob, fcl.DistanceRequest(), fcl.DistanceResult())), 0.0)
+        oa.place(_random_rigid(rng, 30.0))
+        ob.place(_random_rigid(rng, 30.0))
+        ref = max(float(fcl.distance(oa.fcl, ob.fcl, fcl.DistanceRequest(), fcl.DistanceResult())), 0.0)
         yield A, B, q._bracket_distance(oa, ob, **kw), ref
 
 
@@ -83,19 +82,19 @@ def test_bracket_never_exceeds_the_mesh_distance_and_is_within_t_of_it():
     q = Queries(bracket_tol=T_MESH)
     ring, cyl = bodies[2], bodies[1]
     oa, ob = q.obj(ring, 0), q.obj(cyl, 1)
-    oa.setTransform(fcl_transform(np.eye(4)))
+    oa.place(np.eye(4))
     T = np.eye(4)
     T[0, 3] = 2.0
-    ob.setTransform(fcl_transform(T))
+    ob.place(T)
     assert q._bracket_distance(oa, ob) is None
     # two plates facing each other: settled, and exactly the gap
     A = Body(name="p1", mesh=trimesh.creation.box(extents=(10.0, 10.0, 2.0)))
     B = Body(name="p2", mesh=trimesh.creation.box(extents=(6.0, 6.0, 2.0)))
     oa, ob = q.obj(A, 0), q.obj(B, 1)
-    oa.setTransform(fcl_transform(np.eye(4)))
+    oa.place(np.eye(4))
     T = np.eye(4)
     T[:3, 3] = (1.0, -0.5, 7.5)
-    ob.setTransform(fcl_transform(T))
+    ob.place(T)
     assert q._bracket_distance(oa, ob) == pytest.approx(5.5, abs=1e-9)
 
 
@@ -121,13 +120,13 @@ def test_a_far_distance_is_never_below_the_callers_bound():
         Tb[:2, 3] = (r * math.cos(th), r * math.sin(th))
         lb = float(lower_bounds(place(A, Ta[None]), A.sphere_radius, place(B, Tb[None]),
                                 B.sphere_radius)["lb"][0])
-        oa.setTransform(fcl_transform(Ta))
-        ob.setTransform(fcl_transform(Tb))
+        oa.place(Ta)
+        ob.place(Tb)
         q.memo.clear()
         low = q._bracket_distance(oa, ob)
         below += low is not None and low < lb
         got = q.distance(oa, ob, far=True, lower=lb)
-        ref = max(float(fcl.distance(oa, ob, fcl.DistanceRequest(), fcl.DistanceResult())), 0.0)
+        ref = max(float(fcl.distance(oa.fcl, ob.fcl, fcl.DistanceRequest(), fcl.DistanceResult())), 0.0)
         assert lb <= got <= ref + 1e-9
         assert got >= ref - T_MESH - 1e-9
     assert below > 0                  # the case arises: the raise is what holds the first assert
@@ -159,11 +158,11 @@ def test_an_exact_bracket_is_the_mesh_distance_to_rounding():
         Tb = np.eye(4)
         r, th = rng.uniform(8.5, 20.0), rng.uniform(0, 2 * math.pi)
         Tb[:2, 3] = (r * math.cos(th), r * math.sin(th))
-        oa.setTransform(fcl_transform(np.eye(4)))
-        ob.setTransform(fcl_transform(Tb))
+        oa.place(np.eye(4))
+        ob.place(Tb)
         q.memo.clear()
         far = q.distance(oa, ob, far=True)
-        ref = max(float(fcl.distance(oa, ob, fcl.DistanceRequest(), fcl.DistanceResult())), 0.0)
+        ref = max(float(fcl.distance(oa.fcl, ob.fcl, fcl.DistanceRequest(), fcl.DistanceResult())), 0.0)
         if far < ref - 1e-6:
             shown += 1
             assert q.distance(oa, ob, far=True, exact=True) == pytest.approx(ref, abs=1e-9)
