@@ -127,18 +127,25 @@ def _validate(
         # rigid: R^T R = I and det R = 1 to _RIGID_TOL, last row (0, 0, 0, 1); all bodies at once
         # (one array pass, not a dozen small calls per body)
         names = list(Ts)
-        A = np.stack([Ts[k] for k in names])                      # (bodies, n, 4, 4)
-        R = A[..., :3, :3]
-        orth = np.zeros(R.shape[:-2])
+        # the 16 entries as contiguous rows over every body and pose (strided views of the
+        # stacked (bodies, n, 4, 4) array cost twice as much on cardan's 584 x 360)
+        E = np.ascontiguousarray(np.stack([Ts[k] for k in names]).reshape(-1, 16).T)
+
+        def r(i: int, j: int) -> np.ndarray:
+            return E[4 * i + j]
+        orth = np.zeros(E.shape[1])
         for a in range(3):                          # |R^T R - I| entry by entry (no einsum)
             for b in range(a, 3):
-                g = R[..., 0, a] * R[..., 0, b] + R[..., 1, a] * R[..., 1, b] + R[..., 2, a] * R[..., 2, b]
-                orth = np.maximum(orth, np.abs(g - (1.0 if a == b else 0.0)))
-        det = (R[..., 0, 0] * (R[..., 1, 1] * R[..., 2, 2] - R[..., 1, 2] * R[..., 2, 1])
-               - R[..., 0, 1] * (R[..., 1, 0] * R[..., 2, 2] - R[..., 1, 2] * R[..., 2, 0])
-               + R[..., 0, 2] * (R[..., 1, 0] * R[..., 2, 1] - R[..., 1, 1] * R[..., 2, 0]))
-        last = np.abs(A[..., 3, :] - np.array([0.0, 0.0, 0.0, 1.0])).max(axis=-1)
-        bad = (orth > _RIGID_TOL) | (np.abs(det - 1) > _RIGID_TOL) | (last > 0)
+                g = r(0, a) * r(0, b) + r(1, a) * r(1, b) + r(2, a) * r(2, b)
+                if a == b:
+                    g -= 1.0
+                np.maximum(orth, np.abs(g), out=orth)
+        det = (r(0, 0) * (r(1, 1) * r(2, 2) - r(1, 2) * r(2, 1))
+               - r(0, 1) * (r(1, 0) * r(2, 2) - r(1, 2) * r(2, 0))
+               + r(0, 2) * (r(1, 0) * r(2, 1) - r(1, 1) * r(2, 0)))
+        last = np.maximum(np.maximum(np.abs(E[12]), np.abs(E[13])), np.maximum(np.abs(E[14]), np.abs(E[15] - 1.0)))
+        shape = (len(names), n)
+        bad = ((orth > _RIGID_TOL) | (np.abs(det - 1) > _RIGID_TOL) | (last > 0)).reshape(shape)
         for j in np.flatnonzero(bad.any(axis=1)):
             raise ValueError(f"transforms[{names[j]!r}] is not a rigid transform at pose indices "
                              f"{np.flatnonzero(bad[j])[:10].tolist()}")
@@ -419,24 +426,32 @@ def _pair_costs(pairs, Ts, by_name, u: float, margin: float) -> tuple[list[float
     0.5 s on cardan). With them, the meshes each pair uses, and the cost of a mesh's first use
     in a share (its BVH, about 4 us per triangle: a pair that the brackets settle builds none,
     but which pairs fcl must measure is not known before, so every pair counts it)."""
-    centre = {}
-    for name, T in Ts.items():
-        centre[name] = T[:, :3, :3] @ by_name[name].sphere_centre + T[:, :3, 3]
     out, needs = [], []
-    for p in pairs:
-        gap = (np.linalg.norm(centre[p.a] - centre[p.b], axis=1) - by_name[p.a].sphere_radius
-               - by_name[p.b].sphere_radius)
-        near = int(np.count_nonzero(gap <= (p.min_clearance or 0.0) + u + margin))
+    setup = {_mesh_key(b): 0.004 * len(b.mesh.faces) for b in by_name.values()}
+    if not pairs:
+        return out, needs, setup
+    names = list(Ts)
+    row = {name: i for i, name in enumerate(names)}
+    centre = np.stack([Ts[k][:, :3, :3] @ by_name[k].sphere_centre + Ts[k][:, :3, 3] for k in names])
+    # every pair's centre distance at every pose at once (a loop of small calls took 2.5x)
+    ia = np.array([row[p.a] for p in pairs])
+    ib = np.array([row[p.b] for p in pairs])
+    radii = np.array([by_name[k].sphere_radius for k in names])
+    gaps = np.linalg.norm(centre[ia] - centre[ib], axis=2) - radii[ia][:, None] - radii[ib][:, None]
+    horizon = np.array([(p.min_clearance or 0.0) + u + margin for p in pairs])
+    n_near = np.count_nonzero(gaps <= horizon[:, None], axis=1)
+    steady = np.ptp(gaps, axis=1) <= 1e-9 if gaps.shape[1] else np.zeros(len(pairs), bool)
+    for j, p in enumerate(pairs):
+        near = int(n_near[j])
         tri = (len(by_name[p.a].mesh.faces) + len(by_name[p.b].mesh.faces)) / 1e4
         if p.kind == "gear":
             c = 25.0 * (2.0 + 0.2 * min(near, 20) * (1.0 + tri))
-        elif len(gap) and float(np.ptp(gap)) <= 1e-9:
+        elif steady[j]:
             c = 1.5 + (4.0 * (1.0 + tri) if p.kind == "joint" else 0.5 if near else 0.0)
         else:
             c = 1.5 + 0.2 * min(near, 20) * (1.0 + tri)
         out.append(c)
         needs.append((_mesh_key(by_name[p.a]), _mesh_key(by_name[p.b])))
-    setup = {_mesh_key(b): 0.004 * len(b.mesh.faces) for b in by_name.values()}
     return out, needs, setup
 
 
