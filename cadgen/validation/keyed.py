@@ -27,6 +27,7 @@ import math
 import numpy as np
 import trimesh
 
+from .axial import pair_bound
 from .bodies import Body
 from .queries import Queries
 
@@ -69,16 +70,23 @@ class SlabGuard:
         prism.apply_translation([0.0, 0.0, 0.5 * (self.z0 + self.z1)])
         self.body = Body(name=f"{shaft.name}#slab", mesh=prism)
 
-    def gap(self, partner: Body, M: np.ndarray, q: Queries, t: float) -> float:
+    def gap(self, partner: Body, M: np.ndarray, q: Queries, t: float, need: float | None = None) -> float:
         """Lower bound (mm) of the true partner's distance from the prism: the distance of the
         partner's mesh (placed by ``M``, partner frame -> shaft frame) from it less the mesh
         tolerance ``t``; 0 when a partner vertex lies inside it (fcl gives surface distances:
-        with no vertex inside, a partner triangle inside the prism would cross its surface)."""
+        with no vertex inside, a partner triangle inside the prism would cross its surface).
+        ``need``: the caller only asks whether the bound exceeds it, so the axial bound of the
+        prism and the partner (:func:`~cadgen.validation.axial.pair_bound`, no BVH: a partner
+        around the shaft's axis, a housing or the ring gear) less t is returned when it does."""
         pv = np.asarray(partner.mesh.vertices) @ M[:3, :3].T + M[:3, 3]
         # inside the prism's circumscribed circle (a little more than the prism): counted inside
         inner = (np.hypot(pv[:, 0], pv[:, 1]) <= self.r) & (pv[:, 2] >= self.z0) & (pv[:, 2] <= self.z1)
         if inner.any():
             return 0.0
+        if need is not None:
+            b = pair_bound(self.body, partner, M) - t
+            if b > need:
+                return b
         oa, ob = q.obj(self.body, 0), q.obj(partner, 1)
         oa.place(np.eye(4))
         ob.place(M)

@@ -191,7 +191,7 @@ def run_motion(asm: Assembly, theta: np.ndarray, *, dedup: bool = True):
             continue
         if s_ not in guards:
             guards[s_] = SlabGuard(asm.bodies[s_], part[s_])
-        if not d + 2 * t < guards[s_].gap(asm.bodies[p_], Mc, q, t):
+        if not d + 2 * t < guards[s_].gap(asm.bodies[p_], Mc, q, t, need=d + 2 * t):
             bad.add(j)
     if bad:
         rep, _ = run(bad)

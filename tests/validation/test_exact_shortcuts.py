@@ -230,3 +230,29 @@ def test_a_separating_plane_never_hides_an_intersection_volume():
         assert v == (0.0 if apart else pytest.approx(boolean, abs=1e-12))
     assert n_apart >= 60 and n_overlap >= 15      # both ways exercised
     assert q.n["plane_apart"] == n_apart
+
+
+@pytest.mark.parametrize("stem", ["hoeken", "cardan"])
+def test_the_slab_guards_axial_bound_is_below_its_fcl_gap(stem, tmp_path_factory):
+    """The keyseat slab's guard answers from the axial bound when that is enough for the
+    caller (no BVH): over every partner of every keyed shaft at the first pose, that bound less
+    t is never above the gap fcl measures from the prism less t, and it is positive for the
+    partners around the shaft (the base's bore, the ring gear)."""
+    from cadgen.validation.keyed import SlabGuard
+    out = tmp_path_factory.getbasetemp() / "check_out_shortcuts"
+    d = load_design(ROOT / "designs" / f"{stem}.toml")
+    asm = assemble(d, out)
+    T = assembly_transforms(asm, poses_of(d, 2))
+    t = asm.mesh_tolerance
+    n = 0
+    for s_, slabs in asm.partly_revolved.items():
+        guard = SlabGuard(asm.bodies[s_], slabs)
+        for p_ in T:
+            if p_ == s_:
+                continue
+            M = np.linalg.inv(T[s_][0]) @ T[p_][0]
+            full = guard.gap(asm.bodies[p_], M, Queries(), t)
+            fast = guard.gap(asm.bodies[p_], M, Queries(), t, need=-1.0)
+            assert fast <= full + 1e-9, (s_, p_, fast, full)
+            n += fast > 0.0
+    assert n >= 2
