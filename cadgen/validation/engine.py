@@ -433,7 +433,8 @@ def _pair_costs(pairs, Ts, by_name, u: float, margin: float) -> tuple[list[float
     names = list(Ts)
     row = {name: i for i, name in enumerate(names)}
     centre = np.stack([Ts[k][:, :3, :3] @ by_name[k].sphere_centre + Ts[k][:, :3, 3] for k in names])
-    # every pair's centre distance at every pose at once (a loop of small calls took 2.5x)
+    # every pair's centre distance at every pose at once (a loop of small calls per pair took
+    # 1.6 times as long on cardan)
     ia = np.array([row[p.a] for p in pairs])
     ib = np.array([row[p.b] for p in pairs])
     radii = np.array([by_name[k].sphere_radius for k in names])
