@@ -32,9 +32,24 @@ def triangle_spheres(vertices: np.ndarray, faces: np.ndarray) -> TriangleSpheres
     """The triangles' corners, centroids and bounding radii (about the centroid, to the farthest
     corner, rounded up) for :func:`nearest_point`."""
     T = np.ascontiguousarray(np.asarray(vertices, dtype=np.float64)[np.asarray(faces)])
-    C = np.ascontiguousarray(T.mean(axis=1))
-    R = np.sqrt(((T - C[:, None, :]) ** 2).sum(axis=2)).max(axis=1)
-    return T, C, np.ascontiguousarray(R * (1 + 1e-12) + 1e-12)
+    C, R = _spheres(T)
+    return T, C, R
+
+
+@njit(cache=True)
+def _spheres(T):
+    n = T.shape[0]
+    C = np.empty((n, 3))
+    R = np.empty(n)
+    for i in range(n):
+        for a in range(3):
+            C[i, a] = (T[i, 0, a] + T[i, 1, a] + T[i, 2, a]) / 3.0
+        r2 = 0.0
+        for k in range(3):
+            e = (T[i, k, 0] - C[i, 0]) ** 2 + (T[i, k, 1] - C[i, 1]) ** 2 + (T[i, k, 2] - C[i, 2]) ** 2
+            r2 = max(r2, e)
+        R[i] = math.sqrt(r2) * (1 + 1e-12) + 1e-12
+    return C, R
 
 
 def nearest_point(tri: TriangleSpheres, p: np.ndarray) -> tuple[np.ndarray, float]:
