@@ -154,7 +154,7 @@ class Slot:
         self._stale = True
 
     @property
-    def fcl(self) -> fcl.CollisionObject:
+    def collision_object(self) -> fcl.CollisionObject:
         """The fcl object of the body's BVH at the current placement."""
         if self._obj is None:
             self._obj = fcl.CollisionObject(self.body.bvh, fcl.Transform())
@@ -223,7 +223,7 @@ class Queries:
 
     def collide(self, oa: Slot, ob: Slot) -> bool:
         t0 = time.perf_counter()
-        hit = fcl.collide(oa.fcl, ob.fcl, fcl.CollisionRequest(), fcl.CollisionResult()) > 0
+        hit = fcl.collide(oa.collision_object, ob.collision_object, fcl.CollisionRequest(), fcl.CollisionResult()) > 0
         self.t["collide"] += time.perf_counter() - t0
         self.n["collide"] += 1
         return hit
@@ -262,7 +262,7 @@ class Queries:
             self.n_bracket += 1
             tight = tol == 0.0
         else:
-            d = fcl.distance(oa.fcl, ob.fcl, fcl.DistanceRequest(), fcl.DistanceResult())
+            d = fcl.distance(oa.collision_object, ob.collision_object, fcl.DistanceRequest(), fcl.DistanceResult())
             self.t["distance"] += time.perf_counter() - t0
             self.n["distance"] += 1
             tight = True

@@ -59,7 +59,7 @@ def _bracket_trials(seed: int, **kw):
         oa, ob = q.obj(A, 0), q.obj(B, 1)
         oa.place(_random_rigid(rng, 30.0))
         ob.place(_random_rigid(rng, 30.0))
-        ref = max(float(fcl.distance(oa.fcl, ob.fcl, fcl.DistanceRequest(), fcl.DistanceResult())), 0.0)
+        ref = max(float(fcl.distance(oa.collision_object, ob.collision_object, fcl.DistanceRequest(), fcl.DistanceResult())), 0.0)
         yield A, B, q._bracket_distance(oa, ob, **kw), ref
 
 
@@ -126,7 +126,7 @@ def test_a_far_distance_is_never_below_the_callers_bound():
         low = q._bracket_distance(oa, ob)
         below += low is not None and low < lb
         got = q.distance(oa, ob, far=True, lower=lb)
-        ref = max(float(fcl.distance(oa.fcl, ob.fcl, fcl.DistanceRequest(), fcl.DistanceResult())), 0.0)
+        ref = max(float(fcl.distance(oa.collision_object, ob.collision_object, fcl.DistanceRequest(), fcl.DistanceResult())), 0.0)
         assert lb <= got <= ref + 1e-9
         assert got >= ref - T_MESH - 1e-9
     assert below > 0                  # the case arises: the raise is what holds the first assert
@@ -162,7 +162,7 @@ def test_an_exact_bracket_is_the_mesh_distance_to_rounding():
         ob.place(Tb)
         q.memo.clear()
         far = q.distance(oa, ob, far=True)
-        ref = max(float(fcl.distance(oa.fcl, ob.fcl, fcl.DistanceRequest(), fcl.DistanceResult())), 0.0)
+        ref = max(float(fcl.distance(oa.collision_object, ob.collision_object, fcl.DistanceRequest(), fcl.DistanceResult())), 0.0)
         if far < ref - 1e-6:
             shown += 1
             assert q.distance(oa, ob, far=True, exact=True) == pytest.approx(ref, abs=1e-9)
